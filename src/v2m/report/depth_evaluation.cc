@@ -1,0 +1,138 @@
+#include "v2m/report/depth_evaluation.h"
+
+#include "v2m/core/progress.h"
+#include "v2m/eval/depth_metrics.h"
+#include "v2m/eval/error_image.h"
+#include "v2m/io/depth_io.h"
+#include "v2m/io/image_io.h"
+#include "v2m/report/ground_truth.h"
+
+#include <algorithm>
+#include <map>
+
+namespace v2m::report {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+constexpr const char* kDepthSuffix = ".depth.bin";
+
+std::string StemOf(const fs::path& depth_file) {
+  const std::string name = depth_file.filename().string();
+  return name.substr(0, name.size() - std::string(kDepthSuffix).size());
+}
+
+double WithinOfTruth(const eval::DepthStats& stats, double tolerance) {
+  for (const auto& w : stats.within)
+    if (std::abs(w.tolerance - tolerance) < 1e-12) return w.of_truth;
+  return 0;
+}
+
+// The figures a table row shows; everything else stays in the full record.
+json Headline(const eval::DepthEvaluation& e) {
+  json weak = nullptr;
+  for (const auto& [name, stats] : e.regions)
+    if (name == "weak texture") weak = {{"within_1pct", WithinOfTruth(stats, 0.01)}, {"density", stats.density}};
+  return {{"within_1pct", WithinOfTruth(e.all, 0.01)},
+          {"n_b_permille", e.all.has_label_metrics ? json(e.all.bad_permille) : json(nullptr)},
+          {"median_relative_error", e.all.relative_error.median},
+          {"density", e.all.density},
+          {"weak", weak}};
+}
+
+// The frames over which the aggregate is taken, stacked as eval stacks them.
+struct Aggregate {
+  DepthMap estimates, truths;
+  std::vector<std::uint8_t> weak;
+  std::int64_t bad = 0, bad_tolerant = 0, label_valid = 0, label_truth = 0;
+
+  void Add(const DepthMap& estimate, const DepthMap& truth, const eval::DepthEvaluation& e,
+           const std::vector<eval::DepthRegion>& regions) {
+    if (e.all.has_label_metrics) {
+      bad += e.all.bad;
+      bad_tolerant += e.all.bad_tolerant;
+      label_valid += e.all.valid_pixels;
+      label_truth += e.all.truth_pixels;
+    }
+    StackBelow(estimate, &estimates);
+    StackBelow(truth, &truths);
+    weak.resize(truths.depth().size(), 0);
+    if (!regions.empty())
+      std::copy(regions[0].mask.begin(), regions[0].mask.end(),
+                weak.end() - static_cast<std::ptrdiff_t>(regions[0].mask.size()));
+  }
+
+  json Summary(int labels) const {
+    std::vector<eval::DepthRegion> regions;
+    if (std::any_of(weak.begin(), weak.end(), [](std::uint8_t v) { return v != 0; }))
+      regions.push_back({"weak texture", weak});
+    const eval::DepthEvaluation total = eval::EvaluateDepth(estimates, truths, {}, regions);
+    json summary = eval::ToJson(total);
+    // N_B needs labels per frame (each frame's own depth range), so it is the
+    // sum of the frames' counts, not a figure of the stacked maps.
+    summary["label_metrics"] = {
+        {"labels", labels}, {"bad", bad}, {"bad_tolerant", bad_tolerant},
+        {"bad_permille", label_valid ? 1000.0 * bad / label_valid : 0.0},
+        {"bad_tolerant_permille", label_valid ? 1000.0 * bad_tolerant / label_valid : 0.0},
+        {"bad_permille_of_truth", label_truth ? 1000.0 * (bad + label_truth - label_valid) / label_truth : 0.0}};
+    summary["headline"] = Headline(total);
+    summary["headline"]["n_b_permille"] = summary["label_metrics"]["bad_permille"];
+    return summary;
+  }
+};
+
+}  // namespace
+
+json EvaluateDepthFrames(const std::vector<fs::path>& estimates, const fs::path& gt, const fs::path& error_dir,
+                         const DepthEvaluationOptions& options) {
+  std::map<std::string, fs::path> truth_by_stem;
+  if (fs::is_directory(gt / "depth"))
+    for (const auto& entry : fs::directory_iterator(gt / "depth"))
+      if (entry.path().string().ends_with(kDepthSuffix)) truth_by_stem[StemOf(entry.path())] = entry.path();
+  std::vector<fs::path> sorted = estimates;
+  std::sort(sorted.begin(), sorted.end(),
+            [](const fs::path& a, const fs::path& b) { return io::NaturalLess(a.string(), b.string()); });
+
+  json frames = json::array(), without_truth = json::array(), without_estimate = json::array();
+  Aggregate aggregate;
+  Progress progress("report depth", static_cast<std::int64_t>(sorted.size()));
+  for (const fs::path& estimate_path : sorted) {
+    const std::string stem = StemOf(estimate_path);
+    const auto truth_it = truth_by_stem.find(stem);
+    progress.Advance();
+    if (truth_it == truth_by_stem.end()) {
+      without_truth.push_back(stem);
+      continue;
+    }
+    const DepthMap truth = io::ReadDepthMap(truth_it->second);
+    const DepthMap estimate = io::ReadDepthMap(estimate_path);
+    truth_by_stem.erase(truth_it);
+    eval::DepthEvalOptions eval_options;
+    eval_options.labels = LabelsOver(truth, options.labels);
+    const auto regions = WeakTextureRegion(gt, stem, truth);
+    const eval::DepthEvaluation e = eval::EvaluateDepth(estimate, truth, eval_options, regions);
+    const std::string error_image = "error_" + stem + ".png";
+    io::WriteImage(error_dir / error_image, eval::DepthErrorImage(estimate, truth));
+    json frame = eval::ToJson(e);
+    frame["frame"] = stem;
+    frame["estimate"] = estimate_path.string();
+    frame["truth"] = (gt / "depth" / (stem + kDepthSuffix)).string();
+    frame["error_image"] = error_image;
+    frame["headline"] = Headline(e);
+    frames.push_back(std::move(frame));
+    aggregate.Add(estimate, truth, e, regions);
+  }
+  progress.Finish();
+  for (const auto& [stem, path] : truth_by_stem) without_estimate.push_back(stem);
+  std::sort(without_estimate.begin(), without_estimate.end(), [](const json& a, const json& b) {
+    return io::NaturalLess(a.get<std::string>(), b.get<std::string>());
+  });
+  return {{"frames", frames},
+          {"summary", frames.empty() ? json(nullptr) : aggregate.Summary(options.labels)},
+          {"frames_without_truth", without_truth},
+          {"truths_without_estimate", without_estimate}};
+}
+
+}  // namespace v2m::report

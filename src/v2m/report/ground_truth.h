@@ -1,0 +1,44 @@
+// Reading a ground-truth dataset folder as `video2mesh synth` writes it (see
+// docs/formats.md): G/depth/<stem>.depth.bin, G/gt/mesh.ply with
+// G/gt/labels.txt, G/gt/points.ply, G/gt/weak/<stem>.png, G/dataset.json.
+//
+// These follow `video2mesh eval` (apps/video2mesh/cmd_eval.cc) rule for rule
+// so that the report's figures equal eval's on the same files; the report's
+// end-to-end test compares the two.
+#pragma once
+
+#include "v2m/core/depth_map.h"
+#include "v2m/core/projection.h"
+#include "v2m/core/triangle_mesh.h"
+#include "v2m/eval/depth_metrics.h"
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace v2m::report {
+
+// The "weak texture" region of frame `stem` from G/gt/weak/<stem>.png (non-zero
+// = in the region); empty when the dataset has no mask for it. FormatError
+// naming the mask when its size differs from `truth`'s.
+std::vector<eval::DepthRegion> WeakTextureRegion(const std::filesystem::path& gt, const std::string& stem,
+                                                 const DepthMap& truth);
+
+// S depth labels over the ground truth's depth range, for N_B; none when the
+// map has fewer than two distinct positive depths.
+std::optional<InverseDepthLabels> LabelsOver(const DepthMap& truth, int S);
+
+// G/dataset.json's "scene_diagonal", else the diagonal of the mesh's bounding box.
+double SceneDiagonal(const std::filesystem::path& gt, const TriangleMesh& truth);
+
+// Drops the faces whose material dataset.json marks "hidden" (no camera can see
+// them: the ground under the buildings), per G/gt/labels.txt. FormatError
+// naming labels.txt when its count differs from the mesh's faces.
+void DropHiddenFaces(const std::filesystem::path& gt, TriangleMesh* mesh);
+
+// Appends `map` below `stack` after a separator row without ground truth, so
+// that the 3×3 tolerance of N_B never looks across frames (eval's aggregate).
+void StackBelow(const DepthMap& map, DepthMap* stack);
+
+}  // namespace v2m::report

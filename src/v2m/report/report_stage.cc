@@ -1,0 +1,96 @@
+#include "v2m/report/report_stage.h"
+
+#include "v2m/core/atomic_file.h"
+#include "v2m/core/error.h"
+#include "v2m/core/logging.h"
+#include "v2m/io/read_file.h"
+#include "v2m/report/base64.h"
+#include "v2m/report/report_content.h"
+#include "v2m/report/report_html.h"
+#include "v2m/report/viewer_bundle.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace v2m::report {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+void ReportOptions::Check() const {
+  if (depth_labels < 1) throw InvalidArgument("report: depth_labels must be at least 1");
+  if (mesh_tolerances.empty()) throw InvalidArgument("report: mesh_tolerances is empty");
+  for (double t : mesh_tolerances)
+    if (!(t > 0) || !std::isfinite(t)) throw InvalidArgument("report: mesh_tolerances must be positive and finite");
+  if (std::find(mesh_tolerances.begin(), mesh_tolerances.end(), headline_tolerance) == mesh_tolerances.end())
+    throw InvalidArgument("report: headline_tolerance must be one of mesh_tolerances");
+  if (thumbnail_width < 16) throw InvalidArgument("report: thumbnail_width must be at least 16");
+  if (!gt.empty() && !fs::is_directory(gt)) throw IoError(gt.string() + ": not a ground-truth dataset folder");
+}
+
+json ToJson(const ReportOptions& o) {
+  return {{"gt", o.gt.empty() ? json(nullptr) : json(fs::absolute(o.gt).lexically_normal().string())},
+          {"depth_labels", o.depth_labels},
+          {"mesh_tolerances", o.mesh_tolerances},
+          {"headline_tolerance", o.headline_tolerance},
+          {"thumbnail_width", o.thumbnail_width}};
+}
+
+const std::vector<std::string>& ReportedStages() {
+  static const std::vector<std::string> stages = {"depth", "tessellate", "model"};
+  return stages;
+}
+
+pipeline::Stage MakeReportStage(const ReportOptions& options) { return MakeReportStage(options, ReportedStages()); }
+
+pipeline::Stage MakeReportStage(const ReportOptions& options, const std::vector<std::string>& present_stages) {
+  options.Check();
+  pipeline::Stage stage;
+  stage.name = "report";
+  for (const std::string& name : ReportedStages())
+    if (std::find(present_stages.begin(), present_stages.end(), name) != present_stages.end())
+      stage.reads.push_back(name);
+  if (!options.gt.empty()) stage.input_paths.push_back(options.gt);
+  stage.options = ToJson(options);
+  // The viewer is part of the output: a binary built with another bundle reruns the report.
+  stage.options["viewer"] = std::string(ViewerBuildNote());
+  stage.run = [options](const pipeline::StageContext& ctx) { WriteReport(ctx, options); };
+  return stage;
+}
+
+namespace {
+
+void WriteText(const fs::path& path, const std::string& text) {
+  WriteFileAtomically(path, [&](std::ostream& out) { out << text; }, true);
+}
+
+// model.js: the .glb as a base64 string in a global, which viewer.js parses
+// (a page from file:// may not fetch() the file itself).
+void WriteModelScript(const fs::path& glb, const fs::path& out) {
+  const std::string bytes = io::ReadWholeFile(glb, "model");
+  WriteFileAtomically(out, [&](std::ostream& stream) {
+    stream << "// " << glb.filename().string() << " (" << bytes.size() << " bytes) for viewer.js\n"
+           << "window.V2M_MODEL_GLB_BASE64 = \"" << Base64Encode(bytes) << "\";\n";
+  }, true);
+}
+
+}  // namespace
+
+void WriteReport(const pipeline::StageContext& ctx, const ReportOptions& options) {
+  options.Check();
+  const json report = BuildReportJson(ctx, options);
+  if (!report["viewer"]["script"].is_null()) {
+    WriteText(ctx.output_dir / "viewer.js", std::string(ViewerBundle()));
+    WriteModelScript(ctx.workspace.root() / report["model"]["glb"].get<std::string>(), ctx.output_dir / "model.js");
+  } else if (!report["model"].is_null()) {
+    V2M_LOG_WARN("report: no 3D viewer in the report ({})", report["viewer"]["note"].get<std::string>());
+  }
+  WriteText(ctx.output_dir / "report.json", report.dump(2) + "\n");
+  WriteText(ctx.output_dir / "report.html", RenderReportHtml(report));
+  const json& headline = report["headline"];
+  V2M_LOG_INFO("report: {} (F-score {}, stages {:.1f} s)", (ctx.workspace.folder("report") / "report.html").string(),
+               headline["f_score"].is_number() ? fmt::format("{:.4f}", headline["f_score"].get<double>()) : "n/a",
+               headline["total_wall_s"].get<double>());
+}
+
+}  // namespace v2m::report

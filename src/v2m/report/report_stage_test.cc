@@ -1,0 +1,314 @@
+#include "v2m/report/report_stage.h"
+
+#include "v2m/core/error.h"
+#include "v2m/io/depth_io.h"
+#include "v2m/io/image_io.h"
+#include "v2m/io/ply.h"
+#include "v2m/report/base64.h"
+#include "v2m/report/viewer_bundle.h"
+#include "v2m/testing/testing.h"
+
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <regex>
+
+namespace v2m::report {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using v2m::testing::ReadFileBytes;
+using v2m::testing::ScratchDir;
+using v2m::testing::WriteFileBytes;
+
+constexpr int kW = 40, kH = 30;
+
+// d(x, y) = 10 + 0.1 x: depths 10 ... 13.9.
+DepthMap TruthDepth() {
+  DepthMap d(kW, kH);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) d.at(x, y) = 10.f + 0.1f * static_cast<float>(x);
+  return d;
+}
+
+// A square grid of 2·n² triangles in the plane z = `z` over [0, side_x] × [0, 10].
+TriangleMesh Plane(double side_x, double z, int n = 10) {
+  TriangleMesh mesh;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i)
+      mesh.vertices.emplace_back(static_cast<float>(side_x * i / n), static_cast<float>(10.0 * j / n), static_cast<float>(z));
+  const auto v = [n](int i, int j) { return static_cast<std::uint32_t>(j * (n + 1) + i); };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.faces.push_back({v(i, j), v(i + 1, j), v(i + 1, j + 1)});
+      mesh.faces.push_back({v(i, j), v(i + 1, j + 1), v(i, j + 1)});
+    }
+  return mesh;
+}
+
+// A ground-truth dataset: frames f0, f1, f2, f4 (f4 is not in the run), a
+// weak-texture mask for f1 (rows y < 12), the plane z = 0 over [0,10]² as
+// the mesh, scene diagonal 100 (tolerances 0.2 and 0.5).
+fs::path MakeGroundTruth(const fs::path& gt) {
+  for (const char* stem : {"f0", "f1", "f2", "f4"}) io::WriteDepthMap(gt / "depth" / (std::string(stem) + ".depth.bin"), TruthDepth());
+  cv::Mat weak(kH, kW, CV_8U, cv::Scalar(0));
+  weak.rowRange(0, 12).setTo(255);
+  io::WriteImage(gt / "gt" / "weak" / "f1.png", weak);
+  io::WritePly(gt / "gt" / "mesh.ply", Plane(10, 0));
+  WriteFileBytes(gt / "dataset.json", R"({"generator": "test", "scene_diagonal": 100.0})");
+  return gt;
+}
+
+struct RunSpec {
+  bool with_tessellate = true, with_model = true;
+  TriangleMesh model = Plane(10, 0);
+  std::string glb = std::string("glTF\x02\x00\x00\x00-not-a-real-model-\xff", 27);
+};
+
+// A real StageRunner with depth, tessellate and model stages writing known
+// files, then the report stage; returns the report folder.
+fs::path RunPipeline(const fs::path& work, const ReportOptions& options, const RunSpec& spec = {}) {
+  pipeline::StageRunner runner(pipeline::Workspace::Open(work), {{"images", "/data/frames"}}, {{"preset", "test"}});
+  std::vector<std::string> present = {"depth"};
+  runner.Add({"depth", {}, {}, {{"method", "test"}}, [](const pipeline::StageContext& c) {
+                const DepthMap truth = TruthDepth();
+                io::WriteDepthMap(c.output_dir / "f0.depth.bin", truth);
+                DepthMap f1 = truth;  // rows y < 6 (20 %) 3 % too far
+                for (int y = 0; y < 6; ++y)
+                  for (int x = 0; x < kW; ++x) f1.at(x, y) *= 1.03f;
+                io::WriteDepthMap(c.output_dir / "f1.depth.bin", f1);
+                DepthMap f2 = truth;  // columns x < 10 (25 %) without depth
+                for (int y = 0; y < kH; ++y)
+                  for (int x = 0; x < 10; ++x) f2.at(x, y) = 0;
+                io::WriteDepthMap(c.output_dir / "f2.depth.bin", f2);
+                io::WriteDepthMap(c.output_dir / "f3.depth.bin", truth);  // no ground truth
+                for (const char* stem : {"f0", "f1", "f2", "f3"})
+                  io::WriteDepthPreview(c.output_dir / (std::string(stem) + ".png"), truth);
+                WriteFileBytes(c.output_dir / "depth.json", R"({"frames": 4, "note": "depth summary"})");
+              }});
+  if (spec.with_tessellate) {
+    present.push_back("tessellate");
+    runner.Add({"tessellate", {}, {"depth"}, json::object(), [](const pipeline::StageContext& c) {
+                  WriteFileBytes(c.output_dir / "summary.json", R"({"fusion": "lift", "triangles": 200})");
+                }});
+  }
+  if (spec.with_model) {
+    present.push_back("model");
+    runner.Add({"model", {}, {"depth"}, json::object(), [&spec](const pipeline::StageContext& c) {
+                  io::WritePly(c.output_dir / "model.ply", spec.model);
+                  WriteFileBytes(c.output_dir / "model.glb", spec.glb);
+                  WriteFileBytes(c.output_dir / "texture.json", R"({"pages": 1})");
+                }});
+  }
+  runner.Add(MakeReportStage(options, present));
+  runner.Run();
+  return work / "report";
+}
+
+json ReadJson(const fs::path& path) { return json::parse(ReadFileBytes(path)); }
+
+const json& StageNamed(const json& report, const std::string& name) {
+  for (const auto& s : report["stages"])
+    if (s["name"] == name) return s;
+  throw std::runtime_error("no stage " + name);
+}
+
+const json& FrameNamed(const json& depth, const std::string& name) {
+  for (const auto& f : depth["frames"])
+    if (f["frame"] == name) return f;
+  throw std::runtime_error("no frame " + name);
+}
+
+class ReportTest : public ::testing::Test {
+ protected:
+  void SetUp() override { options_.gt = MakeGroundTruth(dir_ / "gt"); }
+  ScratchDir dir_;
+  ReportOptions options_;
+};
+
+TEST_F(ReportTest, DepthFiguresPerFrameAndOverAllFrames) {
+  const json r = ReadJson(RunPipeline(dir_ / "work", options_) / "report.json");
+  const json& depth = r["evaluation"]["depth"];
+  ASSERT_EQ(depth["frames"].size(), 3u);
+  const json& f0 = FrameNamed(depth, "f0")["headline"];
+  EXPECT_DOUBLE_EQ(f0["within_1pct"].get<double>(), 1.0);  // equal to the truth
+  EXPECT_DOUBLE_EQ(f0["density"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(f0["median_relative_error"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(f0["n_b_permille"].get<double>(), 0.0);
+  EXPECT_TRUE(f0["weak"].is_null());  // no mask for f0
+  const json& f1 = FrameNamed(depth, "f1")["headline"];
+  EXPECT_NEAR(f1["within_1pct"].get<double>(), 0.8, 1e-12);  // 6 of 30 rows 3 % off
+  EXPECT_NEAR(f1["n_b_permille"].get<double>(), 200.0, 1e-9);  // 3 % ≥ 13 labels of 128 over 10..13.9
+  EXPECT_NEAR(f1["weak"]["within_1pct"].get<double>(), 0.5, 1e-12);  // 6 of the 12 weak rows
+  EXPECT_DOUBLE_EQ(f1["weak"]["density"].get<double>(), 1.0);
+  const json& f2 = FrameNamed(depth, "f2")["headline"];
+  EXPECT_NEAR(f2["density"].get<double>(), 0.75, 1e-12);
+  EXPECT_NEAR(f2["within_1pct"].get<double>(), 0.75, 1e-12);  // missing pixels count as outside
+
+  const json& all = depth["summary"]["headline"];
+  EXPECT_NEAR(all["within_1pct"].get<double>(), (1200 + 960 + 900) / 3600.0, 1e-12);
+  EXPECT_NEAR(all["density"].get<double>(), 3300 / 3600.0, 1e-12);
+  EXPECT_NEAR(all["n_b_permille"].get<double>(), 1000.0 * 240 / 3300, 1e-9);
+  EXPECT_NEAR(all["weak"]["within_1pct"].get<double>(), 0.5, 1e-12);
+  EXPECT_EQ(depth["frames_without_truth"], json::array({"f3"}));
+  EXPECT_EQ(depth["truths_without_estimate"], json::array({"f4"}));
+  EXPECT_NEAR(r["headline"]["depth_within_1pct"].get<double>(), 3060 / 3600.0, 1e-12);
+}
+
+TEST_F(ReportTest, ErrorImagesShowThePerturbedRows) {
+  const fs::path report = RunPipeline(dir_ / "work", options_);
+  const cv::Mat f1 = io::ReadImage(report / "error_f1.png");
+  ASSERT_EQ(f1.cols, kW);
+  ASSERT_EQ(f1.rows, kH);
+  EXPECT_NE(f1.at<cv::Vec3b>(2, 20), f1.at<cv::Vec3b>(20, 20));  // 3 % error vs none
+  EXPECT_EQ(f1.at<cv::Vec3b>(20, 20), io::ReadImage(report / "error_f0.png").at<cv::Vec3b>(20, 20));
+  EXPECT_TRUE(fs::exists(report / "depth_f3.png"));  // previews of every depth map, truth or not
+  EXPECT_FALSE(fs::exists(report / "error_f3.png"));
+}
+
+TEST_F(ReportTest, MeshEqualToTheTruthScoresOne) {
+  const json r = ReadJson(RunPipeline(dir_ / "work", options_) / "report.json");
+  const json& mesh = r["evaluation"]["mesh"];
+  ASSERT_EQ(mesh["scores"].size(), 2u);
+  EXPECT_NEAR(mesh["scores"][0]["tolerance"].get<double>(), 0.2, 1e-12);  // 0.2 % of the diagonal 100
+  for (const auto& s : mesh["scores"]) EXPECT_DOUBLE_EQ(s["f_score"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(r["headline"]["f_score"].get<double>(), 1.0);
+  EXPECT_NEAR(mesh["hausdorff"].get<double>(), 0.0, 1e-6);
+}
+
+TEST_F(ReportTest, ShiftedMeshScoresByTolerance) {
+  RunSpec spec;
+  spec.model = Plane(10, 0.3);  // every distance is 0.3: within τ = 0.5, beyond τ = 0.2
+  const json r = ReadJson(RunPipeline(dir_ / "work", options_, spec) / "report.json");
+  const json& scores = r["evaluation"]["mesh"]["scores"];
+  EXPECT_DOUBLE_EQ(scores[0]["f_score"].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(scores[1]["f_score"].get<double>(), 1.0);
+  EXPECT_NEAR(r["evaluation"]["mesh"]["accuracy"]["distances"]["median"].get<double>(), 0.3, 1e-6);
+}
+
+TEST_F(ReportTest, HalfMeshHasHalfTheRecall) {
+  RunSpec spec;
+  spec.model = Plane(5, 0);  // truth within τ of x ≤ 5: (5 + τ) / 10 of its area
+  const json r = ReadJson(RunPipeline(dir_ / "work", options_, spec) / "report.json");
+  const json& s = r["evaluation"]["mesh"]["scores"][1];
+  EXPECT_DOUBLE_EQ(s["precision"].get<double>(), 1.0);
+  EXPECT_NEAR(s["recall"].get<double>(), 0.55, 0.01);
+  EXPECT_NEAR(s["f_score"].get<double>(), 2 * 0.55 / 1.55, 0.01);
+}
+
+TEST_F(ReportTest, StagesCarryTheManifestsFiguresAndSummariesVerbatim) {
+  const fs::path report = RunPipeline(dir_ / "work", options_);
+  const json r = ReadJson(report / "report.json");
+  const json manifest = ReadJson(dir_ / "work" / "manifest.json");
+  EXPECT_EQ(r["inputs"], manifest["inputs"]);
+  EXPECT_EQ(r["options"], manifest["options"]);
+  double total = 0;
+  for (const auto& record : manifest["stages"]) {
+    if (record["name"] == "report") continue;
+    const json& s = StageNamed(r, record["name"]);
+    EXPECT_EQ(s["status"], "complete");
+    EXPECT_EQ(s["wall_s"], record["wall_s"]);
+    EXPECT_EQ(s["peak_rss_mb"], record["peak_rss_mb"]);
+    total += record["wall_s"].get<double>();
+  }
+  EXPECT_EQ(r["stages"].size(), 3u);
+  EXPECT_DOUBLE_EQ(r["total_wall_s"].get<double>(), total);
+  EXPECT_EQ(StageNamed(r, "depth")["summary"], json::parse(R"({"frames": 4, "note": "depth summary"})"));
+  EXPECT_EQ(StageNamed(r, "tessellate")["summary"], json::parse(R"({"fusion": "lift", "triangles": 200})"));
+  EXPECT_EQ(StageNamed(r, "model")["summary"], json::parse(R"({"pages": 1})"));
+  EXPECT_TRUE(r["stages_missing"].empty());
+}
+
+TEST_F(ReportTest, ModelScriptCarriesTheGlbAndTheViewerIsTheBundle) {
+  RunSpec spec;
+  const fs::path report = RunPipeline(dir_ / "work", options_, spec);
+  const std::string html = ReadFileBytes(report / "report.html");
+  if (ViewerBundle().empty()) {
+    EXPECT_FALSE(fs::exists(report / "viewer.js"));
+    EXPECT_NE(html.find("id=\"viewer-missing\""), std::string::npos);
+    GTEST_SKIP() << "built without npm: no viewer";
+  }
+  EXPECT_EQ(ReadFileBytes(report / "viewer.js"), std::string(ViewerBundle()));
+  const std::string model = ReadFileBytes(report / "model.js");
+  EXPECT_NE(model.find("window.V2M_MODEL_GLB_BASE64 = \"" + Base64Encode(spec.glb) + "\";"), std::string::npos);
+  EXPECT_NE(html.find("<canvas id=\"viewer-canvas\">"), std::string::npos);
+  EXPECT_LT(html.find("<script src=\"model.js\">"), html.find("<script src=\"viewer.js\">"));
+}
+
+TEST_F(ReportTest, HtmlLoadsNothingFromTheNetworkAndShowsTheFScore) {
+  RunSpec spec;
+  spec.model = Plane(5, 0);
+  const fs::path report = RunPipeline(dir_ / "work", options_, spec);
+  const std::string html = ReadFileBytes(report / "report.html");
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  EXPECT_FALSE(std::regex_search(html, std::regex(R"((src|href)\s*=\s*"(//|[a-z]+:))")));
+  // Every local file the page names is in the report folder.
+  const std::regex local(R"re((src|href)="([^"]+)")re");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), local); it != std::sregex_iterator(); ++it)
+    EXPECT_TRUE(fs::exists(report / (*it)[2].str())) << (*it)[2].str();
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(html, m, std::regex(R"re(id="f-score">([0-9.]+)<)re")));
+  const double f = ReadJson(report / "report.json")["headline"]["f_score"].get<double>();
+  EXPECT_GT(f, 0.5);
+  EXPECT_LT(f, 0.9);
+  EXPECT_EQ(m[1].str(), fmt::format("{:.4f}", f));
+}
+
+TEST_F(ReportTest, AbsentStagesAreLeftOut) {
+  RunSpec spec;
+  spec.with_tessellate = false;
+  spec.with_model = false;
+  const fs::path report = RunPipeline(dir_ / "work", options_, spec);
+  const json r = ReadJson(report / "report.json");
+  EXPECT_EQ(r["stages_missing"], json::array({"tessellate", "model"}));
+  EXPECT_TRUE(r["model"].is_null());
+  EXPECT_TRUE(r["evaluation"]["mesh"].is_null());
+  EXPECT_TRUE(r["headline"]["f_score"].is_null());
+  EXPECT_FALSE(r["evaluation"]["depth"].is_null());
+  const std::string html = ReadFileBytes(report / "report.html");
+  EXPECT_EQ(html.find("id=\"viewer"), std::string::npos);  // neither the viewer nor a note about it
+  EXPECT_EQ(html.find("id=\"f-score\""), std::string::npos);
+  EXPECT_FALSE(fs::exists(report / "model.js"));
+}
+
+TEST_F(ReportTest, WithoutGroundTruthThereIsNoEvaluation) {
+  const json r = ReadJson(RunPipeline(dir_ / "work", ReportOptions{}) / "report.json");
+  EXPECT_TRUE(r["evaluation"].is_null());
+  EXPECT_EQ(r["depth_previews"].size(), 4u);
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "report" / "error_f0.png"));
+}
+
+TEST(ReportStage, ReadsOnlyThePresentStages) {
+  EXPECT_EQ(MakeReportStage({}).reads, (std::vector<std::string>{"depth", "tessellate", "model"}));
+  EXPECT_EQ(MakeReportStage({}, {"frames", "model", "depth"}).reads, (std::vector<std::string>{"depth", "model"}));
+  EXPECT_EQ(MakeReportStage({}).name, "report");
+}
+
+TEST(ReportStage, BadOptionsAreRefused) {
+  ReportOptions o;
+  o.headline_tolerance = 0.01;  // not a mesh tolerance
+  EXPECT_THROW(MakeReportStage(o), InvalidArgument);
+  o = {};
+  o.depth_labels = 0;
+  EXPECT_THROW(MakeReportStage(o), InvalidArgument);
+  o = {};
+  o.gt = "/nonexistent/ground-truth";
+  EXPECT_THROW(MakeReportStage(o), IoError);
+}
+
+TEST(Base64, Rfc4648Vectors) {
+  EXPECT_EQ(Base64Encode(""), "");
+  EXPECT_EQ(Base64Encode("f"), "Zg==");
+  EXPECT_EQ(Base64Encode("fo"), "Zm8=");
+  EXPECT_EQ(Base64Encode("foo"), "Zm9v");
+  EXPECT_EQ(Base64Encode("foob"), "Zm9vYg==");
+  EXPECT_EQ(Base64Encode("fooba"), "Zm9vYmE=");
+  EXPECT_EQ(Base64Encode("foobar"), "Zm9vYmFy");
+  EXPECT_EQ(Base64Encode(std::string("\xff\xfe\x00", 3)), "//4A");
+}
+
+}  // namespace
+}  // namespace v2m::report
