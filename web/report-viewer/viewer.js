@@ -47,12 +47,39 @@ function fitCamera(camera, controls, box) {
   const fov = THREE.MathUtils.degToRad(camera.fov);
   const distance = radius / Math.sin(Math.min(fov, fov * camera.aspect) / 2);
   camera.up.copy(up);
-  camera.position.copy(centre).addScaledVector(direction, distance * 1.05);
+  // The bounding sphere fits any model but leaves a flat scene small: the
+  // distance is then refined until the box's corners span 90 % of the view.
+  let fitted = distance;
+  for (let pass = 0; pass < 4; ++pass) {
+    placeCamera(camera, centre, direction, fitted);
+    let extent = 0;
+    for (const corner of boxCorners(box)) {
+      const p = corner.project(camera);
+      extent = Math.max(extent, Math.abs(p.x), Math.abs(p.y));
+    }
+    if (!(extent > 0) || !Number.isFinite(extent)) break;
+    fitted = Math.min(distance, fitted * extent / 0.9);
+  }
+  placeCamera(camera, centre, direction, fitted);
+  controls.target.copy(centre);
+  controls.update();
+}
+
+function placeCamera(camera, centre, direction, distance) {
+  camera.position.copy(centre).addScaledVector(direction, distance);
+  camera.lookAt(centre);
   camera.near = distance / 100;
   camera.far = distance * 10;
   camera.updateProjectionMatrix();
-  controls.target.copy(centre);
-  controls.update();
+  camera.updateMatrixWorld();
+}
+
+function boxCorners(box) {
+  const corners = [];
+  for (const x of [box.min.x, box.max.x])
+    for (const y of [box.min.y, box.max.y])
+      for (const z of [box.min.z, box.max.z]) corners.push(new THREE.Vector3(x, y, z));
+  return corners;
 }
 
 function start() {

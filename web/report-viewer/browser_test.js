@@ -1,0 +1,89 @@
+// report.html in headless Chromium (playwright-core, Debian's /usr/bin/chromium,
+// WebGL by SwiftShader):
+//   NODE_PATH=BUILD/.../report-viewer/node_modules node browser_test.js report.html [screenshot.png]
+// Fails on a console error, a failed request or any request that is not
+// file:, data: or blob: (the report must work offline), a viewer that did
+// not reach "ready", a blank canvas (pixel variance of a screenshot of it),
+// a picture that did not load, or an F-score element that does not show
+// report.json's value.
+'use strict';
+const assert = require('assert');
+const fs = require('fs');
+const path = require('path');
+const { pathToFileURL } = require('url');
+const { chromium } = require('playwright-core');
+
+const [htmlPath, screenshotPath] = process.argv.slice(2);
+const report = JSON.parse(fs.readFileSync(path.join(path.dirname(htmlPath), 'report.json'), 'utf8'));
+
+// Luminance mean and standard deviation of a PNG, decoded by the page itself.
+async function pixelStats(page, png) {
+  return page.evaluate(async (base64) => {
+    const image = new Image();
+    image.src = 'data:image/png;base64,' + base64;
+    await image.decode();
+    const canvas = document.createElement('canvas');
+    canvas.width = image.width;
+    canvas.height = image.height;
+    const context = canvas.getContext('2d');
+    context.drawImage(image, 0, 0);
+    const data = context.getImageData(0, 0, image.width, image.height).data;
+    let sum = 0, sum2 = 0;
+    const n = data.length / 4;
+    for (let i = 0; i < data.length; i += 4) {
+      const y = 0.299 * data[i] + 0.587 * data[i + 1] + 0.114 * data[i + 2];
+      sum += y;
+      sum2 += y * y;
+    }
+    const mean = sum / n;
+    return { mean, std: Math.sqrt(Math.max(0, sum2 / n - mean * mean)), width: image.width, height: image.height };
+  }, png.toString('base64'));
+}
+
+(async () => {
+  const started = Date.now();
+  const browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    headless: true,
+    args: ['--no-sandbox', '--use-angle=swiftshader', '--enable-unsafe-swiftshader', '--ignore-gpu-blocklist',
+           '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run',
+           '--disable-quic'],
+  });
+  try {
+    const page = await browser.newPage({ viewport: { width: 1200, height: 900 } });
+    const errors = [], failed = [], remote = [];
+    page.on('console', (m) => { if (m.type() === 'error') errors.push(m.text()); });
+    page.on('pageerror', (e) => errors.push(e.message));
+    page.on('requestfailed', (r) => failed.push(r.url() + ': ' + (r.failure() ? r.failure().errorText : '?')));
+    page.on('request', (r) => { if (!/^(file|data|blob):/.test(r.url())) remote.push(r.url()); });
+    await page.goto(pathToFileURL(path.resolve(htmlPath)).href, { waitUntil: 'load' });
+
+    const fScore = (await page.textContent('#f-score')).trim();
+    assert.strictEqual(fScore, report.headline.f_score.toFixed(4), '#f-score');
+    const broken = await page.$$eval('img', (images) => images.filter((i) => !(i.naturalWidth > 0)).map((i) => i.src));
+    assert.deepStrictEqual(broken, [], 'pictures that did not load');
+
+    await page.waitForFunction(() => window.V2M_VIEWER_STATUS && window.V2M_VIEWER_STATUS !== 'loading', null,
+                               { timeout: 45000 });
+    const status = await page.evaluate(() => window.V2M_VIEWER_STATUS);
+    assert.strictEqual(status, 'ready', 'viewer status');
+    const canvas = await page.$('#viewer-canvas');
+    await canvas.scrollIntoViewIfNeeded();
+    const shot = await canvas.screenshot();
+    if (screenshotPath) fs.writeFileSync(screenshotPath, shot);
+    const stats = await pixelStats(page, shot);
+    // The background alone is one colour (std 0); the textured model gives tens of grey levels.
+    assert.ok(stats.std > 8, `the viewer's canvas looks blank: luminance std ${stats.std.toFixed(2)}`);
+
+    assert.deepStrictEqual(errors, [], 'console errors');
+    assert.deepStrictEqual(failed, [], 'failed requests');
+    assert.deepStrictEqual(remote, [], 'requests that leave the report folder');
+    console.log(`browser_test: viewer ready, canvas ${stats.width}x${stats.height} luminance std ${stats.std.toFixed(1)}, ` +
+                `F-score ${fScore}, ${((Date.now() - started) / 1000).toFixed(1)} s`);
+  } finally {
+    await browser.close();
+  }
+})().catch((error) => {
+  console.error('browser_test: ' + (error && error.stack ? error.stack : error));
+  process.exit(1);
+});

@@ -1,0 +1,73 @@
+// Checks a report against `video2mesh eval --json` run on the same files:
+//   node check_report.js WORK/report/report.json eval.json
+// The depth and mesh figures must equal eval's (the same library on the same
+// inputs, so to the last digit but for JSON's rounding), model.js must decode
+// to model/model.glb, and report.html's F-score must be report.json's.
+'use strict';
+const assert = require('assert');
+const fs = require('fs');
+const path = require('path');
+
+const [reportPath, evalPath] = process.argv.slice(2);
+const report = JSON.parse(fs.readFileSync(reportPath, 'utf8'));
+const evaluation = JSON.parse(fs.readFileSync(evalPath, 'utf8'));
+const dir = path.dirname(reportPath);
+let checked = 0;
+
+function close(actual, expected, what) {
+  assert.ok(typeof actual === 'number' && typeof expected === 'number', what + ': not numbers');
+  assert.ok(Math.abs(actual - expected) <= 1e-12 * Math.max(1, Math.abs(expected)),
+            `${what}: report ${actual}, eval ${expected}`);
+  ++checked;
+}
+
+function compareDepthStats(r, e, what) {
+  close(r.density, e.density, what + ' density');
+  for (const key of ['median', 'mean', 'rms', 'p90']) close(r.relative_error[key], e.relative_error[key], `${what} relative error ${key}`);
+  assert.strictEqual(r.within.length, e.within.length);
+  r.within.forEach((w, i) => close(w.of_truth, e.within[i].of_truth, `${what} within ${w.tolerance}`));
+  assert.strictEqual(r.valid_pixels, e.valid_pixels, what + ' valid pixels');
+}
+
+// Depth: eval counts every ground-truth frame; in this workspace each has a depth map.
+const depth = report.evaluation.depth;
+assert.deepStrictEqual(depth.truths_without_estimate, []);
+assert.strictEqual(depth.frames.length, evaluation.depth.frames.length);
+compareDepthStats(depth.summary.all, evaluation.depth.summary.all, 'all frames');
+assert.strictEqual(depth.summary.regions.length, evaluation.depth.summary.regions.length);
+depth.summary.regions.forEach((r, i) => compareDepthStats(r, evaluation.depth.summary.regions[i], 'region ' + r.name));
+for (const key of ['bad', 'bad_tolerant']) assert.strictEqual(depth.summary.label_metrics[key], evaluation.depth.summary.label_metrics[key], 'N_B ' + key);
+close(depth.summary.label_metrics.bad_permille, evaluation.depth.summary.label_metrics.bad_permille, 'N_B permille');
+for (const frame of depth.frames) {
+  const peer = evaluation.depth.frames.find((f) => f.frame === frame.frame);
+  assert.ok(peer, 'eval has no frame ' + frame.frame);
+  compareDepthStats(frame.all, peer.all, 'frame ' + frame.frame);
+  assert.strictEqual(frame.all.n_b.bad, peer.all.n_b.bad, 'frame ' + frame.frame + ' N_B');
+  assert.ok(fs.statSync(path.join(dir, frame.error_image)).size > 0);
+}
+
+// Mesh.
+const mesh = report.evaluation.mesh, peer = evaluation.surface;
+close(mesh.scene_diagonal, peer.scene_diagonal, 'scene diagonal');
+assert.strictEqual(mesh.scores.length, peer.scores.length);
+mesh.scores.forEach((s, i) => {
+  for (const key of ['tolerance', 'precision', 'recall', 'f_score']) close(s[key], peer.scores[i][key], `tau ${i} ${key}`);
+});
+for (const side of ['accuracy', 'completeness'])
+  for (const key of ['mean', 'median', 'p90']) close(mesh[side].distances[key], peer[side].distances[key], `${side} ${key}`);
+close(report.headline.f_score, peer.scores[peer.scores.length - 1].f_score, 'headline F (0.5 %)');
+
+// The viewer's inputs.
+if (report.viewer.script) {
+  const script = fs.readFileSync(path.join(dir, 'model.js'), 'utf8');
+  const match = /window\.V2M_MODEL_GLB_BASE64 = "([A-Za-z0-9+/=]*)";/.exec(script);
+  assert.ok(match, 'model.js sets no V2M_MODEL_GLB_BASE64');
+  const glb = fs.readFileSync(path.join(dir, '..', report.model.glb));
+  assert.ok(Buffer.from(match[1], 'base64').equals(glb), 'model.js does not decode to ' + report.model.glb);
+  assert.ok(fs.statSync(path.join(dir, 'viewer.js')).size > 100000, 'viewer.js is not the three.js bundle');
+}
+const html = fs.readFileSync(path.join(dir, 'report.html'), 'utf8');
+const shown = /id="f-score">([0-9.]+)</.exec(html);
+assert.ok(shown, 'report.html has no #f-score');
+assert.strictEqual(shown[1], report.headline.f_score.toFixed(4));
+console.log(`check_report: ${checked} figures equal to video2mesh eval's; F-score ${shown[1]}`);
