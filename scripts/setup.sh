@@ -17,8 +17,9 @@ PACKAGES=(cmake ninja-build ccache g++ pkg-config
           libcgal-dev libgmp-dev libmpfr-dev libembree-dev
           libtinygltf-dev libassimp-dev)
 # Peers: COLMAP (interoperability), OpenCV's Python bindings and Open3D
-# (benchmark baselines), opencv-doc (the Middlebury Aloe pair).
-PEERS=(colmap python3-opencv python3-open3d opencv-doc)
+# (benchmark baselines), opencv-doc (the Middlebury Aloe pair), chromium
+# (the report's headless browser test).
+PEERS=(colmap python3-opencv python3-open3d opencv-doc chromium)
 
 peers=0
 build=1

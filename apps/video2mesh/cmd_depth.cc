@@ -11,16 +11,8 @@
 //                                times, neighbour agreement
 #include "commands.h"
 
-#include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
-#include "v2m/core/logging.h"
-#include "v2m/core/progress.h"
-#include "v2m/dense/depth_consistency.h"
-#include "v2m/dense/multiview_input.h"
-#include "v2m/io/depth_io.h"
-#include "v2m/io/ply.h"
-
-#include <nlohmann/json.hpp>
+#include "v2m/dense/depth_job.h"
 
 #include <cstdio>
 #include <memory>
@@ -28,9 +20,6 @@
 namespace v2m::cli {
 
 namespace {
-
-namespace fs = std::filesystem;
-using nlohmann::json;
 
 struct DepthCliOptions {
   std::string images, poses, out, frames = "all", method = "sgm", cost = "sad", prior = "on", consistency = "report",
@@ -41,58 +30,15 @@ struct DepthCliOptions {
   dense::MultiViewOptions o;
 };
 
-PointCloud DensePoints(const DepthMap& depth, const Mat34d& P, const cv::Mat& image) {
-  const ReferenceView ref(P);
-  PointCloud cloud;
-  for (int y = 0; y < depth.height(); ++y)
-    for (int x = 0; x < depth.width(); ++x) {
-      const float d = depth.at(x, y);
-      if (!(d > 0)) continue;
-      cloud.positions.push_back(ref.BackProject(Vec2d(x, y), d).cast<float>());
-      const cv::Vec3b c = image.at<cv::Vec3b>(y, x);
-      cloud.colors.emplace_back(c[2], c[1], c[0]);
-      cloud.confidences.push_back(depth.confidence_at(x, y));
-    }
-  return cloud;
-}
-
-void WriteOutputs(const fs::path& out, const std::string& stem, const DepthMap& depth, const Mat34d& P,
-                  const cv::Mat& image, bool points) {
-  io::WriteDepthMap(out / "depth" / (stem + ".depth.bin"), depth);
-  io::WriteConfidenceMap(out / "depth" / (stem + ".conf.bin"), depth);
-  fs::create_directories(out / "preview");
-  io::WriteDepthPreview(out / "preview" / (stem + ".png"), depth);
-  if (points) {
-    fs::create_directories(out / "points");
-    io::WritePly(out / "points" / (stem + ".ply"), DensePoints(depth, P, image));
-  }
-}
-
-json FrameJson(const std::string& stem, const dense::MultiViewResult& r, const std::vector<std::string>& stems) {
-  json n = json::array();
-  for (int k : r.subsequence.neighbours) n.push_back(stems[k]);
-  return {{"frame", stem},
-          {"neighbours", n},
-          {"d_min", r.range.d_min},
-          {"d_max", r.range.d_max},
-          {"range_from_points", r.range.from_points},
-          {"sparse_points", r.sparse_points},
-          {"labels", r.S + 1},
-          {"p1", r.p1},
-          {"p2", r.p2},
-          {"triangles", r.triangles},
-          {"consistent_triangles", r.consistent_triangles},
-          {"corrected_triangles", r.corrected_triangles},
-          {"snapped_pixels", r.snapped_pixels},
-          {"density", r.depth.Density()},
-          {"peak_bytes", r.peak_bytes},
-          {"seconds", {{"sweep", r.seconds_sweep}, {"prior", r.seconds_prior}, {"optimise", r.seconds_optimise},
-                       {"total", r.seconds_total}}},
-          {"warnings", r.warnings}};
-}
-
 void Run(const DepthCliOptions& c) {
-  dense::MultiViewOptions o = c.o;
+  dense::DepthJobOptions job;
+  job.images = c.images;
+  job.poses = c.poses;
+  job.frames = c.frames;
+  job.tolerance = c.tolerance;
+  job.consistency = dense::ParseConsistencyMode(c.consistency);
+  dense::MultiViewOptions& o = job.multiview;
+  o = c.o;
   o.method = dense::ParseMultiViewMethod(c.method);
   o.sweep.cost = dense::ParseSweepCost(c.cost);
   o.sweep.window = c.window;
@@ -101,8 +47,6 @@ void Run(const DepthCliOptions& c) {
   o.labels = c.labels;
   if (c.prior != "on" && c.prior != "off") throw InvalidArgument("--prior must be on or off");
   o.prior = c.prior == "on";
-  if (c.consistency != "off" && c.consistency != "report" && c.consistency != "filter")
-    throw InvalidArgument("--consistency must be off, report or filter");
   if (!c.range.empty()) {
     double a = 0, b = 0;
     char colon = 0, extra = 0;
@@ -110,53 +54,7 @@ void Run(const DepthCliOptions& c) {
       throw InvalidArgument("--depth-range '" + c.range + "': expected MIN:MAX");
     o.depth_range = std::make_pair(a, b);
   }
-  o.Check();
-  const dense::LoadedSequence seq = dense::LoadSequence(c.images, c.poses);
-  const std::vector<int> frames = dense::ParseFrameList(c.frames, seq.stems);
-  const fs::path out = c.out;
-  std::vector<DepthMap> depth(seq.stems.size());
-  std::vector<std::vector<int>> neighbours(seq.stems.size());
-  json report = json::array();
-  Progress progress("depth", static_cast<std::int64_t>(frames.size()));
-  for (int f : frames) {
-    const dense::MultiViewResult r = dense::ComputeDepthMap(seq.input, f, o);
-    for (const std::string& w : r.warnings) V2M_LOG_WARN("{}", w);
-    V2M_LOG_INFO("depth {}: {} neighbours, depths [{:.4g}, {:.4g}], {} labels, density {:.1f} %, {:.2f} s",
-                 seq.stems[f], r.subsequence.neighbours.size(), r.range.d_min, r.range.d_max, r.S + 1,
-                 100 * r.depth.Density(), r.seconds_total);
-    WriteOutputs(out, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f], !c.no_points);
-    report.push_back(FrameJson(seq.stems[f], r, seq.stems));
-    depth[f] = r.depth;
-    neighbours[f] = r.subsequence.neighbours;
-    progress.Advance();
-  }
-  progress.Finish();
-  if (c.consistency != "off") {
-    long long checks = 0, agreements = 0;
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      const int f = frames[i];
-      std::vector<dense::NeighbourDepth> n;
-      for (int k : neighbours[f])
-        if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
-      if (n.empty()) continue;
-      std::vector<std::uint8_t> agree, checked;
-      const dense::AgreementStats s = dense::NeighbourAgreement(depth[f], seq.input.frames[f].P, n, c.tolerance, &agree, &checked);
-      checks += s.pair_checks, agreements += s.pair_agreements;
-      report[i]["agreement"] = {{"tolerance", c.tolerance}, {"pair_checks", s.pair_checks},
-                                {"pair_agreements", s.pair_agreements}, {"fraction", s.Fraction()},
-                                {"pixels_checked", s.checked}, {"pixels_confirmed", s.agreed}};
-      if (c.consistency == "filter") {
-        DepthMap filtered = depth[f];
-        report[i]["agreement"]["removed"] = dense::RemoveUnconfirmed(filtered, agree, checked);
-        WriteOutputs(out, seq.stems[f], filtered, seq.input.frames[f].P, seq.input.images[f], !c.no_points);
-      }
-    }
-    if (checks)
-      V2M_LOG_INFO("depth: {:.2f} % of {} (pixel, neighbour) checks agree within {:g} %", 100.0 * agreements / checks,
-                   checks, 100 * c.tolerance);
-  }
-  const std::string text = report.dump(1);
-  WriteFileAtomically(out / "depth.json", [&](std::ostream& s) { s << text << '\n'; }, false);
+  dense::RunDepthJob(job, dense::DepthJobLayout::Separate(c.out, !c.no_points));
 }
 
 }  // namespace

@@ -3,15 +3,8 @@
 // PLY into one folder, with a summary in DIR/texture.json.
 #include "commands.h"
 
-#include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
-#include "v2m/core/logging.h"
-#include "v2m/io/ply.h"
-#include "v2m/texture/model_writer.h"
-#include "v2m/texture/texture_view.h"
-#include "v2m/texture/texturing.h"
-
-#include <nlohmann/json.hpp>
+#include "v2m/texture/texture_job.h"
 
 #include <cstdio>
 #include <memory>
@@ -31,30 +24,6 @@ bool ParseOnOff(const std::string& text, const char* flag) {
   if (text == "on") return true;
   if (text == "off") return false;
   throw InvalidArgument(std::string(flag) + " '" + text + "': expected on or off");
-}
-
-nlohmann::json Summary(const texture::TexturedModel& m, const texture::TextureOptions& o, std::size_t views) {
-  const texture::TexturingStats& s = m.stats;
-  return {{"views", views},
-          {"method", texture::ToString(o.selection.method)},
-          {"color_adjust", o.color.enabled},
-          {"faces", {{"input", s.visibility.input_faces}, {"output", m.mesh.faces.size()},
-                     {"textured", s.textured_faces}, {"untextured", s.untextured_faces},
-                     {"seen_wholly", s.visibility.wholly_seen}, {"seen_in_part", s.visibility.partly_seen},
-                     {"unseen", s.visibility.unseen}}},
-          {"visibility", {{"rays", s.visibility.rays}, {"candidates", s.visibility.candidates},
-                          {"rejected_occluded", s.visibility.rejected_occluded},
-                          {"rejected_depth", s.visibility.rejected_depth},
-                          {"rejected_photo", s.visibility.rejected_photo}, {"seconds", s.visibility.seconds}}},
-          {"labeling", {{"patches", s.labeling.patches}, {"seam_edges", s.labeling.seam_edges},
-                        {"seam_length_px", s.labeling.seam_length_px}, {"energy", s.labeling.energy},
-                        {"initial_energy", s.labeling.initial_energy}, {"seconds", s.labeling.seconds}}},
-          {"color", {{"seam_rms_before", s.color.seam_rms_before}, {"seam_rms_after", s.color.seam_rms_after},
-                     {"iterations", s.color.iterations}, {"seconds", s.color.seconds}}},
-          {"atlas", {{"pages", s.atlas.pages}, {"patches", s.atlas.patches}, {"page_texels", s.atlas.page_texels},
-                     {"patch_texels", s.atlas.patch_texels}, {"seconds", s.atlas.seconds}}},
-          {"estimated_peak_bytes", s.estimated_peak_bytes},
-          {"seconds", s.seconds}};
 }
 
 }  // namespace
@@ -90,24 +59,11 @@ Command RegisterTexture(CLI::App& app) {
     o.color.enabled = ParseOnOff(c->color_adjust, "--color-adjust");
     o.untextured = texture::ParseUntexturedMode(c->untextured);
     o.Check();
-    if (fs::exists(c->out) && !fs::is_directory(c->out)) throw IoError(c->out + ": exists and is not a folder");
-    const TriangleMesh mesh = io::ReadPly(c->mesh);
-    if (mesh.faces.empty()) throw GeometryError(c->mesh + ": the mesh has no faces");
-    const std::vector<texture::TextureView> views = texture::LoadViews(c->images, c->poses, c->depth);
-    const texture::TexturedModel model = texture::TextureMesh(mesh, views, o);
-    const texture::ModelFiles files =
-        texture::WriteTexturedModel(c->out, model, o.untextured == texture::UntexturedMode::kVertexColors);
-    const nlohmann::json summary = Summary(model, o, views.size());
-    WriteFileAtomically(fs::path(c->out) / "texture.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; },
-                        false);
-    const texture::TexturingStats& s = model.stats;
-    std::printf("textured %zu of %zu faces (%zu input faces) from %zu views, %s selection, colour adjustment %s\n",
-                s.textured_faces, model.mesh.faces.size(), s.visibility.input_faces, views.size(),
-                texture::ToString(o.selection.method), o.color.enabled ? "on" : "off");
-    std::printf("  %zu patches, %zu seam edges; %zu atlas pages (%.1f Mtexels); %.2f s\n", s.labeling.patches,
-                s.labeling.seam_edges, s.atlas.pages, s.atlas.page_texels / 1e6, s.seconds);
-    std::printf("  wrote %s, %s, %s\n", files.obj.string().c_str(), files.glb.string().c_str(),
-                files.ply.string().c_str());
+    const nlohmann::json summary = texture::RunTextureJob({c->mesh, c->images, c->poses, c->depth, o}, c->out);
+    texture::PrintTextureSummary(summary, stdout);
+    const fs::path out = c->out;
+    std::printf("  wrote %s, %s, %s\n", (out / "model.obj").string().c_str(), (out / "model.glb").string().c_str(),
+                (out / "model.ply").string().c_str());
   };
 }
 

@@ -1,0 +1,152 @@
+#include "v2m/dense/depth_job.h"
+
+#include "v2m/core/atomic_file.h"
+#include "v2m/core/error.h"
+#include "v2m/core/logging.h"
+#include "v2m/core/progress.h"
+#include "v2m/core/projection.h"
+#include "v2m/dense/depth_consistency.h"
+#include "v2m/dense/multiview_input.h"
+#include "v2m/io/depth_io.h"
+#include "v2m/io/ply.h"
+
+namespace v2m::dense {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+ConsistencyMode ParseConsistencyMode(const std::string& text) {
+  if (text == "off") return ConsistencyMode::kOff;
+  if (text == "report") return ConsistencyMode::kReport;
+  if (text == "filter") return ConsistencyMode::kFilter;
+  throw InvalidArgument("consistency '" + text + "': expected off, report or filter");
+}
+
+const char* ToString(ConsistencyMode mode) {
+  switch (mode) {
+    case ConsistencyMode::kOff: return "off";
+    case ConsistencyMode::kReport: return "report";
+    case ConsistencyMode::kFilter: return "filter";
+  }
+  return "?";
+}
+
+DepthJobLayout DepthJobLayout::Separate(const fs::path& out, bool points) {
+  return {out / "depth", out / "preview", points ? out / "points" : fs::path(), out / "depth.json"};
+}
+
+DepthJobLayout DepthJobLayout::Flat(const fs::path& dir) { return {dir, dir, {}, dir / "depth.json"}; }
+
+namespace {
+
+PointCloud DensePoints(const DepthMap& depth, const Mat34d& P, const cv::Mat& image) {
+  const ReferenceView ref(P);
+  PointCloud cloud;
+  for (int y = 0; y < depth.height(); ++y)
+    for (int x = 0; x < depth.width(); ++x) {
+      const float d = depth.at(x, y);
+      if (!(d > 0)) continue;
+      cloud.positions.push_back(ref.BackProject(Vec2d(x, y), d).cast<float>());
+      const cv::Vec3b c = image.at<cv::Vec3b>(y, x);
+      cloud.colors.emplace_back(c[2], c[1], c[0]);
+      cloud.confidences.push_back(depth.confidence_at(x, y));
+    }
+  return cloud;
+}
+
+void WriteOutputs(const DepthJobLayout& layout, const std::string& stem, const DepthMap& depth, const Mat34d& P,
+                  const cv::Mat& image) {
+  fs::create_directories(layout.depth_dir);
+  io::WriteDepthMap(layout.depth_dir / (stem + ".depth.bin"), depth);
+  io::WriteConfidenceMap(layout.depth_dir / (stem + ".conf.bin"), depth);
+  fs::create_directories(layout.preview_dir);
+  io::WriteDepthPreview(layout.preview_dir / (stem + ".png"), depth);
+  if (!layout.points_dir.empty()) {
+    fs::create_directories(layout.points_dir);
+    io::WritePly(layout.points_dir / (stem + ".ply"), DensePoints(depth, P, image));
+  }
+}
+
+json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vector<std::string>& stems) {
+  json n = json::array();
+  for (int k : r.subsequence.neighbours) n.push_back(stems[k]);
+  return {{"frame", stem},
+          {"neighbours", n},
+          {"d_min", r.range.d_min},
+          {"d_max", r.range.d_max},
+          {"range_from_points", r.range.from_points},
+          {"sparse_points", r.sparse_points},
+          {"labels", r.S + 1},
+          {"p1", r.p1},
+          {"p2", r.p2},
+          {"triangles", r.triangles},
+          {"consistent_triangles", r.consistent_triangles},
+          {"corrected_triangles", r.corrected_triangles},
+          {"snapped_pixels", r.snapped_pixels},
+          {"density", r.depth.Density()},
+          {"peak_bytes", r.peak_bytes},
+          {"seconds", {{"sweep", r.seconds_sweep}, {"prior", r.seconds_prior}, {"optimise", r.seconds_optimise},
+                       {"total", r.seconds_total}}},
+          {"warnings", r.warnings}};
+}
+
+// Agreement of every reference frame with its neighbours' depth maps of this
+// run; with kFilter, rewrites the maps without the unconfirmed pixels.
+void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, const LoadedSequence& seq,
+                      const std::vector<int>& frames, const std::vector<DepthMap>& depth,
+                      const std::vector<std::vector<int>>& neighbours, json& summary) {
+  long long checks = 0, agreements = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const int f = frames[i];
+    std::vector<NeighbourDepth> n;
+    for (int k : neighbours[f])
+      if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
+    if (n.empty()) continue;
+    std::vector<std::uint8_t> agree, checked;
+    const AgreementStats s = NeighbourAgreement(depth[f], seq.input.frames[f].P, n, o.tolerance, &agree, &checked);
+    checks += s.pair_checks, agreements += s.pair_agreements;
+    summary[i]["agreement"] = {{"tolerance", o.tolerance}, {"pair_checks", s.pair_checks},
+                               {"pair_agreements", s.pair_agreements}, {"fraction", s.Fraction()},
+                               {"pixels_checked", s.checked}, {"pixels_confirmed", s.agreed}};
+    if (o.consistency == ConsistencyMode::kFilter) {
+      DepthMap filtered = depth[f];
+      summary[i]["agreement"]["removed"] = RemoveUnconfirmed(filtered, agree, checked);
+      WriteOutputs(layout, seq.stems[f], filtered, seq.input.frames[f].P, seq.input.images[f]);
+    }
+  }
+  if (checks)
+    V2M_LOG_INFO("depth: {:.2f} % of {} (pixel, neighbour) checks agree within {:g} %", 100.0 * agreements / checks,
+                 checks, 100 * o.tolerance);
+}
+
+}  // namespace
+
+json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
+  o.multiview.Check();
+  if (!(o.tolerance > 0)) throw InvalidArgument("depth: the consistency tolerance must be > 0");
+  const LoadedSequence seq = LoadSequence(o.images, o.poses);
+  const std::vector<int> frames = ParseFrameList(o.frames, seq.stems);
+  std::vector<DepthMap> depth(seq.stems.size());
+  std::vector<std::vector<int>> neighbours(seq.stems.size());
+  json summary = json::array();
+  Progress progress("depth", static_cast<std::int64_t>(frames.size()));
+  for (int f : frames) {
+    const MultiViewResult r = ComputeDepthMap(seq.input, f, o.multiview);
+    for (const std::string& w : r.warnings) V2M_LOG_WARN("{}", w);
+    V2M_LOG_INFO("depth {}: {} neighbours, depths [{:.4g}, {:.4g}], {} labels, density {:.1f} %, {:.2f} s",
+                 seq.stems[f], r.subsequence.neighbours.size(), r.range.d_min, r.range.d_max, r.S + 1,
+                 100 * r.depth.Density(), r.seconds_total);
+    WriteOutputs(layout, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f]);
+    summary.push_back(FrameJson(seq.stems[f], r, seq.stems));
+    depth[f] = r.depth;
+    neighbours[f] = r.subsequence.neighbours;
+    progress.Advance();
+  }
+  progress.Finish();
+  if (o.consistency != ConsistencyMode::kOff) CheckConsistency(o, layout, seq, frames, depth, neighbours, summary);
+  const std::string text = summary.dump(1);
+  WriteFileAtomically(layout.summary, [&](std::ostream& s) { s << text << '\n'; }, false);
+  return summary;
+}
+
+}  // namespace v2m::dense

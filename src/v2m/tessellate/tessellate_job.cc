@@ -1,0 +1,236 @@
+#include "v2m/tessellate/tessellate_job.h"
+
+#include "v2m/core/atomic_file.h"
+#include "v2m/core/error.h"
+#include "v2m/core/logging.h"
+#include "v2m/core/progress.h"
+#include "v2m/io/depth_io.h"
+#include "v2m/io/image_io.h"
+#include "v2m/io/ply.h"
+#include "v2m/io/pose_source.h"
+#include "v2m/tessellate/duplication.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <set>
+
+namespace v2m::tessellate {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// <stem>.depth.bin, else <stem>.pfm, else <stem>.bin in `dir`; empty when none.
+fs::path DepthFileFor(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".depth.bin", ".pfm", ".bin"})
+    if (fs::exists(dir / (stem + ext))) return dir / (stem + ext);
+  return {};
+}
+
+fs::path ConfidenceFileFor(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".conf.bin", ".conf.pfm"})
+    if (fs::exists(dir / (stem + ext))) return dir / (stem + ext);
+  return {};
+}
+
+std::string StemOfDepthFile(const std::string& name) {
+  for (const char* ext : {".depth.bin", ".conf.bin", ".conf.pfm", ".pfm", ".bin"}) {
+    const std::string e = ext;
+    if (name.size() > e.size() && name.compare(name.size() - e.size(), e.size(), e) == 0)
+      return name.substr(0, name.size() - e.size());
+  }
+  return {};
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v.size() % 2 ? v[v.size() / 2] : 0.5 * (v[v.size() / 2 - 1] + v[v.size() / 2]);
+}
+
+std::string Stem(const SparseImage& image) { return fs::path(image.name).stem().string(); }
+
+// The posed images in natural order of their names, with their cameras.
+struct PosedSequence {
+  std::vector<SparseImage> images;
+  std::vector<Camera> cameras;
+};
+
+PosedSequence LoadPosedSequence(const TessellateJobOptions& o) {
+  const SparseModel model = io::LoadPoses(io::PoseSource::Parse(o.poses), o.images);
+  PosedSequence seq;
+  for (const auto& [id, image] : model.images) seq.images.push_back(image);
+  if (seq.images.empty()) throw InvalidArgument("--poses " + o.poses + ": no posed images");
+  std::sort(seq.images.begin(), seq.images.end(),
+            [](const SparseImage& a, const SparseImage& b) { return io::NaturalLess(a.name, b.name); });
+  for (const SparseImage& image : seq.images) seq.cameras.push_back(model.CameraOf(image.id));
+  return seq;
+}
+
+// The reference frames' indices; every one must have a depth map. Warns about
+// depth maps without a posed image.
+std::vector<int> ReferenceFrames(const TessellateJobOptions& o, const PosedSequence& seq) {
+  std::set<std::string> depth_stems;
+  for (const auto& entry : fs::directory_iterator(o.depth)) {
+    const std::string name = entry.path().filename().string();
+    if (name.find(".conf.") != std::string::npos) continue;
+    const std::string stem = StemOfDepthFile(name);
+    if (!stem.empty()) depth_stems.insert(stem);
+  }
+  if (depth_stems.empty())
+    throw IoError("--depth " + o.depth.string() + ": no depth maps (<stem>.depth.bin or <stem>.pfm)");
+  std::vector<int> reference;
+  for (int i = o.first; i < static_cast<int>(seq.images.size()); i += o.every) {
+    if (o.max_frames >= 0 && static_cast<int>(reference.size()) >= o.max_frames) break;
+    reference.push_back(i);
+  }
+  if (reference.empty())
+    throw InvalidArgument("--first " + std::to_string(o.first) + ": the sequence has only " +
+                          std::to_string(seq.images.size()) + " posed images");
+  for (int i : reference) {
+    const std::string stem = Stem(seq.images[i]);
+    if (DepthFileFor(o.depth, stem).empty())
+      throw IoError("--depth " + o.depth.string() + ": no depth map for frame " + seq.images[i].name +
+                    " (looked for " + stem + ".depth.bin, " + stem + ".pfm); the folder has " +
+                    std::to_string(depth_stems.size()) + " depth maps for " + std::to_string(seq.images.size()) +
+                    " posed images");
+  }
+  std::set<std::string> posed_stems;
+  for (const SparseImage& image : seq.images) posed_stems.insert(Stem(image));
+  std::size_t unposed = 0;
+  for (const std::string& s : depth_stems) unposed += !posed_stems.count(s);
+  if (unposed)
+    V2M_LOG_WARN("tessellate: {} of the {} depth maps in {} have no posed image (ignored)", unposed, depth_stems.size(),
+                 o.depth.string());
+  return reference;
+}
+
+std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }
+
+ReferenceFrame LoadReferenceFrame(const TessellateJobOptions& o, const PosedSequence& seq, int i) {
+  const SparseImage& image = seq.images[i];
+  ReferenceFrame frame;
+  frame.name = Stem(image);
+  frame.index = i;
+  frame.camera = seq.cameras[i];
+  const fs::path depth_path = DepthFileFor(o.depth, frame.name);
+  frame.depth = io::ReadDepthMap(depth_path);
+  const fs::path conf_path = ConfidenceFileFor(o.depth, frame.name);
+  if (!conf_path.empty()) io::ReadConfidenceInto(conf_path, frame.depth);
+  const int W = frame.camera.intrinsics.width, H = frame.camera.intrinsics.height;
+  if (frame.depth.width() != W || frame.depth.height() != H)
+    throw FormatError(depth_path.string() + ": the depth map is " + SizeText(frame.depth.width(), frame.depth.height()) +
+                      " but the camera of " + image.name + " is " + SizeText(W, H));
+  const fs::path image_path = o.images / image.name;
+  frame.image = io::ReadImage(image_path);
+  if (frame.image.cols != W || frame.image.rows != H)
+    throw FormatError(image_path.string() + ": the image is " + SizeText(frame.image.cols, frame.image.rows) +
+                      " but its camera " + SizeText(W, H));
+  return frame;
+}
+
+json DuplicationJson(const FusedModel& fused, const std::vector<double>& tolerances) {
+  json dup = json::array();
+  for (double tau : tolerances) {
+    DuplicationOptions d;
+    d.tolerance = tau;
+    const DuplicationResult dr = MeasureDuplicatedSurface(fused.mesh, fused.face_frame, d);
+    dup.push_back({{"tolerance", tau}, {"fraction", dr.duplicated_fraction}, {"mean_layers", dr.mean_layers},
+                   {"samples", dr.samples}, {"duplicated", dr.duplicated}});
+  }
+  return dup;
+}
+
+json SummaryJson(const TessellateJobOptions& o, const PosedSequence& seq, const FusedModel& fused) {
+  std::vector<double> step, rtdqt, surface;
+  for (const FrameReport& r : fused.frames)
+    if (!r.skipped) {
+      step.push_back(r.rtdqt_seconds + r.fusion_seconds);
+      rtdqt.push_back(r.rtdqt_seconds);
+      surface.push_back(static_cast<double>(r.surface));
+    }
+  json frames = json::array();
+  for (const FrameReport& r : fused.frames) frames.push_back(ToJson(r));
+  json summary = {{"fusion", ToString(o.sequence.fusion)},
+                  {"depth", o.depth.string()},
+                  {"images", o.images.string()},
+                  {"poses", o.poses},
+                  {"reference_every", o.every},
+                  {"posed_images", seq.images.size()},
+                  {"totals", ToJson(fused.totals)},
+                  {"fused", {{"vertices", fused.mesh.vertices.size()}, {"faces", fused.mesh.faces.size()},
+                             {"area", fused.mesh.SurfaceArea()}}},
+                  {"pixels_per_frame", fused.frames.empty() ? 0 : fused.frames[0].pixels},
+                  {"median_triangles_per_frame", Median(surface)},
+                  {"median_step_s", Median(step)},
+                  {"median_rtdqt_s", Median(rtdqt)},
+                  {"frames", frames}};
+  if (!o.duplication.empty()) summary["duplicated_surface"] = DuplicationJson(fused, o.duplication);
+  return summary;
+}
+
+}  // namespace
+
+json RunTessellateJob(const TessellateJobOptions& o, const fs::path& out) {
+  o.sequence.Check();
+  if (o.every < 1) throw InvalidArgument("--every must be >= 1");
+  if (o.first < 0) throw InvalidArgument("--first must be >= 0");
+  for (double t : o.duplication)
+    if (!(t > 0)) throw InvalidArgument("--duplication: tolerances must be > 0");
+  if (!fs::is_directory(o.depth)) throw IoError("--depth " + o.depth.string() + ": not a folder");
+  if (!fs::is_directory(o.images)) throw IoError("--images " + o.images.string() + ": not a folder");
+  const PosedSequence seq = LoadPosedSequence(o);
+  const std::vector<int> reference = ReferenceFrames(o, seq);
+
+  SequenceFuser fuser(o.sequence, seq.cameras);
+  const io::PlyFormat format = o.ascii ? io::PlyFormat::kAscii : io::PlyFormat::kBinaryLittleEndian;
+  Progress progress("tessellate", static_cast<std::int64_t>(reference.size()));
+  for (int i : reference) {
+    const ReferenceFrame frame = LoadReferenceFrame(o, seq, i);
+    TriangleMesh frame_mesh;
+    cv::Mat fate_image;
+    const FrameReport r = fuser.AddFrame(frame, o.frame_meshes ? &frame_mesh : nullptr,
+                                         o.fate_images ? &fate_image : nullptr);
+    if (!fate_image.empty()) io::WriteImage(out / "frames" / (frame.name + ".fate.png"), fate_image);
+    if (r.skipped) V2M_LOG_WARN("tessellate: the depth map of {} has no depth at all (skipped)", frame.name);
+    else if (o.frame_meshes && !frame_mesh.empty()) io::WritePly(out / "frames" / (frame.name + ".ply"), frame_mesh, format);
+    progress.Advance();
+  }
+  progress.Finish();
+  const FusedModel fused = fuser.Finish();
+  if (fused.mesh.empty()) throw GeometryError("tessellate: the fused mesh is empty (no frame had usable depth)");
+  io::WritePly(out / "fused.ply", fused.mesh, format);
+  const json summary = SummaryJson(o, seq, fused);
+  WriteFileAtomically(out / "summary.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);
+  return summary;
+}
+
+void PrintTessellateSummary(const json& s, std::FILE* to) {
+  const json& t = s["totals"];
+  auto n = [&](const json& j, const char* key) { return j[key].get<long long>(); };
+  std::fprintf(to, "tessellate: %lld reference frames (%lld skipped), fusion %s\n", n(t, "frames"), n(t, "skipped"),
+               s["fusion"].get<std::string>().c_str());
+  std::fprintf(to, "  %-34s %lld (median %.0f per frame, %lld pixels per frame)\n", "triangles in (RTDQT surface)",
+               n(t, "triangles_in"), s["median_triangles_per_frame"].get<double>(), n(s, "pixels_per_frame"));
+  std::fprintf(to, "  %-34s %lld\n", "kept", n(t, "kept"));
+  std::fprintf(to, "  %-34s %lld redundant, %lld occluded, %lld unreliable, %lld uncertain\n", "removed",
+               n(t, "redundant"), n(t, "occluded"), n(t, "unreliable"), n(t, "uncertain"));
+  if (n(t, "fused_vertices") || n(t, "collapsed_faces"))
+    std::fprintf(to, "  %-34s %lld vertices fused, %lld faces collapsed\n", "vertex fusion", n(t, "fused_vertices"),
+                 n(t, "collapsed_faces"));
+  const json& f = s["fused"];
+  std::fprintf(to, "  %-34s %lld vertices, %lld faces, area %.6g\n", "fused mesh", n(f, "vertices"), n(f, "faces"),
+               f["area"].get<double>());
+  std::fprintf(to, "  %-34s %.4f s (RTDQT %.4f s), total %.3f s + final pass %.3f s\n", "time per frame (median)",
+               s["median_step_s"].get<double>(), s["median_rtdqt_s"].get<double>(),
+               t["rtdqt_s"].get<double>() + t["fusion_s"].get<double>(), t["finish_s"].get<double>());
+  for (const json& d : s.value("duplicated_surface", json::array()))
+    std::fprintf(to, "  %-34s %.4f of the area (%lld of %lld samples), mean layers %.3f\n",
+                 fmt::format("duplicated surface (tau {:.4g})", d["tolerance"].get<double>()).c_str(),
+                 d["fraction"].get<double>(), n(d, "duplicated"), n(d, "samples"), d["mean_layers"].get<double>());
+}
+
+}  // namespace v2m::tessellate
