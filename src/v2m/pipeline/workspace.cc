@@ -3,6 +3,13 @@
 #include "v2m/core/error.h"
 #include "v2m/pipeline/manifest.h"
 
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
 #include <algorithm>
 
 namespace v2m::pipeline {
@@ -30,6 +37,7 @@ Workspace Workspace::Open(const fs::path& root) {
   if (empty) {
     fs::create_directories(root, ec);
     if (ec) throw IoError(root.string() + ": cannot create the workspace folder: " + ec.message());
+    ws.Lock();
     WriteManifest(ws.manifest_path(), Manifest{});
     return ws;
   }
@@ -39,6 +47,7 @@ Workspace Workspace::Open(const fs::path& root) {
                 "choose a new or empty folder");
   }
   ReadManifest(ws.manifest_path());  // validates; FormatError naming the file
+  ws.Lock();  // before touching temporaries: they may be another live run's
   ws.RemoveStaleTemporaries();
   return ws;
 }
@@ -56,6 +65,30 @@ fs::path Workspace::temporary_folder(const std::string& name) const {
   hidden += folder(name).filename().string();
   hidden += kTemporarySuffix;
   return root_ / hidden;
+}
+
+void Workspace::Lock() {
+  const fs::path path = root_ / ".lock";
+  const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd < 0) throw IoError(path.string() + ": cannot open the workspace lock: " + std::strerror(errno));
+  if (::flock(fd, LOCK_EX | LOCK_NB) != 0) {
+    const int error = errno;
+    char pid[32] = {};
+    const ssize_t n = ::read(fd, pid, sizeof pid - 1);
+    ::close(fd);
+    if (error == EWOULDBLOCK)
+      throw Error(root_.string() + ": another video2mesh process (pid " + (n > 0 ? std::string(pid, n) : "?") +
+                  ") is using this workspace; wait for it or use another folder");
+    throw IoError(path.string() + ": cannot lock the workspace: " + std::strerror(error));
+  }
+  const std::string text = std::to_string(::getpid());
+  if (::ftruncate(fd, 0) != 0 || ::write(fd, text.data(), text.size()) != static_cast<ssize_t>(text.size())) {
+    // The pid is only for the message above; the lock itself is held.
+  }
+  lock_fd_ = std::shared_ptr<const int>(new int(fd), [](const int* p) {
+    ::close(*p);
+    delete p;
+  });
 }
 
 void Workspace::RemoveStaleTemporaries() const {

@@ -12,9 +12,13 @@
 //
 // Each stage owns exactly one of these folders; the stage runner builds it
 // under a temporary name and renames it into place when the stage succeeds.
+// WORK/.lock is held (flock) by the process that has the workspace open, so
+// two runs never write into one workspace; the kernel drops it when the
+// process dies, even by SIGKILL.
 #pragma once
 
 #include <filesystem>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -29,7 +33,9 @@ class Workspace {
   // is an empty folder. Throws v2m::Error naming WORK when it is a file, or a
   // non-empty folder without manifest.json (not a video2mesh workspace — we
   // never write into someone else's folder), and FormatError when its
-  // manifest is corrupt. Removes temporary stage folders left by a killed run.
+  // manifest is corrupt, and Error when another process holds the workspace.
+  // Removes temporary stage folders left by a killed run. Copies share the
+  // lock; it is released when the last copy goes.
   static Workspace Open(const std::filesystem::path& root);
 
   const std::filesystem::path& root() const { return root_; }
@@ -41,8 +47,10 @@ class Workspace {
 
  private:
   explicit Workspace(std::filesystem::path root) : root_(std::move(root)) {}
+  void Lock();
   void RemoveStaleTemporaries() const;
   std::filesystem::path root_;
+  std::shared_ptr<const int> lock_fd_;
 };
 
 }  // namespace v2m::pipeline

@@ -6,6 +6,11 @@
 
 #include <gtest/gtest.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <csignal>
+
 namespace v2m::pipeline {
 namespace {
 
@@ -20,8 +25,43 @@ TEST(Workspace, CreatesANewWorkspaceWithAnEmptyManifest) {
   EXPECT_TRUE(ReadManifest(ws.manifest_path()).stages.empty());
   EXPECT_EQ(ws.folder("depth"), dir / "work/depth");
   EXPECT_THROW(ws.folder("nonsense"), InvalidArgument);
-  // Reopening an existing workspace works.
+}
+
+TEST(Workspace, ReopensAnExistingWorkspaceOnceReleased) {
+  ScratchDir dir;
+  { const Workspace first = Workspace::Open(dir / "work"); }
   EXPECT_NO_THROW(Workspace::Open(dir / "work"));
+}
+
+TEST(Workspace, IsHeldByOneProcessUntilItDiesEvenBySigkill) {
+  ScratchDir dir;
+  { const Workspace create = Workspace::Open(dir / "work"); }
+  int ready[2];
+  ASSERT_EQ(pipe(ready), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // holds the workspace until killed
+    const Workspace held = Workspace::Open(dir / "work");
+    const char byte = 1;
+    if (write(ready[1], &byte, 1) != 1) _exit(3);
+    for (;;) pause();
+  }
+  char byte = 0;
+  ASSERT_EQ(read(ready[0], &byte, 1), 1);
+  try {
+    Workspace::Open(dir / "work");
+    ADD_FAILURE() << "opened a workspace another process holds";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("another video2mesh process (pid " + std::to_string(child)),
+              std::string::npos)
+        << e.what();
+  }
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  EXPECT_NO_THROW(Workspace::Open(dir / "work"));
+  close(ready[0]);
+  close(ready[1]);
 }
 
 TEST(Workspace, AnEmptyFolderBecomesAWorkspace) {
@@ -58,11 +98,15 @@ TEST(Workspace, CorruptManifestIsRefusedNamingIt) {
 
 TEST(Workspace, RemovesTemporaryFoldersOfAKilledRun) {
   ScratchDir dir;
-  Workspace ws = Workspace::Open(dir.path());
-  fs::create_directories(ws.temporary_folder("depth"));
-  WriteFileBytes(ws.temporary_folder("depth") / "half.depth.bin", "partial");
-  ws = Workspace::Open(dir.path());
-  EXPECT_FALSE(fs::exists(ws.temporary_folder("depth")));
+  fs::path temporary;
+  {
+    const Workspace killed = Workspace::Open(dir.path());
+    temporary = killed.temporary_folder("depth");
+    fs::create_directories(temporary);
+    WriteFileBytes(temporary / "half.depth.bin", "partial");
+  }
+  Workspace::Open(dir.path());
+  EXPECT_FALSE(fs::exists(temporary));
 }
 
 }  // namespace
