@@ -33,7 +33,7 @@ void WriteDataset(const fs::path& dir, const std::string& last_t = "-4") {
 std::string RunCli(const ScratchDir& dir, const std::string& args, int* status) {
   std::string output;
   *status = RunCommand(CliPath().string() + " run --images " + (dir / "images").string() + " --poses par:" +
-                           (dir / "poses_par.txt").string() + " --min-parallax 5 " + args + " 2>&1",
+                           (dir / "poses_par.txt").string() + " --min-parallax 5 --until sparse " + args + " 2>&1",
                        &output);
   return output;
 }
@@ -66,15 +66,78 @@ TEST(CliRun, RefusesAFolderThatIsNotAWorkspace) {
   EXPECT_FALSE(fs::exists(dir / "images/frames"));
 }
 
-TEST(CliRun, APoseWithNaNFailsWithStatus2AndLeavesNoSparseFolder) {
+// Bad input: status 2, a message naming the file and the problem, and no
+// workspace left behind (the poses are checked before any stage runs).
+void ExpectRefused(const ScratchDir& dir, const std::string& args, const std::string& message) {
+  int status = -1;
+  const std::string out = RunCli(dir, "--out " + (dir / "work").string() + " " + args, &status);
+  std::printf("%s", out.c_str());  // the message, for the log
+  EXPECT_EQ(status, 2) << out;
+  EXPECT_NE(out.find(message), std::string::npos) << out;
+  EXPECT_FALSE(fs::exists(dir / "work")) << out;
+}
+
+TEST(CliRun, APoseWithNaNIsRefused) {
   ScratchDir dir;
   WriteDataset(dir.path(), "nan");
+  ExpectRefused(dir, "", "poses_par.txt");
+}
+
+TEST(CliRun, ANonRotationIsRefused) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  std::string par = v2m::testing::ReadFileBytes(dir / "poses_par.txt");
+  const std::string rotation = " 1 0 0 0 1 0 0 0 1 ";
+  par.replace(par.rfind(rotation), rotation.size(), " 1 0 0 0 1 0 0 0 2 ");  // v5: det 2
+  WriteFileBytes(dir / "poses_par.txt", par);
+  ExpectRefused(dir, "", "v5.png");
+}
+
+TEST(CliRun, AMissingFrameIsRefused) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  fs::remove(dir / "images/v3.png");
+  ExpectRefused(dir, "", "v3.png");
+}
+
+TEST(CliRun, AnUnreadableImageIsRefused) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  WriteFileBytes(dir / "images/v3.png", "not a PNG");
+  ExpectRefused(dir, "", "v3.png: cannot decode");
+}
+
+TEST(CliRun, MorePosesThanFramesIsRefused) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  fs::remove(dir / "images/v5.png");
+  for (int i = 1; i <= 4; ++i) fs::rename(dir / ("images/v" + std::to_string(i) + ".png"), dir / ("images/f" + std::to_string(i) + ".png"));
+  ExpectRefused(dir, "", "cannot pair 5 poses with 4 images");
+}
+
+TEST(CliRun, AnEmptyImageFolderIsRefused) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  fs::remove_all(dir / "images");
+  fs::create_directories(dir / "images");
+  ExpectRefused(dir, "", "no images");
+}
+
+TEST(CliRun, AWorkspaceOfAnotherRunIsRefusedUnlessForced) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
   int status = -1;
-  const std::string out = RunCli(dir, "--out " + (dir / "work").string(), &status);
+  std::string out = RunCli(dir, "--out " + (dir / "work").string(), &status);
+  ASSERT_EQ(status, 0) << out;
+  fs::rename(dir / "images", dir / "other");  // the same frames under another path: other inputs
+  const std::string other = CliPath().string() + " run --images " + (dir / "other").string() +
+                            " --min-parallax 5 --until frames --out " + (dir / "work").string();
+  status = RunCommand(other + " 2>&1", &out);
   EXPECT_EQ(status, 2) << out;
-  EXPECT_NE(out.find("poses_par.txt"), std::string::npos) << out;
-  EXPECT_FALSE(fs::exists(dir / "work/sparse"));
-  EXPECT_TRUE(fs::exists(dir / "work/frames/v1.png"));  // the completed stage stays
+  EXPECT_NE(out.find("holds another run"), std::string::npos) << out;
+  EXPECT_NE(out.find("manifest.json"), std::string::npos) << out;
+  status = RunCommand(other + " --force 2>&1", &out);
+  EXPECT_EQ(status, 0) << out;
 }
 
 }  // namespace

@@ -1,17 +1,23 @@
-// `video2mesh run`: the resumable pipeline (src/v2m/pipeline). For now it runs
-// the stages that exist — frames (keyframes from images or a video) and,
-// when poses are given, sparse (their poses as a COLMAP text model); depth,
-// tessellation and texturing join as their stages land.
+// `video2mesh run`: the resumable pipeline (src/v2m/pipeline, docs/pipeline.md):
+// frames (keyframes from images or a video) → sparse (the given poses as a
+// COLMAP text model) → depth → tessellate (+ fusion) → model (texturing).
+// Without poses it stops after frames: structure from motion is not there yet.
 #include "commands.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
+#include "v2m/core/logging.h"
+#include "v2m/io/image_io.h"
 #include "v2m/io/pose_source.h"
 #include "v2m/pipeline/frames_stage.h"
+#include "v2m/pipeline/reconstruction_stages.h"
+#include "v2m/pipeline/run_config.h"
 #include "v2m/pipeline/sparse_stage.h"
 #include "v2m/pipeline/stage_runner.h"
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 namespace v2m::cli {
 
@@ -21,10 +27,10 @@ using nlohmann::json;
 namespace {
 
 struct RunCliOptions {
-  fs::path images, video, out;
-  std::string poses, from, until;
+  fs::path images, video, out, config;
+  std::string poses, from, until, preset = "default";
   bool force = false;
-  pipeline::KeyframeOptions keyframes;
+  std::optional<double> blur_ratio, min_parallax_px;  // override the config's keyframes section
 };
 
 const char* ActionName(pipeline::StageAction action) {
@@ -36,22 +42,64 @@ const char* ActionName(pipeline::StageAction action) {
   return "?";
 }
 
+json RunConfig(const RunCliOptions& o) {
+  json config = pipeline::LoadRunConfig(o.preset, o.config);
+  if (o.blur_ratio) config["keyframes"]["blur_ratio"] = *o.blur_ratio;
+  if (o.min_parallax_px) config["keyframes"]["min_parallax_px"] = *o.min_parallax_px;
+  return config;
+}
+
+// A workspace this run created and in which no stage completed holds only
+// the manifest of a failure: remove it, so bad input leaves nothing behind.
+void RemoveIfNothingCompleted(const fs::path& out) {
+  try {
+    for (const pipeline::StageRecord& r : pipeline::ReadManifest(out / "manifest.json").stages)
+      if (r.status == pipeline::StageStatus::kComplete) return;
+  } catch (const Error&) {
+  }
+  std::error_code ec;
+  fs::remove_all(out, ec);
+}
+
 void Run(const RunCliOptions& o) {
   if (o.images.empty() == o.video.empty()) throw InvalidArgument("run: give exactly one of --images and --video");
   if (!o.video.empty() && !o.poses.empty()) {
     throw InvalidArgument("run: --poses with --video is not supported yet (poses are paired with image files)");
   }
+  const json config = RunConfig(o);
+  const bool existed = fs::exists(o.out);
+  const pipeline::KeyframeOptions keyframes = pipeline::KeyframeOptionsFromJson(config["keyframes"]);
   json inputs = o.images.empty() ? json{{"video", fs::absolute(o.video).string()}}
                                  : json{{"images", fs::absolute(o.images).string()}};
   if (!o.poses.empty()) inputs["poses"] = o.poses;
-  pipeline::StageRunner runner(pipeline::Workspace::Open(o.out), inputs,
-                               {{"keyframes", pipeline::ToJson(o.keyframes)}});
-  runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, o.keyframes));
-  if (!o.poses.empty()) runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
-  for (const auto& outcome : runner.Run({o.from, o.until, o.force})) {
+  // Fail fast: poses that do not load or do not match the frames are
+  // reported before any stage runs (the sparse stage loads them again).
+  if (!o.images.empty()) io::ListImages(o.images);  // Error naming the folder when it holds no image
+  if (!o.poses.empty()) io::LoadPoses(io::PoseSource::Parse(o.poses), o.images);
+  pipeline::StageRunner runner(pipeline::Workspace::Open(o.out), inputs, {{"preset", o.preset}, {"config", config}});
+  runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, keyframes));
+  if (!o.poses.empty()) {
+    runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
+    runner.Add(pipeline::MakeDepthStage(config["depth"]));
+    runner.Add(pipeline::MakeTessellateStage(config["tessellate"], config["depth"]));
+    runner.Add(pipeline::MakeModelStage(config["texture"]));
+  } else {
+    V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
+  }
+  InstallInterruptHandler();
+  std::vector<pipeline::StageOutcome> outcomes;
+  try {
+    outcomes = runner.Run({o.from, o.until, o.force});
+  } catch (...) {
+    if (!existed) RemoveIfNothingCompleted(o.out);
+    throw;
+  }
+  for (const auto& outcome : outcomes) {
     std::printf("%-10s %-12s %s\n", outcome.name.c_str(), ActionName(outcome.action), outcome.reason.c_str());
   }
   std::printf("workspace: %s (manifest.json)\n", o.out.string().c_str());
+  if (!o.poses.empty() && fs::exists(o.out / "model" / "model.glb"))
+    std::printf("model: %s (also model.obj, model.ply)\n", (o.out / "model" / "model.glb").string().c_str());
 }
 
 }  // namespace
@@ -62,14 +110,16 @@ Command RegisterRun(CLI::App& app) {
   app.add_option("--video", o->video, "Video file (keyframes are selected from it)");
   app.add_option("--poses", o->poses, "Pose source: colmap:DIR, par:FILE or projmatrix:DIR (with --images)");
   app.add_option("--out", o->out, "Workspace folder (created; reruns resume)")->required();
-  app.add_option("--from", o->from, "Rerun from this stage (frames, sparse)");
+  app.add_option("--preset", o->preset, "Option preset: fast, default or quality")->capture_default_str();
+  app.add_option("--config", o->config, "JSON file overriding preset fields, by section (docs/pipeline.md)");
+  app.add_option("--from", o->from, "Rerun from this stage (frames, sparse, depth, tessellate, model)");
   app.add_option("--until", o->until, "Stop after this stage");
   app.add_flag("--force", o->force, "Reuse a workspace that holds another run's inputs");
-  app.add_option("--blur-ratio", o->keyframes.blur_ratio,
-                 "Drop frames whose sharpness is below this fraction of the median")->capture_default_str();
-  app.add_option("--min-parallax", o->keyframes.min_parallax_px,
-                 "Drop frames that moved less than this many pixels since the last keyframe")
-      ->capture_default_str();
+  app.add_option("--blur-ratio", o->blur_ratio,
+                 "Drop frames whose sharpness is below this fraction of the median (keyframes.blur_ratio)");
+  app.add_option("--min-parallax", o->min_parallax_px,
+                 "Drop frames that moved less than this many pixels since the last keyframe "
+                 "(keyframes.min_parallax_px)");
   return [o] { Run(*o); };
 }
 

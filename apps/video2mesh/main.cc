@@ -1,10 +1,12 @@
 // video2mesh: frames and poses in, textured 3D model out. This file holds
 // the global options and the mapping of failures onto exit statuses:
-//   0 success, 2 bad input (v2m::Error, a command-line error),
+//   0 success, 2 bad input (v2m::Error, a command-line error), 130 / 143
+//   interrupted by SIGINT / SIGTERM (core/interrupt.h; `run` resumes),
 //   1 internal failure (anything else).
 #include "commands.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
 #include "v2m/core/parallel.h"
 #include "v2m/core/progress.h"
@@ -43,7 +45,7 @@ int main(int argc, char** argv) {
   add("tessellate", "Mesh depth maps (RTDQT) and fuse them (LIFT or view-centred filtering)", v2m::cli::RegisterTessellate);
   add("depth", "Multi-view depth maps of reference frames (plane sweep, triangulation prior, SGM)",
       v2m::cli::RegisterDepth);
-  add("run", "Run the pipeline into a resumable workspace (so far: keyframes, given poses)",
+  add("run", "Frames + poses to a textured model, in a resumable workspace",
       v2m::cli::RegisterRun);
 
   try {
@@ -60,6 +62,9 @@ int main(int argc, char** argv) {
     for (auto& [sub, run] : commands)
       if (sub->parsed()) run();
     return 0;
+  } catch (const v2m::Interrupted& e) {
+    std::fprintf(stderr, "stopped: %s\n", e.what());
+    return 128 + e.signal();  // as the shell reports a process killed by that signal
   } catch (const v2m::Error& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

@@ -2,6 +2,7 @@
 
 #include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
 #include "v2m/core/progress.h"
 #include "v2m/core/projection.h"
@@ -125,7 +126,10 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
   o.multiview.Check();
   if (!(o.tolerance > 0)) throw InvalidArgument("depth: the consistency tolerance must be > 0");
   const LoadedSequence seq = LoadSequence(o.images, o.poses);
-  const std::vector<int> frames = ParseFrameList(o.frames, seq.stems);
+  if (o.every < 1) throw InvalidArgument("depth: every must be >= 1");
+  std::vector<int> frames;
+  const std::vector<int> listed = ParseFrameList(o.frames, seq.stems);
+  for (std::size_t i = 0; i < listed.size(); i += static_cast<std::size_t>(o.every)) frames.push_back(listed[i]);
   std::vector<DepthMap> depth(seq.stems.size());
   std::vector<std::vector<int>> neighbours(seq.stems.size());
   json summary = json::array();
@@ -141,6 +145,7 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
     depth[f] = r.depth;
     neighbours[f] = r.subsequence.neighbours;
     progress.Advance();
+    ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between frames
   }
   progress.Finish();
   if (o.consistency != ConsistencyMode::kOff) CheckConsistency(o, layout, seq, frames, depth, neighbours, summary);

@@ -23,6 +23,7 @@ struct DepthJobOptions {
   std::filesystem::path images;  // folder of the frames
   std::string poses;             // pose source (io/pose_source.h)
   std::string frames = "all";    // ParseFrameList syntax
+  int every = 1;                 // then keep every k-th of those frames (the 1st, the (k+1)-th, ...)
   MultiViewOptions multiview;
   ConsistencyMode consistency = ConsistencyMode::kReport;
   double tolerance = 0.01;  // relative depth tolerance of the agreement check

@@ -2,6 +2,7 @@
 
 #include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
 #include "v2m/core/progress.h"
 #include "v2m/io/depth_io.h"
@@ -198,6 +199,7 @@ json RunTessellateJob(const TessellateJobOptions& o, const fs::path& out) {
     if (r.skipped) V2M_LOG_WARN("tessellate: the depth map of {} has no depth at all (skipped)", frame.name);
     else if (o.frame_meshes && !frame_mesh.empty()) io::WritePly(out / "frames" / (frame.name + ".ply"), frame_mesh, format);
     progress.Advance();
+    ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between frames
   }
   progress.Finish();
   const FusedModel fused = fuser.Finish();

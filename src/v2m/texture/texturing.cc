@@ -1,6 +1,7 @@
 #include "v2m/texture/texturing.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
 #include "v2m/texture/adjacency.h"
 #include "v2m/texture/ray_caster.h"
@@ -36,6 +37,7 @@ TexturedModel TextureMesh(const TriangleMesh& mesh, const std::vector<TextureVie
     st.visibility = visible.stats;
     model.mesh = std::move(visible.mesh);
     model.source_face = std::move(visible.source_face);
+    ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between steps
     const FaceAdjacency adjacency = BuildFaceAdjacency(model.mesh);
     Labeling labeling = SelectViews(model.mesh, visible.candidates, adjacency, views.size(), options.selection);
     st.labeling = labeling.stats;
@@ -47,6 +49,7 @@ TexturedModel TextureMesh(const TriangleMesh& mesh, const std::vector<TextureVie
       adjustment = ComputeColorAdjustment(model.mesh, labeling.label, adjacency, views, options.color);
       st.color = adjustment.stats;
     }
+    ThrowIfInterrupted();
     Atlas atlas = BuildAtlas(model.mesh, labeling.label, adjacency, views,
                              options.color.enabled ? &adjustment : nullptr, options.atlas);
     st.atlas = atlas.stats;

@@ -1,0 +1,194 @@
+#include "v2m/pipeline/run_config.h"
+
+#include "v2m/core/error.h"
+#include "v2m/pipeline/frames_stage.h"
+
+#include <fstream>
+
+namespace v2m::pipeline {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+// The default preset, built from the stages' own defaults so the two cannot
+// drift apart. Enumerations are written by name.
+json DefaultDepth() {
+  const dense::DepthJobOptions d;
+  const dense::MultiViewOptions& o = d.multiview;
+  return {{"method", "sgm"},          {"cost", "sad"},
+          {"neighbours", o.subsequence.neighbours},
+          {"paths", o.paths},         {"labels", o.labels},
+          {"max_labels", o.max_labels}, {"window", o.sweep.window},
+          {"truncation", o.sweep.sad_truncation},
+          {"prior", o.prior},         {"min_contrast", o.min_contrast},
+          {"consistency", dense::ToString(d.consistency)},
+          {"tolerance", d.tolerance}, {"every", 1}};
+}
+
+json DefaultTessellate() {
+  const tessellate::SequenceOptions o;
+  return {{"fusion", tessellate::ToString(o.fusion)},
+          {"q0", o.rtdqt.q0},
+          {"max_generation", o.rtdqt.max_generation},
+          {"split_eps", o.rtdqt.split_eps},
+          {"jump_eps", o.rtdqt.jump_eps},
+          {"fill_holes", o.rtdqt.fill_holes},
+          {"lift_window", o.lift.window},
+          {"lift_eps", o.lift.eps},
+          {"fuse_vertices", o.vertex_fusion.enabled}};
+}
+
+json DefaultTexture() {
+  const texture::TextureOptions o;
+  return {{"views", texture::ToString(o.selection.method)},
+          {"color_adjust", o.color.enabled},
+          {"untextured", texture::ToString(o.untextured)},
+          {"min_cos", o.visibility.min_cos_angle},
+          {"refine", o.refine.enabled},
+          {"max_page_size", o.atlas.max_page_size},
+          {"texel_scale", o.atlas.texel_scale}};
+}
+
+json DefaultConfig() {
+  return {{"keyframes", ToJson(KeyframeOptions{})},
+          {"depth", DefaultDepth()},
+          {"tessellate", DefaultTessellate()},
+          {"texture", DefaultTexture()}};
+}
+
+bool SameType(const json& value, const json& reference) {
+  if (reference.is_boolean()) return value.is_boolean();
+  if (reference.is_string()) return value.is_string();
+  if (reference.is_number_integer()) return value.is_number_integer();
+  return value.is_number();
+}
+
+const char* TypeName(const json& reference) {
+  if (reference.is_boolean()) return "true or false";
+  if (reference.is_string()) return "a string";
+  if (reference.is_number_integer()) return "an integer";
+  return "a number";
+}
+
+// Overlays `given` on `into`, refusing fields the defaults do not have and
+// values of another type. `where` names the file for the messages.
+void Overlay(json& into, const json& given, const std::string& where) {
+  if (!given.is_object()) throw InvalidArgument(where + ": expected a JSON object of sections");
+  for (const auto& [section, fields] : given.items()) {
+    if (!into.contains(section))
+      throw InvalidArgument(where + ": unknown section '" + section + "' (keyframes, depth, tessellate, texture)");
+    if (!fields.is_object()) throw InvalidArgument(where + ": section '" + section + "' must be an object");
+    for (const auto& [key, value] : fields.items()) {
+      const std::string name = where + ": " + section + "." + key;
+      if (!into[section].contains(key)) throw InvalidArgument(name + ": unknown field");
+      if (!SameType(value, into[section][key]))
+        throw InvalidArgument(name + ": must be " + TypeName(into[section][key]));
+      into[section][key] = value;
+    }
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& PresetNames() {
+  static const std::vector<std::string> names = {"fast", "default", "quality"};
+  return names;
+}
+
+json PresetConfig(const std::string& preset) {
+  json config = DefaultConfig();
+  if (preset == "default") return config;
+  if (preset == "fast") {
+    // Half the reference frames, fewer neighbours and labels, the
+    // dissertation's per-face view choice and a half-resolution atlas.
+    Overlay(config, {{"depth", {{"neighbours", 4}, {"max_labels", 96}, {"every", 2}}},
+                     {"texture", {{"views", "best"}, {"color_adjust", false}, {"texel_scale", 0.5}}}},
+            "preset fast");
+    return config;
+  }
+  if (preset == "quality") {
+    // Census costs score higher on the synthetic flights (docs/dense_multiview.md);
+    // depth that no neighbour confirms is dropped before meshing.
+    Overlay(config, {{"depth", {{"cost", "census"}, {"consistency", "filter"}}}}, "preset quality");
+    return config;
+  }
+  throw InvalidArgument("--preset '" + preset + "': expected fast, default or quality");
+}
+
+json LoadRunConfig(const std::string& preset, const fs::path& config_file) {
+  json config = PresetConfig(preset);
+  if (config_file.empty()) return config;
+  std::ifstream in(config_file);
+  if (!in) throw IoError(config_file.string() + ": cannot open the config file");
+  json given;
+  try {
+    given = json::parse(in);
+  } catch (const json::parse_error& e) {
+    throw FormatError(config_file.string() + ": not valid JSON (" + e.what() + ")");
+  }
+  Overlay(config, given, config_file.string());
+  // Parse every section now so a bad value is reported before any stage runs.
+  try {
+    KeyframeOptionsFromJson(config["keyframes"]);
+    DepthOptionsFromJson(config["depth"]);
+    TessellateOptionsFromJson(config["tessellate"]);
+    TextureOptionsFromJson(config["texture"]);
+  } catch (const InvalidArgument& e) {
+    throw InvalidArgument(config_file.string() + ": " + e.what());
+  }
+  return config;
+}
+
+dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
+  dense::DepthJobOptions d;
+  dense::MultiViewOptions& o = d.multiview;
+  o.method = dense::ParseMultiViewMethod(s.at("method"));
+  o.sweep.cost = dense::ParseSweepCost(s.at("cost"));
+  o.subsequence.neighbours = s.at("neighbours");
+  o.paths = s.at("paths");
+  o.labels = s.at("labels");
+  o.max_labels = s.at("max_labels");
+  o.sweep.window = s.at("window");
+  o.sweep.sad_truncation = s.at("truncation");
+  o.prior = s.at("prior");
+  o.min_contrast = s.at("min_contrast");
+  d.consistency = dense::ParseConsistencyMode(s.at("consistency"));
+  d.tolerance = s.at("tolerance");
+  if (ReferenceEvery(s) < 1) throw InvalidArgument("depth.every must be >= 1");
+  o.Check();
+  return d;
+}
+
+int ReferenceEvery(const json& depth_section) { return depth_section.at("every"); }
+
+tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
+  tessellate::SequenceOptions o;
+  o.fusion = tessellate::ParseFusionMode(s.at("fusion"));
+  o.rtdqt.q0 = s.at("q0");
+  o.rtdqt.max_generation = s.at("max_generation");
+  o.rtdqt.split_eps = s.at("split_eps");
+  o.rtdqt.jump_eps = s.at("jump_eps");
+  o.rtdqt.fill_holes = s.at("fill_holes");
+  o.lift.window = s.at("lift_window");
+  o.lift.eps = s.at("lift_eps");
+  o.vertex_fusion.enabled = s.at("fuse_vertices");
+  o.Check();
+  return o;
+}
+
+texture::TextureOptions TextureOptionsFromJson(const json& s) {
+  texture::TextureOptions o;
+  o.selection.method = texture::ParseViewSelectionMethod(s.at("views"));
+  o.color.enabled = s.at("color_adjust");
+  o.untextured = texture::ParseUntexturedMode(s.at("untextured"));
+  o.visibility.min_cos_angle = s.at("min_cos");
+  o.refine.enabled = s.at("refine");
+  o.atlas.max_page_size = s.at("max_page_size");
+  o.atlas.texel_scale = s.at("texel_scale");
+  o.Check();
+  return o;
+}
+
+}  // namespace v2m::pipeline
