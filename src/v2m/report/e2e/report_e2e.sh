@@ -2,10 +2,11 @@
 # The report's end-to-end tests (ctest report_workspace_e2e, report_browser):
 #
 #   report_e2e.sh workspace VIDEO2MESH V2M_REPORT_WORKSPACE NODE_MODULES SCRATCH
-#     renders a small synthetic flight (16 frames 200x150), runs the depth,
-#     tessellate and texture commands and `video2mesh eval --json` on it,
-#     builds a workspace with its report (v2m_report_workspace), and checks
-#     that report.json's figures equal eval's (web/report-viewer/check_report.js).
+#     renders a small synthetic flight (16 frames 200x150), runs the whole
+#     pipeline with the report on it (v2m_report_workspace: the stages of
+#     `video2mesh run`, preset fast), runs `video2mesh eval --json` on the
+#     workspace's depth maps and model, and checks that report.json's figures
+#     equal eval's (web/report-viewer/check_report.js).
 #   report_e2e.sh browser ...same arguments...
 #     opens SCRATCH/work/report/report.html in headless Chromium
 #     (web/report-viewer/browser_test.js).
@@ -22,12 +23,15 @@ case "$phase" in
     rm -rf "$scratch"
     mkdir -p "$scratch"
     cd "$scratch"
-    "$v2m" synth --out gt --frames 16 --size 200x150 --previews
-    "$v2m" depth --images gt/images --poses colmap:gt/sparse --out dense --no-points
-    "$v2m" tessellate --depth dense/depth --images gt/images --poses colmap:gt/sparse --out mesh --no-frame-meshes
-    "$v2m" texture --mesh mesh/fused.ply --images gt/images --poses colmap:gt/sparse --depth dense/depth --out model
-    "$v2m" eval --gt gt --depth dense/depth --mesh model/model.ply --json eval.json
-    "$fixture" work gt dense mesh model
+    "$v2m" synth --out gt --frames 16 --size 200x150
+    "$fixture" work gt fast
+    # The report scores the frames that have depth maps (preset fast: every
+    # second one); eval scores every ground-truth frame, so it is given a view
+    # of the dataset with only those frames' ground truth.
+    mkdir -p gt-run/depth
+    for entry in gt/*; do [ "$(basename "$entry")" = depth ] || ln -s "$PWD/$entry" gt-run/; done
+    for estimate in work/depth/*.depth.bin; do ln -s "$PWD/gt/depth/$(basename "$estimate")" gt-run/depth/; done
+    "$v2m" eval --gt gt-run --depth work/depth --mesh work/model/model.ply --json eval.json
     node "$web/check_report.js" work/report/report.json eval.json
     ;;
   browser)
