@@ -33,6 +33,10 @@ for arg in "$@"; do
 done
 
 wanted=("${PACKAGES[@]}")
+# Node.js and npm bundle the report's three.js viewer at build time. The
+# machines come with Node.js 20 and its npm (not Debian's packages, whose npm
+# would conflict with it), so Debian's are installed only when npm is absent.
+command -v npm >/dev/null 2>&1 || wanted+=(nodejs npm)
 [ "$peers" = 1 ] && wanted+=("${PEERS[@]}")
 missing=()
 for pkg in "${wanted[@]}"; do

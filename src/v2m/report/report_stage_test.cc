@@ -228,7 +228,7 @@ TEST_F(ReportTest, ModelScriptCarriesTheGlbAndTheViewerIsTheBundle) {
   if (ViewerBundle().empty()) {
     EXPECT_FALSE(fs::exists(report / "viewer.js"));
     EXPECT_NE(html.find("id=\"viewer-missing\""), std::string::npos);
-    GTEST_SKIP() << "built without npm: no viewer";
+    GTEST_SKIP() << "built without the viewer (no npm, or V2M_REPORT_VIEWER=OFF)";
   }
   EXPECT_EQ(ReadFileBytes(report / "viewer.js"), std::string(ViewerBundle()));
   const std::string model = ReadFileBytes(report / "model.js");
