@@ -1,5 +1,6 @@
 #include "v2m/report/depth_evaluation.h"
 
+#include "v2m/core/interrupt.h"
 #include "v2m/core/progress.h"
 #include "v2m/eval/depth_metrics.h"
 #include "v2m/eval/error_image.h"
@@ -99,6 +100,7 @@ json EvaluateDepthFrames(const std::vector<fs::path>& estimates, const fs::path&
   Aggregate aggregate;
   Progress progress("report depth", static_cast<std::int64_t>(sorted.size()));
   for (const fs::path& estimate_path : sorted) {
+    ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between frames
     const std::string stem = StemOf(estimate_path);
     const auto truth_it = truth_by_stem.find(stem);
     progress.Advance();

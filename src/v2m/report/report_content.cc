@@ -1,6 +1,7 @@
 #include "v2m/report/report_content.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
 #include "v2m/io/image_io.h"
 #include "v2m/io/read_file.h"
@@ -130,6 +131,7 @@ json GroundTruthSection(const pipeline::StageContext& ctx, const ReportOptions& 
   }
   const fs::path ply = model ? RecordedOutput(ctx, "model", "model/model.ply") : fs::path();
   if (!ply.empty()) {
+    ThrowIfInterrupted();  // before the mesh evaluation, the report's longest step
     MeshEvaluationOptions mesh_options;
     mesh_options.tolerances = options.mesh_tolerances;
     mesh_options.headline_tolerance = options.headline_tolerance;
