@@ -17,6 +17,14 @@ if(V2M_BUILD_TESTS)
   v2m_cli_test(v2m_cli_stereo_test cli_stereo_test.cc cli v2m_dense)
   v2m_cli_test(v2m_cli_tessellate_test cli_tessellate_test.cc cli)
   v2m_cli_test(v2m_cli_run_test cli_run_test.cc cli v2m_pipeline)
+  # The whole pipeline on a synthetic flight, resumed after SIGINT / SIGKILL:
+  # one ctest for the executable, since its tests share one flight and one
+  # reference run (per-test processes would redo them, 15 s each).
+  add_executable(v2m_cli_run_pipeline_test cli_run_pipeline_test.cc)
+  target_link_libraries(v2m_cli_run_pipeline_test PRIVATE v2m_pipeline v2m_io v2m_testing)
+  add_dependencies(v2m_cli_run_pipeline_test video2mesh)
+  add_test(NAME CliRunPipeline COMMAND v2m_cli_run_pipeline_test WORKING_DIRECTORY "${PROJECT_SOURCE_DIR}")
+  set_tests_properties(CliRunPipeline PROPERTIES LABELS "cli;slow" TIMEOUT 600)
   v2m_cli_test(v2m_cli_data_test cli_data_test.cc data)
   # `video2mesh depth` end to end on a synthetic flight and its bad inputs
   # (label dense; it needs the CLI's synth command for the ground truth).

@@ -99,6 +99,7 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
   long long checks = 0, agreements = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const int f = frames[i];
+    if (depth[f].empty()) continue;  // skipped
     std::vector<NeighbourDepth> n;
     for (int k : neighbours[f])
       if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
@@ -134,8 +135,23 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
   std::vector<std::vector<int>> neighbours(seq.stems.size());
   json summary = json::array();
   Progress progress("depth", static_cast<std::int64_t>(frames.size()));
+  std::string first_failure;
+  std::size_t computed = 0;
   for (int f : frames) {
-    const MultiViewResult r = ComputeDepthMap(seq.input, f, o.multiview);
+    MultiViewResult r;
+    try {
+      r = ComputeDepthMap(seq.input, f, o.multiview);
+    } catch (const GeometryError& e) {
+      // A frame without usable neighbours or depth range: the others still
+      // make a model. Only when every frame fails is it the input's fault.
+      if (frames.size() == 1) throw;
+      V2M_LOG_WARN("depth {}: skipped: {}", seq.stems[f], e.what());
+      if (first_failure.empty()) first_failure = e.what();
+      summary.push_back({{"frame", seq.stems[f]}, {"skipped", e.what()}});
+      progress.Advance();
+      continue;
+    }
+    ++computed;
     for (const std::string& w : r.warnings) V2M_LOG_WARN("{}", w);
     V2M_LOG_INFO("depth {}: {} neighbours, depths [{:.4g}, {:.4g}], {} labels, density {:.1f} %, {:.2f} s",
                  seq.stems[f], r.subsequence.neighbours.size(), r.range.d_min, r.range.d_max, r.S + 1,
@@ -148,6 +164,8 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
     ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between frames
   }
   progress.Finish();
+  if (computed == 0)
+    throw GeometryError("depth: no reference frame gave a depth map; the first failure: " + first_failure);
   if (o.consistency != ConsistencyMode::kOff) CheckConsistency(o, layout, seq, frames, depth, neighbours, summary);
   const std::string text = summary.dump(1);
   WriteFileAtomically(layout.summary, [&](std::ostream& s) { s << text << '\n'; }, false);

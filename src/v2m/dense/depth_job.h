@@ -44,8 +44,11 @@ struct DepthJobLayout {
 
 // Computes and writes the depth maps; returns the summary it wrote (an array,
 // one object per reference frame, in frame order). Throws v2m::Error for bad
-// input (see LoadSequence, ParseFrameList, ComputeDepthMap). Shows a progress
-// bar named "depth" over the reference frames.
+// input (see LoadSequence, ParseFrameList, ComputeDepthMap). A frame whose
+// depth map fails geometrically (no neighbour qualifies, no depth range) is
+// skipped with a warning and a {"frame", "skipped": why} entry — unless it is
+// the only frame, or every frame fails: then the GeometryError is thrown.
+// Shows a progress bar named "depth" over the reference frames.
 nlohmann::json RunDepthJob(const DepthJobOptions& options, const DepthJobLayout& layout);
 
 }  // namespace v2m::dense

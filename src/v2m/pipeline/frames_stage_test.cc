@@ -6,6 +6,8 @@
 #include "v2m/testing/testing.h"
 
 #include <gtest/gtest.h>
+
+#include <memory>
 #include <opencv2/videoio.hpp>
 
 #include <fstream>
@@ -44,9 +46,10 @@ TEST(FramesStage, WritesTheKeyframesOfAnImageFolderAndTheirDecisions) {
   for (std::size_t i = 0; i < frames.size(); ++i) {
     io::WriteImage(dir / ("images/v" + std::to_string(i + 1) + ".jpg"), frames[i]);
   }
-  StageRunner runner(Workspace::Open(dir / "work"), {{"images", (dir / "images").string()}}, {});
-  runner.Add(MakeFramesStage({dir / "images", {}, {}}, Options()));
-  runner.Run();
+  auto runner =
+      std::make_unique<StageRunner>(Workspace::Open(dir / "work"), json{{"images", (dir / "images").string()}}, json{});
+  runner->Add(MakeFramesStage({dir / "images", {}, {}}, Options()));
+  runner->Run();
   EXPECT_EQ(FilesIn(dir / "work/frames"),
             (std::vector<std::string>{"keyframes.json", "v1.png", "v3.png", "v5.png"}));
   // The PNG holds the decoded JPEG exactly.
@@ -64,7 +67,8 @@ TEST(FramesStage, WritesTheKeyframesOfAnImageFolderAndTheirDecisions) {
   EXPECT_TRUE(decisions[0]["parallax_px"].is_null());
 
   // Same inputs and options: skipped. Another threshold: rerun.
-  EXPECT_EQ(runner.Run()[0].action, StageAction::kSkipped);
+  EXPECT_EQ(runner->Run()[0].action, StageAction::kSkipped);
+  runner.reset();  // releases the workspace (its lock)
   KeyframeOptions stricter = Options();
   stricter.min_parallax_px = 20;
   StageRunner again(Workspace::Open(dir / "work"), {{"images", (dir / "images").string()}}, {});

@@ -41,6 +41,7 @@ Stage MakeTessellateStage(const nlohmann::json& section, const nlohmann::json& d
     tessellate::TessellateJobOptions o;
     o.sequence = TessellateOptionsFromJson(section);
     o.every = every;
+    o.skip_missing_depth = true;  // frames the depth stage skipped (depth.json says why)
     o.depth = ctx.workspace.folder("depth");
     o.images = ctx.workspace.folder("frames");
     o.poses = SparsePoses(ctx);

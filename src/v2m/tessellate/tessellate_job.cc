@@ -91,13 +91,19 @@ std::vector<int> ReferenceFrames(const TessellateJobOptions& o, const PosedSeque
   if (reference.empty())
     throw InvalidArgument("--first " + std::to_string(o.first) + ": the sequence has only " +
                           std::to_string(seq.images.size()) + " posed images");
+  std::vector<int> with_depth;
   for (int i : reference) {
     const std::string stem = Stem(seq.images[i]);
-    if (DepthFileFor(o.depth, stem).empty())
+    if (!DepthFileFor(o.depth, stem).empty()) {
+      with_depth.push_back(i);
+    } else if (o.skip_missing_depth) {
+      V2M_LOG_WARN("tessellate: frame {} has no depth map (skipped)", seq.images[i].name);
+    } else {
       throw IoError("--depth " + o.depth.string() + ": no depth map for frame " + seq.images[i].name +
                     " (looked for " + stem + ".depth.bin, " + stem + ".pfm); the folder has " +
                     std::to_string(depth_stems.size()) + " depth maps for " + std::to_string(seq.images.size()) +
                     " posed images");
+    }
   }
   std::set<std::string> posed_stems;
   for (const SparseImage& image : seq.images) posed_stems.insert(Stem(image));
@@ -106,7 +112,7 @@ std::vector<int> ReferenceFrames(const TessellateJobOptions& o, const PosedSeque
   if (unposed)
     V2M_LOG_WARN("tessellate: {} of the {} depth maps in {} have no posed image (ignored)", unposed, depth_stems.size(),
                  o.depth.string());
-  return reference;
+  return with_depth;
 }
 
 std::string SizeText(int w, int h) { return std::to_string(w) + "x" + std::to_string(h); }

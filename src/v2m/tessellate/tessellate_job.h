@@ -24,6 +24,9 @@ struct TessellateJobOptions {
   bool fate_images = false;                   // OUT/frames/<stem>.fate.png
   bool ascii = false;                         // ascii PLY
   std::vector<double> duplication;            // τ of the duplicated-surface measure (scene units)
+  // A reference frame without a depth map: an error, or (the pipeline, whose
+  // depth stage skips frames it cannot match) skipped with a warning.
+  bool skip_missing_depth = false;
 };
 
 // Writes OUT/fused.ply and OUT/summary.json (returned). Throws v2m::Error
