@@ -12,6 +12,13 @@ namespace v2m {
 namespace {
 
 std::atomic<ProgressMode> g_mode{ProgressMode::kAuto};
+std::mutex g_context_mutex;
+std::string g_context;
+
+std::string Context() {
+  std::lock_guard lock(g_context_mutex);
+  return g_context;
+}
 
 std::string FormatSeconds(double s) {
   if (!(s >= 0) || s > 1e7) return "--:--";
@@ -35,6 +42,11 @@ ProgressMode ParseProgressMode(const std::string& text) {
 }
 
 void SetProgressMode(ProgressMode mode) { g_mode = mode; }
+
+void SetProgressContext(const std::string& context) {
+  std::lock_guard lock(g_context_mutex);
+  g_context = context;
+}
 
 ProgressMode GetProgressMode() {
   const ProgressMode mode = g_mode.load();
@@ -74,9 +86,11 @@ void Progress::Report(bool final) {
   const std::int64_t done = done_.load();
   const double rate = elapsed > 0 ? done / elapsed : 0;
   const double eta = rate > 0 && total_ > 0 ? (total_ - done) / rate : -1;
+  const std::string context = Context();
   if (mode_ == ProgressMode::kJson) {
     nlohmann::json j = {{"stage", stage_}, {"done", done},      {"total", total_}, {"elapsed_s", elapsed},
                         {"rate", rate},    {"eta_s", final ? 0.0 : eta}, {"finished", final}};
+    if (!context.empty()) j["context"] = context;
     std::fprintf(stderr, "%s\n", j.dump().c_str());
     return;
   }
@@ -84,7 +98,8 @@ void Progress::Report(bool final) {
   const int width = 30, filled = static_cast<int>(fraction * width);
   std::string bar(static_cast<std::size_t>(filled), '#');
   bar.resize(width, '.');
-  std::fprintf(stderr, "\r%-12s [%s] %3d%% %lld/%lld  %.1f/s  %s %s\x1b[K%s", stage_.c_str(), bar.c_str(),
+  const std::string prefix = context.empty() ? "" : "[" + context + "] ";
+  std::fprintf(stderr, "\r%s%-12s [%s] %3d%% %lld/%lld  %.1f/s  %s %s\x1b[K%s", prefix.c_str(), stage_.c_str(), bar.c_str(),
                static_cast<int>(fraction * 100), static_cast<long long>(done), static_cast<long long>(total_),
                rate, final ? "elapsed" : "ETA", FormatSeconds(final ? elapsed : eta).c_str(), final ? "\n" : "");
   std::fflush(stderr);

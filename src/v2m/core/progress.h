@@ -26,6 +26,11 @@ enum class ProgressMode { kAuto, kBar, kJson, kNone };
 // Throws InvalidArgument for anything but auto, bar, json, none.
 ProgressMode ParseProgressMode(const std::string& text);
 void SetProgressMode(ProgressMode mode);
+
+// Where in a larger job the bars are, e.g. "3/5 depth" while the pipeline
+// runs its third of five stages: bars start with "[3/5 depth]" and JSON
+// updates carry "context". Empty (the default): none.
+void SetProgressContext(const std::string& context);
 ProgressMode GetProgressMode();  // never kAuto: resolved against the terminal
 
 class Progress {

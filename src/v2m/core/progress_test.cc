@@ -65,6 +65,22 @@ TEST(Progress, NoneModePrintsNothingAndBarEndsWithANewline) {
   EXPECT_EQ(bar.back(), '\n');
 }
 
+TEST(Progress, TheContextPrefixesBarsAndTagsJsonUpdates) {
+  SetProgressContext("3/5 depth");
+  SetProgressMode(ProgressMode::kBar);
+  const std::string bar = CaptureStderr([] { Progress p("depth", 2); p.Advance(2); });
+  SetProgressMode(ProgressMode::kJson);
+  const std::string json = CaptureStderr([] { Progress p("depth", 2); p.Advance(2); });
+  SetProgressContext("");
+  const std::string plain = CaptureStderr([] { Progress p("depth", 2); p.Advance(2); });
+  SetProgressMode(ProgressMode::kAuto);
+  EXPECT_NE(bar.find("[3/5 depth] depth"), std::string::npos) << bar;
+  std::istringstream lines(json);
+  std::string line;
+  while (std::getline(lines, line)) EXPECT_EQ(nlohmann::json::parse(line)["context"], "3/5 depth") << line;
+  EXPECT_EQ(plain.find("context"), std::string::npos) << plain;
+}
+
 TEST(Progress, ModesAndLevelsAreValidated) {
   EXPECT_EQ(ParseProgressMode("json"), ProgressMode::kJson);
   EXPECT_THROW(ParseProgressMode("fancy"), InvalidArgument);

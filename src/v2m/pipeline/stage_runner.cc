@@ -206,7 +206,14 @@ std::vector<StageOutcome> StageRunner::Run(const RunOptions& options) {
         V2M_LOG_INFO("stage {}/{} {}: up to date, skipped", i + 1, stages_.size(), stage.name);
       } else {
         V2M_LOG_INFO("stage {}/{} {}: running ({})", i + 1, stages_.size(), stage.name, why);
-        RunOne(stage, manifest);
+        SetProgressContext(std::to_string(i + 1) + "/" + std::to_string(stages_.size()) + " " + stage.name);
+        try {
+          RunOne(stage, manifest);
+        } catch (...) {
+          SetProgressContext("");
+          throw;
+        }
+        SetProgressContext("");
         rerun_rest = true;
         outcome = {stage.name, StageAction::kRan, why};
       }
