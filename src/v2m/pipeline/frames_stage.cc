@@ -2,6 +2,7 @@
 
 #include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
+#include "v2m/core/logging.h"
 #include "v2m/core/parallel.h"
 #include "v2m/core/progress.h"
 
@@ -23,7 +24,8 @@ json ToJson(const KeyframeOptions& o) {
           {"min_corner_distance_px", o.min_corner_distance_px},
           {"min_tracked", o.min_tracked},
           {"min_tracked_fraction", o.min_tracked_fraction},
-          {"max_forward_backward_px", o.max_forward_backward_px}};
+          {"max_forward_backward_px", o.max_forward_backward_px},
+          {"max_parallax_fraction", o.max_parallax_fraction}};
 }
 
 KeyframeOptions KeyframeOptionsFromJson(const json& j) {
@@ -48,6 +50,7 @@ KeyframeOptions KeyframeOptionsFromJson(const json& j) {
   o.min_tracked = merged["min_tracked"];
   o.min_tracked_fraction = merged["min_tracked_fraction"];
   o.max_forward_backward_px = merged["max_forward_backward_px"];
+  o.max_parallax_fraction = merged["max_parallax_fraction"];
   o.Check();
   return o;
 }
@@ -65,7 +68,19 @@ json DecisionToJson(const KeyframeDecision& d, const std::string& source, const 
           {"reason", d.reason}};
 }
 
+// Warns about the keyframes after a jump the matching may not bridge.
+void WarnAboutLargeParallax(const json& decisions) {
+  std::vector<std::string> after_jump;
+  for (const json& d : decisions)
+    if (d["reason"] == "large parallax" || d["reason"] == "lost track") after_jump.push_back(d["source"]);
+  if (after_jump.empty()) return;
+  V2M_LOG_WARN("frames: {} of {} frames moved too much since the previous keyframe (large parallax or lost "
+               "track), first {}: matching may fail there; a denser sequence helps (frames/keyframes.json)",
+               after_jump.size(), decisions.size(), after_jump.front());
+}
+
 void WriteDecisions(const fs::path& path, const json& decisions) {
+  WarnAboutLargeParallax(decisions);
   const std::string text = json{{"frames", decisions}}.dump(2) + "\n";
   WriteFileAtomically(path, [&](std::ostream& out) { out << text; }, /*binary=*/false);
 }

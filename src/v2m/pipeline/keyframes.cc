@@ -17,6 +17,7 @@ void KeyframeOptions::Check() const {
   };
   require(blur_ratio >= 0 && blur_ratio < 1, "blur_ratio must be in [0, 1)");
   require(min_parallax_px >= 0, "min_parallax_px must be ≥ 0");
+  require(max_parallax_fraction > 0, "max_parallax_fraction must be > 0");
   require(max_analysis_width >= 64, "max_analysis_width must be ≥ 64");
   require(max_corners >= 1, "max_corners must be ≥ 1");
   require(corner_quality > 0 && corner_quality < 1, "corner_quality must be in (0, 1)");
@@ -134,7 +135,9 @@ KeyframeDecision KeyframeSelector::Offer(int index, const cv::Mat& image, double
       d.reason = "lost track";
     } else {
       d.kept = d.parallax_px >= options_.min_parallax_px;
-      d.reason = d.kept ? "parallax" : "too little parallax";
+      d.reason = !d.kept ? "too little parallax"
+                 : d.parallax_px > options_.max_parallax_fraction * gray.cols / scale ? "large parallax"
+                                                                                  : "parallax";
     }
   }
   if (d.kept) {

@@ -9,6 +9,11 @@
 //     kept keyframe is below min_parallax_px.
 // A frame where too few corners can be tracked from the last keyframe is
 // kept (the view changed too much to measure; better one keyframe too many).
+// Too-large parallax, the dissertation's third cause, cannot be repaired by
+// dropping frames: a kept frame that moved more than max_parallax_fraction
+// of the image width since the last keyframe (or lost the track) is flagged
+// "large parallax", and the frames stage warns that the matching may fail
+// there and a denser sequence would help.
 // "Too few" is absolute and relative: see min_tracked_fraction.
 // The first sharp frame is always kept. Deterministic: no randomness, and
 // OpenCV's per-point tracking does not depend on its thread count.
@@ -27,6 +32,7 @@ namespace v2m::pipeline {
 struct KeyframeOptions {
   double blur_ratio = 0.5;       // blurred: sharpness < blur_ratio · median sharpness
   double min_parallax_px = 8.0;  // near-duplicate: median flow below this since the last keyframe
+  double max_parallax_fraction = 0.25;  // "large parallax": median flow above this × image width
   int max_analysis_width = 1280;
   int max_corners = 400;
   double corner_quality = 0.01;
@@ -48,7 +54,7 @@ struct KeyframeDecision {
   double parallax_px = 0;  // median flow from the last keyframe; NaN when not measured
   int tracked = 0;         // corners tracked for parallax_px
   bool kept = false;
-  std::string reason;  // first, blurred, parallax, too little parallax, lost track
+  std::string reason;  // first, blurred, parallax, too little parallax, large parallax, lost track
 };
 
 // The grey, downscaled image the selector analyses, and its scale (≤ 1).

@@ -92,6 +92,18 @@ TEST(Keyframes, AFrameThatCannotBeTrackedIsKept) {
   EXPECT_TRUE(decisions[1].kept);
 }
 
+TEST(Keyframes, AJumpAboveTheParallaxFractionIsKeptAndFlagged) {
+  const cv::Mat t = Texture();
+  KeyframeOptions o;
+  o.min_parallax_px = 5;
+  o.max_parallax_fraction = 0.05;  // 16 px of the 320-pixel frames
+  const auto decisions = SelectKeyframes({View(t, 0), View(t, 12), View(t, 32)}, o);
+  EXPECT_EQ(decisions[1].reason, "parallax");        // 12 px
+  EXPECT_EQ(decisions[2].reason, "large parallax");  // 20 px since frame 1
+  EXPECT_TRUE(decisions[2].kept);
+  EXPECT_NEAR(decisions[2].parallax_px, 20.0, 0.3);
+}
+
 TEST(Keyframes, MedianAndOptionChecks) {
   EXPECT_EQ(Median({}), 0);
   EXPECT_EQ(Median({3, 1, 2}), 2);
