@@ -10,8 +10,8 @@
 #include "v2m/io/image_io.h"
 #include "v2m/io/pose_source.h"
 #include "v2m/pipeline/frames_stage.h"
-#include "v2m/pipeline/reconstruction_stages.h"
-#include "v2m/pipeline/run_config.h"
+#include "v2m/run/reconstruction_stages.h"
+#include "v2m/run/run_config.h"
 #include "v2m/pipeline/sparse_stage.h"
 #include "v2m/pipeline/stage_runner.h"
 
@@ -43,7 +43,7 @@ const char* ActionName(pipeline::StageAction action) {
 }
 
 json RunConfig(const RunCliOptions& o) {
-  json config = pipeline::LoadRunConfig(o.preset, o.config);
+  json config = run::LoadRunConfig(o.preset, o.config);
   if (o.blur_ratio) config["keyframes"]["blur_ratio"] = *o.blur_ratio;
   if (o.min_parallax_px) config["keyframes"]["min_parallax_px"] = *o.min_parallax_px;
   return config;
@@ -80,9 +80,9 @@ void Run(const RunCliOptions& o) {
   runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, keyframes));
   if (!o.poses.empty()) {
     runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
-    runner.Add(pipeline::MakeDepthStage(config["depth"]));
-    runner.Add(pipeline::MakeTessellateStage(config["tessellate"], config["depth"]));
-    runner.Add(pipeline::MakeModelStage(config["texture"]));
+    runner.Add(run::MakeDepthStage(config["depth"]));
+    runner.Add(run::MakeTessellateStage(config["tessellate"], config["depth"]));
+    runner.Add(run::MakeModelStage(config["texture"]));
   } else {
     V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
   }

@@ -19,7 +19,7 @@
 #include <string>
 #include <vector>
 
-namespace v2m::pipeline {
+namespace v2m::run {
 
 const std::vector<std::string>& PresetNames();  // fast, default, quality
 
@@ -41,4 +41,4 @@ texture::TextureOptions TextureOptionsFromJson(const nlohmann::json& section);
 // tessellation uses the same reference frames).
 int ReferenceEvery(const nlohmann::json& depth_section);
 
-}  // namespace v2m::pipeline
+}  // namespace v2m::run

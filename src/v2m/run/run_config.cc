@@ -1,11 +1,11 @@
-#include "v2m/pipeline/run_config.h"
+#include "v2m/run/run_config.h"
 
 #include "v2m/core/error.h"
 #include "v2m/pipeline/frames_stage.h"
 
 #include <fstream>
 
-namespace v2m::pipeline {
+namespace v2m::run {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -52,7 +52,7 @@ json DefaultTexture() {
 }
 
 json DefaultConfig() {
-  return {{"keyframes", ToJson(KeyframeOptions{})},
+  return {{"keyframes", pipeline::ToJson(pipeline::KeyframeOptions{})},
           {"depth", DefaultDepth()},
           {"tessellate", DefaultTessellate()},
           {"texture", DefaultTexture()}};
@@ -131,7 +131,7 @@ json LoadRunConfig(const std::string& preset, const fs::path& config_file) {
   Overlay(config, given, config_file.string());
   // Parse every section now so a bad value is reported before any stage runs.
   try {
-    KeyframeOptionsFromJson(config["keyframes"]);
+    pipeline::KeyframeOptionsFromJson(config["keyframes"]);
     DepthOptionsFromJson(config["depth"]);
     TessellateOptionsFromJson(config["tessellate"]);
     TextureOptionsFromJson(config["texture"]);
@@ -191,4 +191,4 @@ texture::TextureOptions TextureOptionsFromJson(const json& s) {
   return o;
 }
 
-}  // namespace v2m::pipeline
+}  // namespace v2m::run

@@ -13,12 +13,12 @@
 
 #include <nlohmann/json.hpp>
 
-namespace v2m::pipeline {
+namespace v2m::run {
 
-Stage MakeDepthStage(const nlohmann::json& depth_section);
+pipeline::Stage MakeDepthStage(const nlohmann::json& depth_section);
 // `depth_section` for the reference frames (its "every"): the tessellation
 // meshes exactly the frames that have depth maps.
-Stage MakeTessellateStage(const nlohmann::json& tessellate_section, const nlohmann::json& depth_section);
-Stage MakeModelStage(const nlohmann::json& texture_section);
+pipeline::Stage MakeTessellateStage(const nlohmann::json& tessellate_section, const nlohmann::json& depth_section);
+pipeline::Stage MakeModelStage(const nlohmann::json& texture_section);
 
-}  // namespace v2m::pipeline
+}  // namespace v2m::run

@@ -1,25 +1,25 @@
-#include "v2m/pipeline/reconstruction_stages.h"
+#include "v2m/run/reconstruction_stages.h"
 
 #include "v2m/dense/depth_job.h"
-#include "v2m/pipeline/run_config.h"
+#include "v2m/run/run_config.h"
 #include "v2m/tessellate/tessellate_job.h"
 #include "v2m/texture/texture_job.h"
 
-namespace v2m::pipeline {
+namespace v2m::run {
 
 namespace {
 
-std::string SparsePoses(const StageContext& ctx) { return "colmap:" + ctx.workspace.folder("sparse").string(); }
+std::string SparsePoses(const pipeline::StageContext& ctx) { return "colmap:" + ctx.workspace.folder("sparse").string(); }
 
 }  // namespace
 
-Stage MakeDepthStage(const nlohmann::json& section) {
+pipeline::Stage MakeDepthStage(const nlohmann::json& section) {
   DepthOptionsFromJson(section);  // refuse bad options before any stage runs
-  Stage stage;
+  pipeline::Stage stage;
   stage.name = "depth";
   stage.reads = {"frames", "sparse"};
   stage.options = section;
-  stage.run = [section](const StageContext& ctx) {
+  stage.run = [section](const pipeline::StageContext& ctx) {
     dense::DepthJobOptions o = DepthOptionsFromJson(section);
     o.every = ReferenceEvery(section);
     o.images = ctx.workspace.folder("frames");
@@ -29,15 +29,15 @@ Stage MakeDepthStage(const nlohmann::json& section) {
   return stage;
 }
 
-Stage MakeTessellateStage(const nlohmann::json& section, const nlohmann::json& depth_section) {
+pipeline::Stage MakeTessellateStage(const nlohmann::json& section, const nlohmann::json& depth_section) {
   TessellateOptionsFromJson(section);
   const int every = ReferenceEvery(depth_section);
-  Stage stage;
+  pipeline::Stage stage;
   stage.name = "tessellate";
   stage.reads = {"frames", "sparse", "depth"};
   stage.options = section;
   stage.options["every"] = every;  // recorded: a change of the reference frames reruns it
-  stage.run = [section, every](const StageContext& ctx) {
+  stage.run = [section, every](const pipeline::StageContext& ctx) {
     tessellate::TessellateJobOptions o;
     o.sequence = TessellateOptionsFromJson(section);
     o.every = every;
@@ -50,13 +50,13 @@ Stage MakeTessellateStage(const nlohmann::json& section, const nlohmann::json& d
   return stage;
 }
 
-Stage MakeModelStage(const nlohmann::json& section) {
+pipeline::Stage MakeModelStage(const nlohmann::json& section) {
   TextureOptionsFromJson(section);
-  Stage stage;
+  pipeline::Stage stage;
   stage.name = "model";
   stage.reads = {"frames", "sparse", "depth", "tessellate"};
   stage.options = section;
-  stage.run = [section](const StageContext& ctx) {
+  stage.run = [section](const pipeline::StageContext& ctx) {
     texture::TextureJobOptions o;
     o.texture = TextureOptionsFromJson(section);
     o.mesh = ctx.workspace.folder("tessellate") / "fused.ply";
@@ -68,4 +68,4 @@ Stage MakeModelStage(const nlohmann::json& section) {
   return stage;
 }
 
-}  // namespace v2m::pipeline
+}  // namespace v2m::run

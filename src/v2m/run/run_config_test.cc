@@ -1,0 +1,78 @@
+#include "v2m/run/run_config.h"
+
+#include "v2m/core/error.h"
+#include "v2m/pipeline/frames_stage.h"
+#include "v2m/testing/testing.h"
+
+#include <gtest/gtest.h>
+
+namespace v2m::run {
+namespace {
+
+using v2m::testing::ScratchDir;
+using v2m::testing::WriteFileBytes;
+
+// The default preset is the stages' own defaults, field for field.
+TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
+  const nlohmann::json c = PresetConfig("default");
+  const dense::DepthJobOptions d = DepthOptionsFromJson(c["depth"]), dd;
+  EXPECT_EQ(d.multiview.method, dd.multiview.method);
+  EXPECT_EQ(d.multiview.sweep.cost, dd.multiview.sweep.cost);
+  EXPECT_EQ(d.multiview.subsequence.neighbours, dd.multiview.subsequence.neighbours);
+  EXPECT_EQ(d.multiview.sweep.sad_truncation, dd.multiview.sweep.sad_truncation);
+  EXPECT_EQ(d.consistency, dd.consistency);
+  EXPECT_EQ(ReferenceEvery(c["depth"]), 1);
+  const tessellate::SequenceOptions t = TessellateOptionsFromJson(c["tessellate"]), td;
+  EXPECT_EQ(t.fusion, td.fusion);
+  EXPECT_EQ(t.rtdqt.q0, td.rtdqt.q0);
+  EXPECT_EQ(t.lift.eps, td.lift.eps);
+  const texture::TextureOptions x = TextureOptionsFromJson(c["texture"]), xd;
+  EXPECT_EQ(x.selection.method, xd.selection.method);
+  EXPECT_EQ(x.color.enabled, xd.color.enabled);
+  EXPECT_EQ(x.untextured, xd.untextured);
+  EXPECT_EQ(x.atlas.texel_scale, xd.atlas.texel_scale);
+  EXPECT_EQ(c["keyframes"], pipeline::ToJson(pipeline::KeyframeOptions{}));
+}
+
+TEST(RunConfig, PresetsChangeWhatTheySay) {
+  const nlohmann::json fast = PresetConfig("fast"), quality = PresetConfig("quality");
+  EXPECT_EQ(ReferenceEvery(fast["depth"]), 2);
+  EXPECT_EQ(DepthOptionsFromJson(fast["depth"]).multiview.subsequence.neighbours, 4);
+  EXPECT_EQ(TextureOptionsFromJson(fast["texture"]).selection.method, texture::ViewSelectionMethod::kBest);
+  EXPECT_EQ(DepthOptionsFromJson(quality["depth"]).multiview.sweep.cost, dense::SweepCost::kCensus);
+  EXPECT_EQ(DepthOptionsFromJson(quality["depth"]).consistency, dense::ConsistencyMode::kFilter);
+  EXPECT_EQ(quality["texture"], PresetConfig("default")["texture"]);
+  EXPECT_THROW(PresetConfig("best"), InvalidArgument);
+}
+
+TEST(RunConfig, AConfigFileOverridesFieldsAndIsValidatedNamingTheField) {
+  ScratchDir dir;
+  WriteFileBytes(dir / "ok.json", R"({"depth": {"cost": "census", "every": 3}, "texture": {"color_adjust": false}})");
+  const nlohmann::json c = LoadRunConfig("default", dir / "ok.json");
+  EXPECT_EQ(c["depth"]["cost"], "census");
+  EXPECT_EQ(ReferenceEvery(c["depth"]), 3);
+  EXPECT_FALSE(TextureOptionsFromJson(c["texture"]).color.enabled);
+  EXPECT_EQ(c["tessellate"], PresetConfig("default")["tessellate"]);  // untouched sections stay
+
+  const auto message = [&](const std::string& text) {
+    WriteFileBytes(dir / "bad.json", text);
+    try {
+      LoadRunConfig("default", dir / "bad.json");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  const std::string bad = (dir / "bad.json").string();
+  EXPECT_EQ(message(R"({"depth": {"neighbors": 3}})"), bad + ": depth.neighbors: unknown field");
+  EXPECT_EQ(message(R"({"dense": {}})").find(bad + ": unknown section 'dense'"), 0u);
+  EXPECT_EQ(message(R"({"depth": {"neighbours": 2.5}})"), bad + ": depth.neighbours: must be an integer");
+  EXPECT_EQ(message(R"({"texture": {"color_adjust": "yes"}})"), bad + ": texture.color_adjust: must be true or false");
+  EXPECT_EQ(message(R"({"depth": {"cost": "ssd"}})").find(bad + ": "), 0u);  // the parser's message, named
+  EXPECT_EQ(message(R"({"depth": {"every": 0}})"), bad + ": depth.every must be >= 1");
+  EXPECT_NE(message("{ not json").find(bad + ": not valid JSON"), std::string::npos);
+  EXPECT_THROW(LoadRunConfig("default", dir / "missing.json"), IoError);
+}
+
+}  // namespace
+}  // namespace v2m::run
