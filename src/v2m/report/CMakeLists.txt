@@ -69,7 +69,7 @@ target_sources(v2m_report PRIVATE "${viewer_cc}")
 # node; the browser test also without /usr/bin/chromium or the viewer.
 if(V2M_BUILD_TESTS)
   add_executable(v2m_report_workspace e2e/report_workspace_main.cc)
-  target_link_libraries(v2m_report_workspace PRIVATE v2m_report)
+  target_link_libraries(v2m_report_workspace PRIVATE v2m_report v2m_run)
   set(e2e_args "$<TARGET_FILE:video2mesh>" "$<TARGET_FILE:v2m_report_workspace>"
       "${viewer_build}/node_modules" "${CMAKE_CURRENT_BINARY_DIR}/e2e")
   add_test(NAME report_workspace_e2e

@@ -8,11 +8,11 @@
 #include "v2m/core/error.h"
 #include "v2m/io/pose_source.h"
 #include "v2m/pipeline/frames_stage.h"
-#include "v2m/pipeline/reconstruction_stages.h"
-#include "v2m/pipeline/run_config.h"
 #include "v2m/pipeline/sparse_stage.h"
 #include "v2m/pipeline/stage_runner.h"
 #include "v2m/report/report_stage.h"
+#include "v2m/run/reconstruction_stages.h"
+#include "v2m/run/run_config.h"
 
 #include <cstdio>
 #include <exception>
@@ -23,16 +23,16 @@ namespace fs = std::filesystem;
 using nlohmann::json;
 
 int Run(const fs::path& work, const fs::path& gt, const std::string& preset) {
-  const json config = v2m::pipeline::LoadRunConfig(preset, {});
+  const json config = v2m::run::LoadRunConfig(preset, {});
   const fs::path images = fs::absolute(gt / "images");
   const std::string poses = "colmap:" + fs::absolute(gt / "sparse").string();
   v2m::pipeline::StageRunner runner(v2m::pipeline::Workspace::Open(work), {{"images", images.string()}, {"poses", poses}},
                                     {{"preset", preset}, {"config", config}});
   runner.Add(v2m::pipeline::MakeFramesStage({images, {}, {}}, v2m::pipeline::KeyframeOptionsFromJson(config["keyframes"])));
   runner.Add(v2m::pipeline::MakeSparseStage(v2m::io::PoseSource::Parse(poses), images));
-  runner.Add(v2m::pipeline::MakeDepthStage(config["depth"]));
-  runner.Add(v2m::pipeline::MakeTessellateStage(config["tessellate"], config["depth"]));
-  runner.Add(v2m::pipeline::MakeModelStage(config["texture"]));
+  runner.Add(v2m::run::MakeDepthStage(config["depth"]));
+  runner.Add(v2m::run::MakeTessellateStage(config["tessellate"], config["depth"]));
+  runner.Add(v2m::run::MakeModelStage(config["texture"]));
   v2m::report::ReportOptions options;
   options.gt = gt;
   runner.Add(v2m::report::MakeReportStage(options));
