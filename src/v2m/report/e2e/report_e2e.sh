@@ -15,8 +15,8 @@
 # /usr/bin/chromium or the build tree's playwright-core.
 set -euo pipefail
 phase=$1 v2m=$2 fixture=$3 node_modules=$4 scratch=$5
-web="$(cd "$(dirname "$0")/../../../../web/report-viewer" && pwd)"
 command -v node >/dev/null || { echo "skip: node is not installed"; exit 77; }
+web="$(cd "$(dirname "$0")/../../../../web/report-viewer" && pwd)"
 
 case "$phase" in
   workspace)
