@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The README's main command: installs what is needed, builds, renders the
 # default synthetic urban flight (60 frames 640x480 with exact ground truth),
-# runs the whole pipeline on it with `video2mesh run` (keyframes, poses, dense
-# depth, RTDQT + LIFT fusion, texturing, report), scores the model against the
-# ground truth, and — when ../shared/data is there — runs the pipeline on the
-# Middlebury templeSparseRing too.
+# runs the whole pipeline on it with `video2mesh run --gt` (keyframes, poses,
+# dense depth, RTDQT + LIFT fusion, texturing, and the report that scores
+# depth and model against the ground truth), and — when ../shared/data is
+# there — runs the pipeline on the Middlebury templeSparseRing too.
 #
 #   scripts/demo.sh [OUT_DIR]     (default: a new temporary folder)
 set -euo pipefail
@@ -23,13 +23,9 @@ u="$out/urban"
 
 t=$(date +%s%N)
 echo
-echo "== frames + poses -> textured model (video2mesh run)"
-"$v2m" run --images "$u/images" --poses "colmap:$u/sparse" --out "$out/work"
+echo "== frames + poses -> textured model + report (video2mesh run)"
+"$v2m" run --images "$u/images" --poses "colmap:$u/sparse" --out "$out/work" --gt "$u"
 run_ms=$(ms "$t")
-echo
-echo "== scores against the ground truth (video2mesh eval)"
-"$v2m" eval --gt "$u" --depth "$out/work/depth" --json "$out/eval_depth.json"
-"$v2m" eval --gt "$u" --mesh "$out/work/model/model.ply" --json "$out/eval_mesh.json"
 
 temple=../shared/data/middlebury-mview/templeSparseRing
 if [ -d "$temple" ]; then
@@ -39,10 +35,16 @@ if [ -d "$temple" ]; then
   "$v2m" run --images "$temple" --poses "par:$temple/templeSR_par.txt" --out "$out/temple" --config "$out/temple.json"
 fi
 total_ms=$(( ($(date +%s%N) - start) / 1000000 ))
-f_score=$(python3 -c "import json,sys; s=json.load(open(sys.argv[1]))['surface']['scores']; print(' '.join('F=%.3f at tau=%.3g' % (x['f_score'], x['tolerance']) for x in s))" "$out/eval_mesh.json" 2>/dev/null || echo "see $out/eval_mesh.json")
+headline=$(python3 -c "
+import json, sys
+h = json.load(open(sys.argv[1]))['headline']
+print('F-score %.4f at %.2g %% of the scene diagonal, %.2f %% of the depth within 1 %%'
+      % (h['f_score'], 100 * h['f_score_tolerance_relative'], 100 * h['depth_within_1pct']))" \
+  "$out/work/report/report.json" 2>/dev/null || echo "see $out/work/report/report.json")
 echo
 echo "demo: synthetic dataset in $u (images/, depth/, gt/, sparse/, dataset.json)"
-echo "demo: workspace $out/work (manifest.json; depth/, tessellate/, model/)"
+echo "demo: workspace $out/work (manifest.json; depth/, tessellate/, model/, report/)"
 echo "demo: textured model $out/work/model/model.glb (also model.obj, model.ply)"
-echo "demo: model vs ground truth: $f_score"
+echo "demo: report $out/work/report/report.html (open it in a browser; report.json has every figure)"
+echo "demo: against the ground truth: $headline"
 echo "demo: rendering ${render_ms} ms, video2mesh run ${run_ms} ms, total ${total_ms} ms"

@@ -1,5 +1,5 @@
 add_executable(video2mesh main.cc cmd_info.cc cmd_convert.cc cmd_synth.cc cmd_eval.cc cmd_stereo.cc cmd_texture.cc cmd_tessellate.cc cmd_depth.cc cmd_run.cc)
-target_link_libraries(video2mesh PRIVATE v2m_io v2m_eval v2m_synth v2m_dense v2m_texture v2m_tessellate v2m_pipeline v2m_run CLI11::CLI11)
+target_link_libraries(video2mesh PRIVATE v2m_io v2m_eval v2m_synth v2m_dense v2m_texture v2m_tessellate v2m_pipeline v2m_run v2m_report CLI11::CLI11)
 target_compile_definitions(video2mesh PRIVATE V2M_VERSION="${PROJECT_VERSION}")
 
 if(V2M_BUILD_TESTS)

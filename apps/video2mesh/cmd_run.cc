@@ -1,6 +1,7 @@
 // `video2mesh run`: the resumable pipeline (src/v2m/pipeline, docs/pipeline.md):
 // frames (keyframes from images or a video) → sparse (the given poses as a
-// COLMAP text model) → depth → tessellate (+ fusion) → model (texturing).
+// COLMAP text model) → depth → tessellate (+ fusion) → model (texturing) →
+// report (src/v2m/report; scored against --gt when given).
 // Without poses it stops after frames: structure from motion is not there yet.
 #include "commands.h"
 
@@ -14,8 +15,10 @@
 #include "v2m/run/run_config.h"
 #include "v2m/pipeline/sparse_stage.h"
 #include "v2m/pipeline/stage_runner.h"
+#include "v2m/report/report_stage.h"
 
 #include <cstdio>
+#include <fstream>
 #include <memory>
 #include <optional>
 
@@ -27,7 +30,7 @@ using nlohmann::json;
 namespace {
 
 struct RunCliOptions {
-  fs::path images, video, out, config;
+  fs::path images, video, out, config, gt;
   std::string poses, from, until, preset = "default";
   bool force = false;
   std::optional<double> blur_ratio, min_parallax_px;  // override the config's keyframes section
@@ -47,6 +50,22 @@ json RunConfig(const RunCliOptions& o) {
   if (o.blur_ratio) config["keyframes"]["blur_ratio"] = *o.blur_ratio;
   if (o.min_parallax_px) config["keyframes"]["min_parallax_px"] = *o.min_parallax_px;
   return config;
+}
+
+// The report's headline (report.json "headline"): where it is, and the
+// F-score and depth accuracy when ground truth was given.
+void PrintReportHeadline(const fs::path& dir) {
+  std::ifstream in(dir / "report.json");
+  const json headline = json::parse(in, nullptr, false).value("headline", json::object());
+  const auto number = [&](const char* key) {
+    return headline.contains(key) && headline[key].is_number() ? headline[key].get<double>() : -1.0;
+  };
+  std::printf("report: %s\n", (dir / "report.html").string().c_str());
+  if (number("f_score") >= 0)
+    std::printf("ground truth: F-score %.4f at %.2g %% of the scene diagonal\n", number("f_score"),
+                100 * number("f_score_tolerance_relative"));
+  if (number("depth_within_1pct") >= 0)
+    std::printf("ground truth: %.2f %% of the depth within 1 %%\n", 100 * number("depth_within_1pct"));
 }
 
 // A workspace this run created and in which no stage completed holds only
@@ -83,8 +102,12 @@ void Run(const RunCliOptions& o) {
     runner.Add(run::MakeDepthStage(config["depth"]));
     runner.Add(run::MakeTessellateStage(config["tessellate"], config["depth"]));
     runner.Add(run::MakeModelStage(config["texture"]));
+    report::ReportOptions report;
+    report.gt = o.gt;
+    runner.Add(report::MakeReportStage(report));
   } else {
     V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
+    if (!o.gt.empty()) throw InvalidArgument("run: --gt needs --poses (the report scores the model)");
   }
   InstallInterruptHandler();
   std::vector<pipeline::StageOutcome> outcomes;
@@ -100,6 +123,7 @@ void Run(const RunCliOptions& o) {
   std::printf("workspace: %s (manifest.json)\n", o.out.string().c_str());
   if (!o.poses.empty() && fs::exists(o.out / "model" / "model.glb"))
     std::printf("model: %s (also model.obj, model.ply)\n", (o.out / "model" / "model.glb").string().c_str());
+  if (fs::exists(o.out / "report" / "report.json")) PrintReportHeadline(o.out / "report");
 }
 
 }  // namespace
@@ -112,7 +136,8 @@ Command RegisterRun(CLI::App& app) {
   app.add_option("--out", o->out, "Workspace folder (created; reruns resume)")->required();
   app.add_option("--preset", o->preset, "Option preset: fast, default or quality")->capture_default_str();
   app.add_option("--config", o->config, "JSON file overriding preset fields, by section (docs/pipeline.md)");
-  app.add_option("--from", o->from, "Rerun from this stage (frames, sparse, depth, tessellate, model)");
+  app.add_option("--gt", o->gt, "Ground truth (a `video2mesh synth` dataset): the report scores depth and model");
+  app.add_option("--from", o->from, "Rerun from this stage (frames, sparse, depth, tessellate, model, report)");
   app.add_option("--until", o->until, "Stop after this stage");
   app.add_flag("--force", o->force, "Reuse a workspace that holds another run's inputs");
   app.add_option("--blur-ratio", o->blur_ratio,

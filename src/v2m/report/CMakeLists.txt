@@ -62,16 +62,13 @@ else()
 endif()
 target_sources(v2m_report PRIVATE "${viewer_cc}")
 
-# End-to-end and browser tests: a real workspace from the CLI's depth,
-# tessellate and texture outputs (e2e/), report.json against `video2mesh eval
-# --json` on the same files, and report.html in headless Chromium driven by
-# playwright-core (web/report-viewer/browser_test.js). Both skip (77) without
+# End-to-end and browser tests: a real workspace from `video2mesh run --gt`
+# (e2e/), report.json against `video2mesh eval --json` on the same files, and
+# report.html in headless Chromium driven by playwright-core
+# (web/report-viewer/browser_test.js). Both skip (77) without
 # node; the browser test also without /usr/bin/chromium or the viewer.
 if(V2M_BUILD_TESTS)
-  add_executable(v2m_report_workspace e2e/report_workspace_main.cc)
-  target_link_libraries(v2m_report_workspace PRIVATE v2m_report v2m_run)
-  set(e2e_args "$<TARGET_FILE:video2mesh>" "$<TARGET_FILE:v2m_report_workspace>"
-      "${viewer_build}/node_modules" "${CMAKE_CURRENT_BINARY_DIR}/e2e")
+  set(e2e_args "$<TARGET_FILE:video2mesh>" "${viewer_build}/node_modules" "${CMAKE_CURRENT_BINARY_DIR}/e2e")
   add_test(NAME report_workspace_e2e
            COMMAND bash "${CMAKE_CURRENT_SOURCE_DIR}/e2e/report_e2e.sh" workspace ${e2e_args})
   set_tests_properties(report_workspace_e2e PROPERTIES LABELS slow SKIP_RETURN_CODE 77 TIMEOUT 300

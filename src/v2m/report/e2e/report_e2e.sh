@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # The report's end-to-end tests (ctest report_workspace_e2e, report_browser):
 #
-#   report_e2e.sh workspace VIDEO2MESH V2M_REPORT_WORKSPACE NODE_MODULES SCRATCH
+#   report_e2e.sh workspace VIDEO2MESH NODE_MODULES SCRATCH
 #     renders a small synthetic flight (16 frames 200x150), runs the whole
-#     pipeline with the report on it (v2m_report_workspace: the stages of
-#     `video2mesh run`, preset fast), runs `video2mesh eval --json` on the
-#     workspace's depth maps and model, and checks that report.json's figures
-#     equal eval's (web/report-viewer/check_report.js).
+#     pipeline with the report on it (`video2mesh run --preset fast --gt`),
+#     runs `video2mesh eval --json` on the workspace's depth maps and model,
+#     and checks that report.json's figures equal eval's
+#     (web/report-viewer/check_report.js).
 #   report_e2e.sh browser ...same arguments...
 #     opens SCRATCH/work/report/report.html in headless Chromium
 #     (web/report-viewer/browser_test.js).
@@ -14,7 +14,7 @@
 # Exit 77 (skip) without node, and for the browser test without
 # /usr/bin/chromium or the build tree's playwright-core.
 set -euo pipefail
-phase=$1 v2m=$2 fixture=$3 node_modules=$4 scratch=$5
+phase=$1 v2m=$2 node_modules=$3 scratch=$4
 command -v node >/dev/null || { echo "skip: node is not installed"; exit 77; }
 web="$(cd "$(dirname "$0")/../../../../web/report-viewer" && pwd)"
 
@@ -24,7 +24,7 @@ case "$phase" in
     mkdir -p "$scratch"
     cd "$scratch"
     "$v2m" synth --out gt --frames 16 --size 200x150
-    "$fixture" work gt fast
+    "$v2m" run --images gt/images --poses colmap:gt/sparse --out work --preset fast --gt gt
     # The report scores the frames that have depth maps (preset fast: every
     # second one); eval scores every ground-truth frame, so it is given a view
     # of the dataset with only those frames' ground truth.
