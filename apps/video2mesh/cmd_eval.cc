@@ -12,6 +12,7 @@
 #include "v2m/eval/depth_metrics.h"
 #include "v2m/eval/disparity_metrics.h"
 #include "v2m/eval/error_image.h"
+#include "v2m/eval/ground_truth_dataset.h"
 #include "v2m/eval/pose_alignment.h"
 #include "v2m/eval/surface_metrics.h"
 #include "v2m/io/colmap.h"
@@ -19,15 +20,12 @@
 #include "v2m/io/image_io.h"
 #include "v2m/io/ply.h"
 #include "v2m/io/pose_source.h"
-#include "v2m/io/read_file.h"
 
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
 #include <cstdio>
 #include <iostream>
-#include <set>
-#include <sstream>
 
 namespace v2m::cli {
 
@@ -52,35 +50,6 @@ void PrintRow(const std::string& name, const std::string& value) {
 std::string Percent(double fraction) { return fmt::format("{:.3f} %", 100 * fraction); }
 
 // ------------------------------------------------------------------ depth
-
-std::vector<eval::DepthRegion> WeakRegion(const fs::path& gt, const std::string& stem, const DepthMap& truth) {
-  const fs::path mask_path = gt / "gt" / "weak" / (stem + ".png");
-  if (!fs::exists(mask_path)) return {};
-  const cv::Mat mask = io::ReadImage(mask_path, cv::IMREAD_GRAYSCALE);
-  if (mask.cols != truth.width() || mask.rows != truth.height())
-    throw FormatError(mask_path.string() + ": mask size differs from the depth map's");
-  eval::DepthRegion region{"weak texture", std::vector<std::uint8_t>(mask.total())};
-  for (int y = 0; y < mask.rows; ++y)
-    for (int x = 0; x < mask.cols; ++x) region.mask[static_cast<std::size_t>(y) * mask.cols + x] = mask.at<std::uint8_t>(y, x) != 0;
-  return {region};
-}
-
-std::optional<InverseDepthLabels> LabelsFor(const DepthMap& truth, int S) {
-  float lo = 0, hi = 0;
-  for (float d : truth.depth())
-    if (d > 0) lo = lo > 0 ? std::min(lo, d) : d, hi = std::max(hi, d);
-  if (!(lo > 0) || !(hi > lo)) return std::nullopt;
-  return InverseDepthLabels(lo, hi, S);
-}
-
-// Appends `map` under `stack` with a separator row of zeros (no ground truth),
-// so that the 3×3 tolerance never looks across frames.
-void Stack(const DepthMap& map, DepthMap* stack) {
-  DepthMap out(map.width(), stack->height() + map.height() + 1);
-  if (!stack->empty()) std::copy(stack->depth().begin(), stack->depth().end(), out.depth().begin());
-  std::copy(map.depth().begin(), map.depth().end(), out.depth().end() - static_cast<std::ptrdiff_t>(map.depth().size()));
-  *stack = std::move(out);
-}
 
 fs::path EstimateFor(const fs::path& dir, const std::string& stem) {
   for (const char* ext : {".depth.bin", ".pfm", ".bin"})
@@ -107,8 +76,8 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
     if (estimate_path.empty()) ++missing_frames;
     else estimate = io::ReadDepthMap(estimate_path);
     eval::DepthEvalOptions options;
-    options.labels = LabelsFor(truth, o.labels);
-    const auto regions = WeakRegion(gt, stem, truth);
+    options.labels = eval::LabelsOver(truth, o.labels);
+    const auto regions = eval::WeakTextureRegion(gt, stem, truth);
     const eval::DepthEvaluation e = eval::EvaluateDepth(estimate, truth, options, regions);
     json frame = eval::ToJson(e);
     frame["frame"] = stem;
@@ -122,8 +91,8 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
     }
     if (!o.error_images.empty())
       io::WriteImage(fs::path(o.error_images) / (stem + ".error.png"), eval::DepthErrorImage(estimate, truth));
-    Stack(estimate, &all_estimates);
-    Stack(truth, &all_truths);
+    eval::StackBelow(estimate, &all_estimates);
+    eval::StackBelow(truth, &all_truths);
     all_weak.resize(all_truths.depth().size(), 0);
     if (!regions.empty())
       std::copy(regions[0].mask.begin(), regions[0].mask.end(), all_weak.end() - static_cast<std::ptrdiff_t>(regions[0].mask.size()));
@@ -157,52 +126,12 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
 
 // ---------------------------------------------------------------- surface
 
-double SceneDiagonal(const fs::path& gt, const TriangleMesh& truth) {
-  const fs::path dataset = gt / "dataset.json";
-  if (fs::exists(dataset)) {
-    const json j = json::parse(io::ReadWholeFile(dataset, "dataset description"), nullptr, false);
-    if (j.is_object() && j.contains("scene_diagonal") && j["scene_diagonal"].is_number()) return j["scene_diagonal"].get<double>();
-  }
-  return BoundsOf(truth.vertices).Diagonal().norm();
-}
-
-// Faces no camera can see (a synthetic scene's ground under its buildings)
-// are not part of the surface to reconstruct: a point inside a building
-// would otherwise count as accurate. dataset.json marks their materials
-// "hidden"; gt/labels.txt gives each face's material.
-void DropHiddenFaces(const fs::path& gt, TriangleMesh* mesh) {
-  const fs::path dataset = gt / "dataset.json", labels_path = gt / "gt" / "labels.txt";
-  if (!fs::exists(dataset) || !fs::exists(labels_path)) return;
-  const json j = json::parse(io::ReadWholeFile(dataset, "dataset description"), nullptr, false);
-  if (!j.is_object() || !j.contains("materials")) return;
-  std::set<int> hidden;
-  for (const auto& m : j["materials"])
-    if (m.value("hidden", false)) hidden.insert(m.value("id", -1));
-  if (hidden.empty()) return;
-  std::istringstream labels(io::ReadWholeFile(labels_path, "face labels"));
-  std::vector<TriangleMesh::Face> kept;
-  int label = 0;
-  std::size_t face = 0;
-  while (labels >> label) {
-    if (face >= mesh->faces.size()) throw FormatError(labels_path.string() + ": more labels than faces");
-    if (!hidden.count(label)) kept.push_back(mesh->faces[face]);
-    ++face;
-  }
-  if (face != mesh->faces.size())
-    throw FormatError(labels_path.string() + ": " + std::to_string(face) + " labels for " +
-                      std::to_string(mesh->faces.size()) + " faces");
-  V2M_LOG_DEBUG("eval: {} hidden faces left out of the ground truth", mesh->faces.size() - kept.size());
-  mesh->faces = std::move(kept);
-  mesh->wedge_uvs.clear();
-  mesh->face_texture.clear();
-}
-
 json EvaluateShape(const EvalOptions& o, const fs::path& gt) {
   const fs::path truth_path = gt / "gt" / "mesh.ply";
   TriangleMesh truth = io::ReadPly(truth_path);
-  DropHiddenFaces(gt, &truth);
+  eval::DropHiddenFaces(gt, &truth);
   if (truth.faces.empty()) throw GeometryError(truth_path.string() + ": the ground-truth mesh has no faces");
-  const double diagonal = SceneDiagonal(gt, truth);
+  const double diagonal = eval::SceneDiagonal(gt, truth);
   eval::SurfaceEvalOptions options;
   options.tolerances.clear();
   for (double t : o.tolerances) options.tolerances.push_back(o.absolute_tolerances ? t : t * diagonal);

@@ -1,5 +1,5 @@
 find_package(CGAL REQUIRED)
-v2m_module(eval DEPS v2m_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+v2m_module(eval DEPS v2m_core v2m_io ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 # CGAL is used by surface_distance.cc only, behind a plain header. Linked
 # PRIVATE so that its interface flags (-frounding-math) stay out of every
 # target that links v2m_eval.

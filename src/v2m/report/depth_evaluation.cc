@@ -6,7 +6,7 @@
 #include "v2m/eval/error_image.h"
 #include "v2m/io/depth_io.h"
 #include "v2m/io/image_io.h"
-#include "v2m/report/ground_truth.h"
+#include "v2m/eval/ground_truth_dataset.h"
 
 #include <algorithm>
 #include <map>
@@ -57,8 +57,8 @@ struct Aggregate {
       label_valid += e.all.valid_pixels;
       label_truth += e.all.truth_pixels;
     }
-    StackBelow(estimate, &estimates);
-    StackBelow(truth, &truths);
+    eval::StackBelow(estimate, &estimates);
+    eval::StackBelow(truth, &truths);
     weak.resize(truths.depth().size(), 0);
     if (!regions.empty())
       std::copy(regions[0].mask.begin(), regions[0].mask.end(),
@@ -112,8 +112,8 @@ json EvaluateDepthFrames(const std::vector<fs::path>& estimates, const fs::path&
     const DepthMap estimate = io::ReadDepthMap(estimate_path);
     truth_by_stem.erase(truth_it);
     eval::DepthEvalOptions eval_options;
-    eval_options.labels = LabelsOver(truth, options.labels);
-    const auto regions = WeakTextureRegion(gt, stem, truth);
+    eval_options.labels = eval::LabelsOver(truth, options.labels);
+    const auto regions = eval::WeakTextureRegion(gt, stem, truth);
     const eval::DepthEvaluation e = eval::EvaluateDepth(estimate, truth, eval_options, regions);
     const std::string error_image = "error_" + stem + ".png";
     io::WriteImage(error_dir / error_image, eval::DepthErrorImage(estimate, truth));

@@ -3,7 +3,7 @@
 #include "v2m/core/error.h"
 #include "v2m/eval/surface_metrics.h"
 #include "v2m/io/ply.h"
-#include "v2m/report/ground_truth.h"
+#include "v2m/eval/ground_truth_dataset.h"
 
 #include <algorithm>
 #include <optional>
@@ -20,9 +20,9 @@ json EvaluateModelMesh(const fs::path& mesh_path, const fs::path& gt, const Mesh
                           " is not one of the mesh tolerances");
   const fs::path truth_path = gt / "gt" / "mesh.ply";
   TriangleMesh truth = io::ReadPly(truth_path);
-  DropHiddenFaces(gt, &truth);
+  eval::DropHiddenFaces(gt, &truth);
   if (truth.faces.empty()) throw GeometryError(truth_path.string() + ": the ground-truth mesh has no faces");
-  const double diagonal = SceneDiagonal(gt, truth);
+  const double diagonal = eval::SceneDiagonal(gt, truth);
   eval::SurfaceEvalOptions surface_options;
   surface_options.tolerances.clear();
   for (double t : options.tolerances) surface_options.tolerances.push_back(t * diagonal);

@@ -2,9 +2,9 @@
 // docs/formats.md): G/depth/<stem>.depth.bin, G/gt/mesh.ply with
 // G/gt/labels.txt, G/gt/points.ply, G/gt/weak/<stem>.png, G/dataset.json.
 //
-// These follow `video2mesh eval` (apps/video2mesh/cmd_eval.cc) rule for rule
-// so that the report's figures equal eval's on the same files; the report's
-// end-to-end test compares the two.
+// `video2mesh eval` and the run's report both read the dataset through these,
+// so their figures agree on the same files (the report's end-to-end test
+// compares the two).
 #pragma once
 
 #include "v2m/core/depth_map.h"
@@ -17,12 +17,12 @@
 #include <string>
 #include <vector>
 
-namespace v2m::report {
+namespace v2m::eval {
 
 // The "weak texture" region of frame `stem` from G/gt/weak/<stem>.png (non-zero
 // = in the region); empty when the dataset has no mask for it. FormatError
 // naming the mask when its size differs from `truth`'s.
-std::vector<eval::DepthRegion> WeakTextureRegion(const std::filesystem::path& gt, const std::string& stem,
+std::vector<DepthRegion> WeakTextureRegion(const std::filesystem::path& gt, const std::string& stem,
                                                  const DepthMap& truth);
 
 // S depth labels over the ground truth's depth range, for N_B; none when the
@@ -41,4 +41,4 @@ void DropHiddenFaces(const std::filesystem::path& gt, TriangleMesh* mesh);
 // that the 3×3 tolerance of N_B never looks across frames (eval's aggregate).
 void StackBelow(const DepthMap& map, DepthMap* stack);
 
-}  // namespace v2m::report
+}  // namespace v2m::eval

@@ -1,4 +1,4 @@
-#include "v2m/report/ground_truth.h"
+#include "v2m/eval/ground_truth_dataset.h"
 
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
@@ -11,7 +11,7 @@
 #include <set>
 #include <sstream>
 
-namespace v2m::report {
+namespace v2m::eval {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -28,13 +28,13 @@ json ReadDataset(const fs::path& gt) {
 
 }  // namespace
 
-std::vector<eval::DepthRegion> WeakTextureRegion(const fs::path& gt, const std::string& stem, const DepthMap& truth) {
+std::vector<DepthRegion> WeakTextureRegion(const fs::path& gt, const std::string& stem, const DepthMap& truth) {
   const fs::path mask_path = gt / "gt" / "weak" / (stem + ".png");
   if (!fs::exists(mask_path)) return {};
   const cv::Mat mask = io::ReadImage(mask_path, cv::IMREAD_GRAYSCALE);
   if (mask.cols != truth.width() || mask.rows != truth.height())
     throw FormatError(mask_path.string() + ": mask size differs from the depth map's");
-  eval::DepthRegion region{"weak texture", std::vector<std::uint8_t>(mask.total())};
+  DepthRegion region{"weak texture", std::vector<std::uint8_t>(mask.total())};
   for (int y = 0; y < mask.rows; ++y)
     for (int x = 0; x < mask.cols; ++x)
       region.mask[static_cast<std::size_t>(y) * mask.cols + x] = mask.at<std::uint8_t>(y, x) != 0;
@@ -76,7 +76,7 @@ void DropHiddenFaces(const fs::path& gt, TriangleMesh* mesh) {
   if (face != mesh->faces.size())
     throw FormatError(labels_path.string() + ": " + std::to_string(face) + " labels for " +
                       std::to_string(mesh->faces.size()) + " faces");
-  V2M_LOG_DEBUG("report: {} hidden faces left out of the ground truth", mesh->faces.size() - kept.size());
+  V2M_LOG_DEBUG("eval: {} hidden faces left out of the ground truth", mesh->faces.size() - kept.size());
   mesh->faces = std::move(kept);
   mesh->wedge_uvs.clear();
   mesh->face_texture.clear();
@@ -90,4 +90,4 @@ void StackBelow(const DepthMap& map, DepthMap* stack) {
   *stack = std::move(out);
 }
 
-}  // namespace v2m::report
+}  // namespace v2m::eval
