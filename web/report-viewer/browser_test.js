@@ -5,7 +5,7 @@
 // file:, data: or blob: (the report must work offline), a viewer that did
 // not reach "ready", a blank canvas (pixel variance of a screenshot of it),
 // a picture that did not load, or an F-score element that does not show
-// report.json's value.
+// report.json's value (or that exists without ground truth).
 'use strict';
 const assert = require('assert');
 const fs = require('fs');
@@ -58,8 +58,11 @@ async function pixelStats(page, png) {
     page.on('request', (r) => { if (!/^(file|data|blob):/.test(r.url())) remote.push(r.url()); });
     await page.goto(pathToFileURL(path.resolve(htmlPath)).href, { waitUntil: 'load' });
 
-    const fScore = (await page.textContent('#f-score')).trim();
-    assert.strictEqual(fScore, report.headline.f_score.toFixed(4), '#f-score');
+    // Without ground truth the report has no F-score, and the page shows none.
+    const hasTruth = typeof report.headline.f_score === 'number';
+    const fScore = hasTruth ? (await page.textContent('#f-score')).trim() : 'none';
+    if (hasTruth) assert.strictEqual(fScore, report.headline.f_score.toFixed(4), '#f-score');
+    else assert.strictEqual(await page.$('#f-score'), null, '#f-score without ground truth');
     const broken = await page.$$eval('img', (images) => images.filter((i) => !(i.naturalWidth > 0)).map((i) => i.src));
     assert.deepStrictEqual(broken, [], 'pictures that did not load');
 

@@ -35,15 +35,25 @@ function upAxisOf(size) {
   return new THREE.Vector3(0, 1, 0);
 }
 
-// Places the camera so that the bounding sphere of the model fills the view,
-// looking down on it obliquely from the side of the up axis.
-function fitCamera(camera, controls, box) {
+// Places the camera so that the model (its robust box) fills the view, seen
+// from where the run's first camera was, upright by the cameras' mean up;
+// without poses, obliquely from above with up guessed from the box.
+function fitCamera(camera, box) {
   const centre = box.getCenter(new THREE.Vector3());
   const size = box.getSize(new THREE.Vector3());
   const radius = Math.max(size.length() / 2, 1e-6);
-  const up = upAxisOf(size);
-  const side = Math.abs(up.x) > 0.5 ? new THREE.Vector3(0, 1, 0) : new THREE.Vector3(1, 0, 0);
-  const direction = side.clone().multiplyScalar(-1).add(up.clone().multiplyScalar(0.8)).normalize();
+  // The cameras' up (model.js, from the run's poses) when there is one.
+  const given = window.V2M_MODEL_UP;
+  const up = Array.isArray(given) && given.length === 3 ? new THREE.Vector3(...given).normalize() : upAxisOf(size);
+  // The first camera's side (model.js) when there is one, else obliquely from above.
+  const eye = window.V2M_MODEL_EYE;
+  let direction = Array.isArray(eye) && eye.length === 3 ? new THREE.Vector3(...eye).sub(centre) : null;
+  if (!direction || !(direction.length() > 0)) {
+    const axis = Math.abs(up.x) < 0.9 ? new THREE.Vector3(1, 0, 0) : new THREE.Vector3(0, 1, 0);
+    const side = axis.sub(up.clone().multiplyScalar(axis.dot(up))).normalize();
+    direction = side.multiplyScalar(-1).add(up.clone().multiplyScalar(0.8));
+  }
+  direction.normalize();
   const fov = THREE.MathUtils.degToRad(camera.fov);
   const distance = radius / Math.sin(Math.min(fov, fov * camera.aspect) / 2);
   camera.up.copy(up);
@@ -61,8 +71,39 @@ function fitCamera(camera, controls, box) {
     fitted = Math.min(distance, fitted * extent / 0.9);
   }
   placeCamera(camera, centre, direction, fitted);
-  controls.target.copy(centre);
-  controls.update();
+  return centre;
+}
+
+// The box of the model without its stray triangles: per axis, the 1st to the
+// 99th percentile of (at most 200 000 evenly strided) vertex positions. A few
+// outlying triangles — a dense reconstruction has some — would otherwise
+// leave the model a speck in the middle of the view.
+function robustBoxOf(object) {
+  const positions = [];
+  object.updateMatrixWorld(true);
+  object.traverse((node) => {
+    if (node.isMesh && node.geometry && node.geometry.attributes.position) positions.push(node);
+  });
+  let count = 0;
+  for (const mesh of positions) count += mesh.geometry.attributes.position.count;
+  const stride = Math.max(1, Math.ceil(count / 200000));
+  const axes = [[], [], []];
+  const v = new THREE.Vector3();
+  for (const mesh of positions) {
+    const attribute = mesh.geometry.attributes.position;
+    for (let i = 0; i < attribute.count; i += stride) {
+      v.fromBufferAttribute(attribute, i).applyMatrix4(mesh.matrixWorld);
+      axes[0].push(v.x);
+      axes[1].push(v.y);
+      axes[2].push(v.z);
+    }
+  }
+  const full = new THREE.Box3().setFromObject(object);
+  if (axes[0].length < 100) return full;
+  const quantile = (values, q) => values[Math.min(values.length - 1, Math.floor(q * (values.length - 1)))];
+  for (const a of axes) a.sort((x, y) => x - y);
+  return new THREE.Box3(new THREE.Vector3(quantile(axes[0], 0.01), quantile(axes[1], 0.01), quantile(axes[2], 0.01)),
+                        new THREE.Vector3(quantile(axes[0], 0.99), quantile(axes[1], 0.99), quantile(axes[2], 0.99)));
 }
 
 function placeCamera(camera, centre, direction, distance) {
@@ -100,12 +141,10 @@ function start() {
   const sun = new THREE.DirectionalLight(0xffffff, 1.5);
   scene.add(sun);
   const camera = new THREE.PerspectiveCamera(45, canvas.clientWidth / canvas.clientHeight, 0.1, 1000);
-  const controls = new OrbitControls(camera, canvas);
   const render = () => {
     sun.position.copy(camera.position);
     renderer.render(scene, camera);
   };
-  controls.addEventListener('change', render);
   window.addEventListener('resize', () => {
     camera.aspect = canvas.clientWidth / canvas.clientHeight;
     camera.updateProjectionMatrix();
@@ -119,9 +158,13 @@ function start() {
   try {
     new GLTFLoader().parse(decodeBase64(window.V2M_MODEL_GLB_BASE64), '', (gltf) => {
       scene.add(gltf.scene);
-      const box = new THREE.Box3().setFromObject(gltf.scene);
-      if (box.isEmpty()) return onError(new Error('the model has no geometry'));
-      fitCamera(camera, controls, box);
+      if (new THREE.Box3().setFromObject(gltf.scene).isEmpty()) return onError(new Error('the model has no geometry'));
+      const centre = fitCamera(camera, robustBoxOf(gltf.scene));
+      // Made after camera.up is set: OrbitControls fixes its up at construction.
+      const controls = new OrbitControls(camera, canvas);
+      controls.target.copy(centre);
+      controls.update();
+      controls.addEventListener('change', render);
       render();
       setStatus('ready');
     }, onError);

@@ -3,7 +3,10 @@
 #include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
+#include "v2m/core/pose.h"
+#include "v2m/io/colmap.h"
 #include "v2m/io/read_file.h"
+#include "v2m/pipeline/hash.h"
 #include "v2m/report/base64.h"
 #include "v2m/report/report_content.h"
 #include "v2m/report/report_html.h"
@@ -11,6 +14,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 namespace v2m::report {
 
@@ -52,8 +56,10 @@ pipeline::Stage MakeReportStage(const ReportOptions& options, const std::vector<
       stage.reads.push_back(name);
   if (!options.gt.empty()) stage.input_paths.push_back(options.gt);
   stage.options = ToJson(options);
-  // The viewer is part of the output: a binary built with another bundle reruns the report.
+  // The viewer is part of the output: a binary built with another bundle
+  // (other pinned versions, or another viewer.js) reruns the report.
   stage.options["viewer"] = std::string(ViewerBuildNote());
+  stage.options["viewer_hash"] = pipeline::HashToHex(pipeline::HashBytes(ViewerBundle()));
   stage.run = [options](const pipeline::StageContext& ctx) { WriteReport(ctx, options); };
   return stage;
 }
@@ -64,13 +70,40 @@ void WriteText(const fs::path& path, const std::string& text) {
   WriteFileAtomically(path, [&](std::ostream& out) { out << text; }, true);
 }
 
+// How the cameras saw the scene, for the viewer's first view: their mean
+// image "up" (−y) axis in the world — guessing up from the model's box alone
+// lays an upright object on its side — and the centre of the first camera
+// (by image name), so the model first appears as it was photographed, its
+// textured side towards the viewer. Nothing without poses in the workspace.
+struct CameraHints {
+  std::optional<Vec3d> up, eye;
+};
+
+CameraHints HintsFromCameras(const fs::path& sparse) {
+  CameraHints hints;
+  if (!fs::exists(sparse / "images.txt")) return hints;
+  Vec3d sum = Vec3d::Zero();
+  std::string first_name;
+  for (const auto& [id, image] : io::ReadColmapModel(sparse).images) {
+    const Pose pose = Pose::FromQuaternion(image.qvec, image.tvec);
+    sum -= pose.R.row(1).transpose();
+    if (first_name.empty() || image.name < first_name) first_name = image.name, hints.eye = pose.Center();
+  }
+  if (sum.norm() > 0) hints.up = sum.normalized();
+  return hints;
+}
+
+std::string JsVector(const Vec3d& v) { return fmt::format("[{:.9g}, {:.9g}, {:.9g}]", v.x(), v.y(), v.z()); }
+
 // model.js: the .glb as a base64 string in a global, which viewer.js parses
-// (a page from file:// may not fetch() the file itself).
-void WriteModelScript(const fs::path& glb, const fs::path& out) {
+// (a page from file:// may not fetch() the file itself), and the camera hints.
+void WriteModelScript(const fs::path& glb, const CameraHints& hints, const fs::path& out) {
   const std::string bytes = io::ReadWholeFile(glb, "model");
   WriteFileAtomically(out, [&](std::ostream& stream) {
     stream << "// " << glb.filename().string() << " (" << bytes.size() << " bytes) for viewer.js\n"
            << "window.V2M_MODEL_GLB_BASE64 = \"" << Base64Encode(bytes) << "\";\n";
+    if (hints.up) stream << "window.V2M_MODEL_UP = " << JsVector(*hints.up) << ";\n";
+    if (hints.eye) stream << "window.V2M_MODEL_EYE = " << JsVector(*hints.eye) << ";\n";
   }, true);
 }
 
@@ -81,7 +114,8 @@ void WriteReport(const pipeline::StageContext& ctx, const ReportOptions& options
   const json report = BuildReportJson(ctx, options);
   if (!report["viewer"]["script"].is_null()) {
     WriteText(ctx.output_dir / "viewer.js", std::string(ViewerBundle()));
-    WriteModelScript(ctx.workspace.root() / report["model"]["glb"].get<std::string>(), ctx.output_dir / "model.js");
+    WriteModelScript(ctx.workspace.root() / report["model"]["glb"].get<std::string>(),
+                     HintsFromCameras(ctx.workspace.folder("sparse")), ctx.output_dir / "model.js");
   } else if (!report["model"].is_null()) {
     V2M_LOG_WARN("report: no 3D viewer in the report ({})", report["viewer"]["note"].get<std::string>());
   }
