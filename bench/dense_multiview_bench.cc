@@ -84,10 +84,15 @@ int main(int argc, char** argv) {
     o.prior = parts.at(2) == "on";
     if (parts.size() > 3) o.paths = std::stoi(parts[3]);
     // Further tokens: inv (prior interpolates 1/d), lin (interpolates d),
-    // gN (γ = N), aN (A = N), oN (label oversampling N), cc (colour correction).
+    // gN (γ = N), aN (A = N), oN (label oversampling N), cc (colour correction),
+    // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
+    // of agreeing pairs), meN (its relative tolerance ε).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
-      if (p == "inv") o.prior_options.inverse_depth = true;
+      if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
+      else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
+      else if (p.rfind("me", 0) == 0) o.fusion.epsilon = std::stod(p.substr(2));
+      else if (p == "inv") o.prior_options.inverse_depth = true;
       else if (p == "lin") o.prior_options.inverse_depth = false;
       else if (p == "cc") o.prior_options.colour_correction = true;
       else if (p[0] == 'g') o.prior_options.gamma = std::stod(p.substr(1));

@@ -30,11 +30,22 @@ const char* MultiViewMethodName(MultiViewMethod method) {
   return "?";
 }
 
+MultiViewMode ParseMultiViewMode(const std::string& name) {
+  if (name == "volume") return MultiViewMode::kVolume;
+  if (name == "median" || name == "pairwise_median") return MultiViewMode::kPairwiseMedian;
+  throw InvalidArgument("unknown multi-view mode '" + name + "' (expected volume or median)");
+}
+
+const char* MultiViewModeName(MultiViewMode mode) {
+  return mode == MultiViewMode::kVolume ? "volume" : "median";
+}
+
 void MultiViewOptions::Check() const {
   subsequence.Check();
   range.Check();
   sweep.Check();
   prior_options.Check();
+  fusion.Check();
   if (depth_range && !(depth_range->first > 0 && depth_range->second > depth_range->first &&
                        std::isfinite(depth_range->second)))
     throw InvalidArgument("depth range: need 0 < d_min < d_max");
@@ -105,6 +116,75 @@ void CheckInput(const MultiViewInput& in, int reference) {
   }
 }
 
+
+// Depth and confidence of the reference from the data costs of `views` (all
+// K neighbours, or one in the pairwise mode): steps 2–5 of the file comment
+// of multiview.h. Adds its times, bytes and prior counts to `res`.
+struct ViewsDepth {
+  std::vector<float> depth, confidence;
+  int p1 = 0, p2 = 0;
+};
+
+ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
+                          const InverseDepthLabels& labels, const Triangulation* tri, const MultiViewOptions& options,
+                          MultiViewResult& res) {
+  auto t = Clock::now();
+  PlaneSweepOptions sweep = options.sweep;
+  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
+  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
+  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
+  if (views.size() <= 1) sweep.aggregation.k0 = 0;
+  if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
+  CostVolume volume = PlaneSweep(ref_grey, views, labels, sweep);
+  res.volume_bytes = volume.bytes();
+  res.seconds_sweep += Since(t);
+
+  t = Clock::now();
+  if (tri) AddPriorTerm(*tri, options.prior_options, labels, volume);
+  res.seconds_prior += Since(t);
+
+  t = Clock::now();
+  ViewsDepth out;
+  LabelMap m;
+  if (options.method == MultiViewMethod::kLocal) {
+    m = WinnerTakesAll(volume, options.subpixel);
+  } else {
+    int p1 = options.p1, p2 = options.p2;
+    if (p1 == 0) {
+      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false), options.lambda_factor,
+                                                         options.lambda_quantile, options.lambda_ratio);
+      p1 = auto_p.p1;
+      if (p2 == 0) p2 = auto_p.p2;
+    }
+    if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
+    res.p1 = out.p1 = p1, res.p2 = out.p2 = p2;
+    m = options.method == MultiViewMethod::kDp ? OptimiseDp(volume, p1, p2, options.subpixel)
+                                               : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel);
+  }
+  const int W = volume.width(), H = volume.height(), S = labels.count() - 1;
+  if (options.median) {
+    std::vector<std::uint8_t> valid(m.label.size());
+    for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.label[i] >= 0;
+    MedianFilter3x3(m.fractional.data(), valid.data(), W, H);
+  }
+  out.depth.assign(static_cast<std::size_t>(W) * H, 0.f);
+  for (std::size_t i = 0; i < out.depth.size(); ++i)
+    if (m.label[i] >= 0) out.depth[i] = static_cast<float>(labels.Depth(std::clamp<double>(m.fractional[i], 0, S)));
+  if (tri && !tri->triangles.empty()) {
+    const ConsistencyResult c = ApplyTriangleConsistency(
+        *tri, options.prior_options, m.label, options.method == MultiViewMethod::kLocal ? &volume : nullptr, labels,
+        colour, out.depth);
+    res.consistent_triangles += c.consistent_triangles;
+    res.corrected_triangles += c.corrected_triangles;
+    res.snapped_pixels += c.snapped_pixels;
+  }
+  out.confidence = std::move(m.confidence);
+  for (std::size_t i = 0; i < out.depth.size(); ++i)
+    if (!(out.depth[i] > 0)) out.confidence[i] = 0;
+  res.seconds_optimise += Since(t);
+  return out;
+}
+
 }  // namespace
 
 MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const MultiViewOptions& options) {
@@ -158,67 +238,52 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   res.S = S;
   const InverseDepthLabels labels(res.range.d_min, res.range.d_max, S);
 
-  // Data costs.
-  auto t = Clock::now();
   const ReferenceView ref(P0);
   std::vector<SweepView> views;
   for (int k : res.subsequence.neighbours)
     views.push_back({Grey(in.images[k]), ViewTransfer::Between(ref, NormalizeCamera(in.frames[k].P))});
-  PlaneSweepOptions sweep = options.sweep;
-  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
-  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
-  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
-  if (views.size() <= 1) sweep.aggregation.k0 = 0;
+  const cv::Mat ref_grey = Grey(in.images[reference]);
+  const cv::Mat colour = in.images[reference].channels() == 3 ? in.images[reference] : cv::Mat();
   const bool use_prior = options.prior && options.prior_options.amplitude > 0;
-  if (use_prior) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
-  CostVolume volume = PlaneSweep(Grey(in.images[reference]), views, labels, sweep);
-  res.volume_bytes = volume.bytes();
-  res.seconds_sweep = Since(t);
-
-  t = Clock::now();
+  auto t = Clock::now();
   Triangulation tri;
   if (use_prior) {
     tri = TriangulateInImage(pixels, depths, W, H, options.prior_options.inverse_depth);
-    AddPriorTerm(tri, options.prior_options, labels, volume);
     res.triangles = static_cast<int>(tri.triangles.size());
   }
   res.seconds_prior = Since(t);
 
-  // Optimiser.
-  t = Clock::now();
-  LabelMap m;
-  if (options.method == MultiViewMethod::kLocal) {
-    m = WinnerTakesAll(volume, options.subpixel);
+  ViewsDepth d;
+  if (options.mode == MultiViewMode::kVolume) {
+    d = DepthFromViews(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, options, res);
   } else {
-    int p1 = options.p1, p2 = options.p2;
-    if (p1 == 0) {
-      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false), options.lambda_factor,
-                                                         options.lambda_quantile, options.lambda_ratio);
-      p1 = auto_p.p1;
-      if (p2 == 0) p2 = auto_p.p2;
+    std::vector<std::vector<float>> pair_depth, pair_confidence;
+    long long p1_sum = 0, p2_sum = 0;
+    for (const SweepView& v : views) {
+      ViewsDepth p = DepthFromViews(ref_grey, colour, {v}, labels, use_prior ? &tri : nullptr, options, res);
+      p1_sum += p.p1, p2_sum += p.p2;
+      pair_depth.push_back(std::move(p.depth));
+      pair_confidence.push_back(std::move(p.confidence));
     }
-    if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
-    res.p1 = p1, res.p2 = p2;
-    m = options.method == MultiViewMethod::kDp ? OptimiseDp(volume, p1, p2, options.subpixel)
-                                               : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel);
+    t = Clock::now();
+    std::vector<float> prior;
+    if (use_prior && !tri.triangles.empty()) {
+      prior.assign(tri.depth.size(), 0.f);
+      for (std::size_t i = 0; i < prior.size(); ++i)
+        if (tri.label[i] >= 0) prior[i] = tri.depth[i];
+    }
+    FusedDepth fused = FuseMedian(pair_depth, pair_confidence, prior, options.fusion);
+    d.depth = std::move(fused.depth);
+    d.confidence = std::move(fused.confidence);
+    res.pairwise_maps = static_cast<int>(views.size());
+    res.p1 = static_cast<int>(p1_sum / static_cast<long long>(views.size()));
+    res.p2 = static_cast<int>(p2_sum / static_cast<long long>(views.size()));
+    res.seconds_optimise += Since(t);
   }
-  if (options.median) {
-    std::vector<std::uint8_t> valid(m.label.size());
-    for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.label[i] >= 0;
-    MedianFilter3x3(m.fractional.data(), valid.data(), W, H);
-  }
+  t = Clock::now();
   res.depth = DepthMap(W, H);
   std::vector<float>& depth = res.depth.depth();
-  for (std::size_t i = 0; i < depth.size(); ++i)
-    if (m.label[i] >= 0) depth[i] = static_cast<float>(labels.Depth(std::clamp<double>(m.fractional[i], 0, S)));
-  if (use_prior && !tri.triangles.empty()) {
-    const ConsistencyResult c = ApplyTriangleConsistency(
-        tri, options.prior_options, m.label, options.method == MultiViewMethod::kLocal ? &volume : nullptr, labels,
-        in.images[reference].channels() == 3 ? in.images[reference] : cv::Mat(), depth);
-    res.consistent_triangles = c.consistent_triangles;
-    res.corrected_triangles = c.corrected_triangles;
-    res.snapped_pixels = c.snapped_pixels;
-  }
+  depth = std::move(d.depth);
   if (options.min_contrast > 0) {
     cv::Mat grey, mean, sq;
     Grey(in.images[reference]).convertTo(grey, CV_32F);
@@ -231,10 +296,10 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
         if (sq.at<float>(y, x) - mu * mu < limit) depth[static_cast<std::size_t>(y) * W + x] = 0;
       }
   }
-  res.depth.confidence() = std::move(m.confidence);
+  res.depth.confidence() = std::move(d.confidence);
   for (std::size_t i = 0; i < depth.size(); ++i)
     if (!(depth[i] > 0)) res.depth.confidence()[i] = 0;
-  res.seconds_optimise = Since(t);
+  res.seconds_optimise += Since(t);
   res.peak_bytes = MultiViewPeakBytes(W, H, S, static_cast<int>(views.size()), options);
   res.seconds_total = Since(t_start);
   return res;
@@ -243,8 +308,15 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
 std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
   const std::size_t volume = n * PaddedLabels(S + 1) * 2;
-  // Grey + float copy (+ census codes) of the K + 1 images.
-  const std::size_t images = (K + 1) * n * (1 + 4 + (options.sweep.cost == SweepCost::kCensus ? 4 : 0));
+  // Grey copies of the K + 1 images, float copies (+ census codes) of the
+  // neighbours one sweep holds (all K, or one in the pairwise mode) and of
+  // the reference's census codes.
+  const bool pairwise = options.mode == MultiViewMode::kPairwiseMedian;
+  const std::size_t per_view = 4 + (options.sweep.cost == SweepCost::kCensus ? 4 : 0);
+  std::size_t images = (K + 1) * n + (pairwise ? 1 : K) * n * per_view;
+  if (options.sweep.cost == SweepCost::kCensus) images += n * 4;
+  // Pairwise mode: K depth + confidence maps and the fusion's output.
+  if (pairwise) images += static_cast<std::size_t>(K) * n * 8 + n * 9;
   // Label map, fractional labels, confidence, depth, prior rasters.
   const std::size_t maps = n * (2 + 4 + 4 + 4 + (options.prior ? 12 : 0));
   std::size_t optimiser = 0;

@@ -14,11 +14,16 @@
 //   5. sub-pixel parabola, 3 × 3 median (on fractional labels), triangle
 //      consistency with γ (snaps consistent triangles to d_T), confidence
 //
+// Mode kPairwiseMedian (Sec. 4.5.2) runs steps 2–5 once per neighbour with
+// that neighbour alone (K pairwise depth maps of the same labels, costs and
+// optimiser) and fuses them by the clustered median of median_fusion.h.
+//
 // Output depth is along the optical axis (DepthMap convention), 0 = none.
 #pragma once
 
 #include "v2m/core/depth_map.h"
 #include "v2m/dense/depth_range.h"
+#include "v2m/dense/median_fusion.h"
 #include "v2m/dense/plane_sweep.h"
 #include "v2m/dense/subsequence.h"
 #include "v2m/dense/triangulation_prior.h"
@@ -36,6 +41,13 @@ enum class MultiViewMethod { kLocal, kDp, kSgm };
 MultiViewMethod ParseMultiViewMethod(const std::string& name);  // local | dp | sgm
 const char* MultiViewMethodName(MultiViewMethod method);
 
+// kVolume: one cost volume aggregated over all K views by (4.20) (Sec. 4.5.3,
+// the default); kPairwiseMedian: K pairwise depth maps fused by the median
+// (Sec. 4.5.2).
+enum class MultiViewMode { kVolume, kPairwiseMedian };
+MultiViewMode ParseMultiViewMode(const std::string& name);  // volume | median (also pairwise_median)
+const char* MultiViewModeName(MultiViewMode mode);
+
 struct MultiViewOptions {
   SubsequenceOptions subsequence;
   DepthRangeOptions range;
@@ -47,6 +59,8 @@ struct MultiViewOptions {
   bool prior = true;
   PriorOptions prior_options;
   MultiViewMethod method = MultiViewMethod::kSgm;
+  MultiViewMode mode = MultiViewMode::kVolume;
+  MedianFusionOptions fusion;      // kPairwiseMedian only; d_T enters when `prior` is on
   int paths = 8;
   int p1 = 0, p2 = 0;              // 0 = automatic
   double lambda_factor = 2.5, lambda_quantile = 0.9, lambda_ratio = 2;
@@ -76,7 +90,8 @@ struct MultiViewResult {
   int S = 0;
   int p1 = 0, p2 = 0;
   int sparse_points = 0;  // points of I_0 used for range and prior
-  int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;
+  int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;  // summed over the pairs in kPairwiseMedian
+  int pairwise_maps = 0;                  // kPairwiseMedian: depth maps fused (= K)
   long long snapped_pixels = 0;
   std::size_t volume_bytes = 0, peak_bytes = 0;
   double seconds_sweep = 0, seconds_prior = 0, seconds_optimise = 0, seconds_total = 0;

@@ -1,0 +1,151 @@
+// ComputeDepthMap end to end on a rendered slanted plane with exact depth:
+// the simultaneous volume and the median fusion of pairwise maps
+// (Sec. 4.5.2), with a neighbour whose image shows something else.
+#include "v2m/dense/multiview.h"
+
+#include "v2m/core/error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+
+namespace v2m::dense {
+namespace {
+
+constexpr int kW = 128, kH = 96;
+constexpr double kF = 100;
+
+// The plane Z = 10 + 0.15 X of the world; cameras at `c`, looking along +Z.
+double RayDepth(const Vec3d& c, double u, double v) {
+  const double dx = (u - kW / 2.0) / kF;
+  return (10 + 0.15 * c.x() - c.z()) / (1 - 0.15 * dx);  // t of X = c + t·(dx, dy, 1)
+}
+
+// Smooth random texture on the plane (bilinear between random grey levels
+// on a 0.25-unit grid, ≈ 2.5 px in the images).
+double Texture(double X, double Y, std::uint32_t seed) {
+  auto h = [seed](int i, int j) {
+    std::uint32_t v = static_cast<std::uint32_t>(i) * 73856093u ^ static_cast<std::uint32_t>(j) * 19349663u ^ seed;
+    v ^= v >> 13, v *= 0x5bd1e995u, v ^= v >> 15;
+    return static_cast<double>(v & 0xFF);
+  };
+  const double gx = X / 0.25, gy = Y / 0.25;
+  const int i = static_cast<int>(std::floor(gx)), j = static_cast<int>(std::floor(gy));
+  const double fx = gx - i, fy = gy - j;
+  return (1 - fy) * ((1 - fx) * h(i, j) + fx * h(i + 1, j)) + fy * ((1 - fx) * h(i, j + 1) + fx * h(i + 1, j + 1));
+}
+
+Mat34d Camera(const Vec3d& c) {
+  Mat3d K;
+  K << kF, 0, kW / 2.0, 0, kF, kH / 2.0, 0, 0, 1;
+  Mat34d Rt;
+  Rt << Mat3d::Identity(), -c;
+  return K * Rt;
+}
+
+cv::Mat Render(const Vec3d& c, std::uint32_t seed) {
+  cv::Mat m(kH, kW, CV_8UC3);
+  for (int v = 0; v < kH; ++v)
+    for (int u = 0; u < kW; ++u) {
+      const double t = RayDepth(c, u, v);
+      const double X = c.x() + t * (u - kW / 2.0) / kF, Y = c.y() + t * (v - kH / 2.0) / kF;
+      const auto g = static_cast<std::uint8_t>(std::lround(Texture(X, Y, seed)));
+      m.at<cv::Vec3b>(v, u) = cv::Vec3b(g, g, g);
+    }
+  return m;
+}
+
+// Frame 0 is the reference; `centres` the neighbours, `garbage[k]` renders
+// neighbour k with another texture (a view that matches nothing).
+MultiViewInput Scene(const std::vector<Vec3d>& centres, const std::vector<bool>& garbage) {
+  MultiViewInput in;
+  auto add = [&](const Vec3d& c, std::uint32_t seed) {
+    FrameView f;
+    f.name = "frame" + std::to_string(in.frames.size());
+    f.P = Camera(c), f.width = kW, f.height = kH;
+    in.frames.push_back(f);
+    in.images.push_back(Render(c, seed));
+  };
+  add(Vec3d::Zero(), 1);
+  for (std::size_t k = 0; k < centres.size(); ++k) add(centres[k], garbage[k] ? 99 : 1);
+  // Sparse points on the plane (for the depth range).
+  for (int v = 8; v < kH; v += 20)
+    for (int u = 8; u < kW; u += 20) {
+      const double t = RayDepth(Vec3d::Zero(), u, v);
+      in.point_ids.push_back(in.points.size());
+      in.points.emplace_back(t * (u - kW / 2.0) / kF, t * (v - kH / 2.0) / kF, t);
+    }
+  return in;
+}
+
+MultiViewOptions Options(MultiViewMode mode) {
+  MultiViewOptions o;
+  o.mode = mode;
+  o.prior = false;  // the data alone must decide (the prior would snap the plane)
+  o.labels = 48;
+  o.subsequence.min_shared_points = 0;
+  return o;
+}
+
+struct Score {
+  double within = 0, density = 0;  // over the interior pixels
+};
+
+Score Evaluate(const DepthMap& d, double tolerance = 0.01) {
+  long long n = 0, good = 0, valid = 0;
+  for (int y = 20; y < kH - 20; ++y)
+    for (int x = 20; x < kW - 20; ++x, ++n) {
+      const double e = d.at(x, y), t = RayDepth(Vec3d::Zero(), x, y);
+      valid += e > 0;
+      good += e > 0 && std::abs(e - t) <= tolerance * t;
+    }
+  return {static_cast<double>(good) / n, static_cast<double>(valid) / n};
+}
+
+const std::vector<Vec3d> kGood = {{-1.5, 0, 0}, {1.5, 0, 0}, {0, -1.2, 0}, {0, 1.2, 0}};
+
+TEST(MultiView, MedianOfPairwiseMapsRejectsAViewOfSomethingElse) {
+  // Six neighbours, the first and the last in frame order of another
+  // texture: neither "the first pair", "the last pair" nor the mean of all
+  // pairs would pass.
+  std::vector<Vec3d> centres = {{1.0, 1.0, 0}};
+  centres.insert(centres.end(), kGood.begin(), kGood.end());
+  centres.push_back({-1.0, -1.0, 0});
+  const MultiViewInput in = Scene(centres, {true, false, false, false, false, true});
+  // The odd view alone matches nothing: its pairwise map is mostly wrong.
+  const MultiViewInput alone = Scene({{1.0, 1.0, 0}}, {true});
+  EXPECT_LT(Evaluate(ComputeDepthMap(alone, 0, Options(MultiViewMode::kVolume)).depth).within, 0.3);
+
+  const MultiViewResult r = ComputeDepthMap(in, 0, Options(MultiViewMode::kPairwiseMedian));
+  EXPECT_EQ(r.pairwise_maps, 6);
+  const Score s = Evaluate(r.depth);
+  EXPECT_GT(s.within, 0.95);  // measured 100 %
+  // The volume mode on the same input, as the peer.
+  EXPECT_GT(Evaluate(ComputeDepthMap(in, 0, Options(MultiViewMode::kVolume)).depth).within, 0.95);
+}
+
+TEST(MultiView, MedianLeavesPixelsUndefinedWhereThePairsDisagree) {
+  // Two neighbours, min 2 agreeing pairs: two views of the plane agree
+  // almost everywhere; a view of something else agrees only by chance (a
+  // pairwise depth within ε = 2 % of the good one, over a depth range of
+  // ± 50 %).
+  MultiViewOptions o = Options(MultiViewMode::kPairwiseMedian);
+  o.depth_range = std::make_pair(6.5, 15.0);
+  o.labels = 96;
+  o.fusion.epsilon = 0.02;
+  const Score agree = Evaluate(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, false}), 0, o).depth);
+  const Score disagree = Evaluate(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, true}), 0, o).depth);
+  EXPECT_GT(agree.density, 0.9);
+  EXPECT_GT(agree.within, 0.9);
+  EXPECT_LT(disagree.density, 0.2);  // measured 11 % (100 % with two good views)
+}
+
+TEST(MultiView, ParseMode) {
+  EXPECT_EQ(ParseMultiViewMode("volume"), MultiViewMode::kVolume);
+  EXPECT_EQ(ParseMultiViewMode("median"), MultiViewMode::kPairwiseMedian);
+  EXPECT_THROW(ParseMultiViewMode("mean"), InvalidArgument);
+}
+
+}  // namespace
+}  // namespace v2m::dense
