@@ -12,8 +12,9 @@
 // 1 % relative depth (whole frame, textured = outside gt/weak, weak), N_B in
 // ‰ (label error > 1 of 128 labels over the ground-truth range, of the valid
 // pixels, as `video2mesh eval depth`), density, wall and CPU seconds per frame
-// (sweep / total), pixel·label·view evaluations per second of the sweep, and
-// the peak memory of the formula.
+// (sweep / total), pixel·label·view evaluations per second of the sweep (those
+// actually evaluated), the peak memory of the formula, and the share of the
+// pixel-label pairs evaluated (< 100 % with a label window).
 #include "v2m/core/parallel.h"
 #include "v2m/dense/multiview_input.h"
 #include "v2m/eval/depth_metrics.h"
@@ -49,7 +50,7 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 struct Totals {
   double truth = 0, within = 0, tex_truth = 0, tex_within = 0, weak_truth = 0, weak_within = 0;
   double valid = 0, bad = 0, weak_valid = 0, weak_bad = 0;
-  double wall_sweep = 0, wall = 0, cpu = 0, evaluations = 0;
+  double wall_sweep = 0, wall = 0, cpu = 0, evaluations = 0, nominal = 0;
   std::size_t peak = 0;
   int frames = 0, labels = 0;
 };
@@ -74,8 +75,8 @@ int main(int argc, char** argv) {
   SetThreadCount(2);
   const dense::LoadedSequence seq = dense::LoadSequence(gt / "images", "colmap:" + (gt / "sparse").string());
   const std::vector<int> frames = dense::ParseFrameList(frames_text, seq.stems);
-  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s\n", "config", "all1%", "tex1%", "weak1%",
-              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB");
+  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s %6s\n", "config", "all1%", "tex1%", "weak1%",
+              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB", "eval%");
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
@@ -86,10 +87,13 @@ int main(int argc, char** argv) {
     // Further tokens: inv (prior interpolates 1/d), lin (interpolates d),
     // gN (γ = N), aN (A = N), oN (label oversampling N), cc (colour correction),
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
-    // of agreeing pairs), meN (its relative tolerance ε).
+    // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
+    // N around the prior), lsN (its largest band share).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
       if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
+      else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
+      else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));
       else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
       else if (p.rfind("me", 0) == 0) o.fusion.epsilon = std::stod(p.substr(2));
       else if (p == "inv") o.prior_options.inverse_depth = true;
@@ -111,7 +115,9 @@ int main(int argc, char** argv) {
       const dense::MultiViewResult r = dense::ComputeDepthMap(seq.input, f, o);
       t.cpu += CpuSeconds() - cpu0;
       t.wall += r.seconds_total, t.wall_sweep += r.seconds_sweep;
-      t.evaluations += static_cast<double>(r.depth.width()) * r.depth.height() * (r.S + 1) * r.subsequence.neighbours.size();
+      const double pairs = static_cast<double>(r.depth.width()) * r.depth.height() * (r.S + 1) * r.subsequence.neighbours.size();
+      t.nominal += pairs;
+      t.evaluations += pairs * r.evaluated_share;
       t.peak = std::max(t.peak, r.peak_bytes);
       t.labels = r.S + 1;
       ++t.frames;
@@ -139,11 +145,11 @@ int main(int argc, char** argv) {
       }
     }
     auto pct = [](double a, double b) { return b > 0 ? 100 * a / b : 0.0; };
-    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f\n", config.c_str(),
+    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f %5.1f%%\n", config.c_str(),
                 pct(t.within, t.truth), pct(t.tex_within, t.tex_truth), pct(t.weak_within, t.weak_truth),
                 10 * pct(t.bad, t.valid), 10 * pct(t.weak_bad, t.weak_valid), pct(t.valid, t.truth), t.labels,
                 t.wall_sweep / t.frames, t.wall / t.frames, t.cpu / t.frames, t.evaluations / t.wall_sweep / 1e9,
-                t.peak / 1048576.0);
+                t.peak / 1048576.0, pct(t.evaluations, t.nominal));
     std::fflush(stdout);
   }
   return 0;

@@ -55,6 +55,9 @@ void MultiViewOptions::Check() const {
   if (paths != 8 && paths != 16) throw InvalidArgument("paths must be 8 or 16");
   if (p1 < 0 || p2 < 0 || p1 > kMaxPenalty || p2 > kMaxPenalty || (p2 && p1 > p2))
     throw InvalidArgument("penalties: need 0 ≤ p1 ≤ p2 ≤ 2047");
+  if (label_window < 0 || label_window > 4095) throw InvalidArgument("label_window must be in 0 … 4095 (0 = off)");
+  if (!(label_window_max_share > 0 && label_window_max_share <= 1))
+    throw InvalidArgument("label_window_max_share must be in (0, 1]");
   if (!(min_contrast >= 0)) throw InvalidArgument("min_contrast must be ≥ 0");
   if (!(lambda_factor > 0 && lambda_quantile > 0 && lambda_quantile <= 1 && lambda_ratio >= 1))
     throw InvalidArgument("automatic penalties: need factor > 0, 0 < quantile ≤ 1, ratio ≥ 1");
@@ -126,8 +129,8 @@ struct ViewsDepth {
 };
 
 ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
-                          const InverseDepthLabels& labels, const Triangulation* tri, const MultiViewOptions& options,
-                          MultiViewResult& res) {
+                          const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
+                          const MultiViewOptions& options, MultiViewResult& res) {
   auto t = Clock::now();
   PlaneSweepOptions sweep = options.sweep;
   // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
@@ -135,7 +138,7 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
   if (views.size() <= 1) sweep.aggregation.k0 = 0;
   if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
-  CostVolume volume = PlaneSweep(ref_grey, views, labels, sweep);
+  CostVolume volume = PlaneSweep(ref_grey, views, labels, sweep, ranges);
   res.volume_bytes = volume.bytes();
   res.seconds_sweep += Since(t);
 
@@ -247,20 +250,26 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   const bool use_prior = options.prior && options.prior_options.amplitude > 0;
   auto t = Clock::now();
   Triangulation tri;
-  if (use_prior) {
+  if (use_prior || options.label_window > 0) {
     tri = TriangulateInImage(pixels, depths, W, H, options.prior_options.inverse_depth);
     res.triangles = static_cast<int>(tri.triangles.size());
   }
+  std::optional<LabelRanges> ranges;
+  if (options.label_window > 0 && !tri.triangles.empty()) {
+    ranges = PriorLabelRanges(tri, labels, options.label_window, options.label_window_max_share);
+    res.evaluated_share = ranges->EvaluatedShare(labels.count());
+  }
+  const LabelRanges* rp = ranges ? &*ranges : nullptr;
   res.seconds_prior = Since(t);
 
   ViewsDepth d;
   if (options.mode == MultiViewMode::kVolume) {
-    d = DepthFromViews(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, options, res);
+    d = DepthFromViews(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, rp, options, res);
   } else {
     std::vector<std::vector<float>> pair_depth, pair_confidence;
     long long p1_sum = 0, p2_sum = 0;
     for (const SweepView& v : views) {
-      ViewsDepth p = DepthFromViews(ref_grey, colour, {v}, labels, use_prior ? &tri : nullptr, options, res);
+      ViewsDepth p = DepthFromViews(ref_grey, colour, {v}, labels, use_prior ? &tri : nullptr, rp, options, res);
       p1_sum += p.p1, p2_sum += p.p2;
       pair_depth.push_back(std::move(p.depth));
       pair_confidence.push_back(std::move(p.confidence));

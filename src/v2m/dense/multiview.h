@@ -57,6 +57,12 @@ struct MultiViewOptions {
   int max_labels = 256;            // S is clamped to this (with a warning)
   PlaneSweepOptions sweep;
   bool prior = true;
+  // Per-pixel label ranges around the triangulation (label_ranges.h): the
+  // band of a triangle's vertex labels ± label_window; full range outside the
+  // hull and in triangles whose band exceeds label_window_max_share of the
+  // labels. 0 = off (every pixel evaluates every label).
+  int label_window = 0;
+  double label_window_max_share = 0.5;
   PriorOptions prior_options;
   MultiViewMethod method = MultiViewMethod::kSgm;
   MultiViewMode mode = MultiViewMode::kVolume;
@@ -91,6 +97,7 @@ struct MultiViewResult {
   int p1 = 0, p2 = 0;
   int sparse_points = 0;  // points of I_0 used for range and prior
   int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;  // summed over the pairs in kPairwiseMedian
+  double evaluated_share = 1;  // share of the pixel-label pairs the sweep evaluated (label_window)
   int pairwise_maps = 0;                  // kPairwiseMedian: depth maps fused (= K)
   long long snapped_pixels = 0;
   std::size_t volume_bytes = 0, peak_bytes = 0;

@@ -66,35 +66,47 @@ cv::Mat Census5x5(const cv::Mat& grey) {
   return codes;
 }
 
+// Columns [xa, xb) of a row of width W; the comparisons they read are those
+// of [xa − r, xb + r) ∩ [0, W).
+struct Span {
+  int xa, xb;
+};
+
 // Running box sum of `win` along each of `rows` rows of width W (in → out,
-// same layout); columns without a full window get kOutside.
-void HorizontalBox(const std::int32_t* in, int W, int rows, int win, std::int32_t* out) {
+// same layout), output columns of `span` only; columns without a full window
+// get kOutside. Integer sums: the same values whatever the span.
+void HorizontalBox(const std::int32_t* in, int W, int rows, int win, Span span, std::int32_t* out) {
   const int r = win / 2;
+  const int xs = std::max(span.xa, r), xe = std::min(span.xb, W - r);
   for (int y = 0; y < rows; ++y) {
     const std::int32_t* a = in + static_cast<std::size_t>(y) * W;
     std::int32_t* o = out + static_cast<std::size_t>(y) * W;
+    for (int x = span.xa; x < std::min(span.xb, xs); ++x) o[x] = kOutside;
+    for (int x = std::max(span.xa, xe); x < span.xb; ++x) o[x] = kOutside;
+    if (xs >= xe) continue;
     std::int32_t s = 0;
-    for (int x = 0; x < win && x < W; ++x) s += a[x];
-    for (int x = 0; x < r && x < W; ++x) o[x] = kOutside, o[W - 1 - x] = kOutside;
-    for (int x = r; x + r < W; ++x) {
+    for (int x = xs - r; x <= xs + r; ++x) s += a[x];
+    for (int x = xs; x < xe; ++x) {
       o[x] = s;
-      if (x + r + 1 < W) s += a[x + r + 1] - a[x - r];
+      if (x + 1 < xe) s += a[x + r + 1] - a[x - r];
     }
   }
 }
 
-// Vertical running box: out row i = Σ in rows i … i + win − 1 (out has rows − win + 1 rows).
-void VerticalBox(const std::int32_t* in, int W, int rows, int win, std::int32_t* out, std::vector<std::int32_t>& acc) {
+// Vertical running box: out row i = Σ in rows i … i + win − 1 (out has rows − win + 1 rows),
+// columns of `span`.
+void VerticalBox(const std::int32_t* in, int W, int rows, int win, Span span, std::int32_t* out,
+                 std::vector<std::int32_t>& acc) {
   acc.assign(W, 0);
   for (int y = 0; y < win; ++y)
-    for (int x = 0; x < W; ++x) acc[x] += in[static_cast<std::size_t>(y) * W + x];
+    for (int x = span.xa; x < span.xb; ++x) acc[x] += in[static_cast<std::size_t>(y) * W + x];
   for (int i = 0; i + win <= rows; ++i) {
     std::int32_t* o = out + static_cast<std::size_t>(i) * W;
-    for (int x = 0; x < W; ++x) o[x] = acc[x];
+    for (int x = span.xa; x < span.xb; ++x) o[x] = acc[x];
     if (i + win < rows) {
       const std::int32_t* add = in + static_cast<std::size_t>(i + win) * W;
       const std::int32_t* sub = in + static_cast<std::size_t>(i) * W;
-      for (int x = 0; x < W; ++x) acc[x] += add[x] - sub[x];
+      for (int x = span.xa; x < span.xb; ++x) acc[x] += add[x] - sub[x];
     }
   }
 }
@@ -117,7 +129,8 @@ struct RefRows {
 // sample(p, value) for bilinear / rounded grey values in fixed point (or the
 // nearest census code), outside(p) where the sample leaves I_k.
 template <bool kCensus, typename Sample, typename Outside>
-void Warp(const ViewImages& v, const Mat3d& G, int W, int ya, int rows, bool bilinear, Sample sample, Outside outside) {
+void Warp(const ViewImages& v, const Mat3d& G, int W, int ya, int rows, Span cols, bool bilinear, Sample sample,
+          Outside outside) {
   const int wk = v.grey_f.cols, hk = v.grey_f.rows;
   const float g00 = static_cast<float>(G(0, 0)), g10 = static_cast<float>(G(1, 0)), g20 = static_cast<float>(G(2, 0));
   const float umax = kCensus ? wk - 2.5f : wk - 1.f, vmax = kCensus ? hk - 2.5f : hk - 1.f;
@@ -128,7 +141,7 @@ void Warp(const ViewImages& v, const Mat3d& G, int W, int ya, int rows, bool bil
     const double y = ya + i;
     const double bx = G(0, 1) * y + G(0, 2), by = G(1, 1) * y + G(1, 2), bw = G(2, 1) * y + G(2, 2);
     const std::size_t row = static_cast<std::size_t>(i) * W;
-    for (int x = 0; x < W; ++x) {
+    for (int x = cols.xa; x < cols.xb; ++x) {
       // Exact per pixel (no incremental drift): three multiply-adds.
       const float nx = static_cast<float>(bx) + g00 * x, ny = static_cast<float>(by) + g10 * x,
                   nw = static_cast<float>(bw) + g20 * x;
@@ -160,9 +173,9 @@ void Warp(const ViewImages& v, const Mat3d& G, int W, int ya, int rows, bool bil
 __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) void SadRow(const float* img, int stride, int wk, int hk,
                                                               float bx, float by, float bw, float g00, float g10,
                                                               float g20, const std::int32_t* ref, std::int32_t trunc,
-                                                              int W, std::int32_t* out) {
+                                                              int x0, int x1, std::int32_t* out) {
   const float umax = wk - 1.f, vmax = hk - 1.f;
-  for (int x = 0; x < W; ++x) {
+  for (int x = x0; x < x1; ++x) {
     const float xf = static_cast<float>(x);
     const float nx = bx + g00 * xf, ny = by + g10 * xf, nw = bw + g20 * xf;
     const float inv = 1.f / (nw > 1e-9f ? nw : 1.f);
@@ -183,9 +196,9 @@ __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) 
 // without AVX-512); same bounds and rounding as Warp<true>.
 __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) void CensusRow(
     const std::int32_t* codes, int stride, int wk, int hk, float bx, float by, float bw, float g00, float g10,
-    float g20, const std::uint32_t* ref_codes, const std::int32_t* ref_grey, int W, std::int32_t* out) {
+    float g20, const std::uint32_t* ref_codes, const std::int32_t* ref_grey, int x0, int x1, std::int32_t* out) {
   const float umax = wk - 2.5f, vmax = hk - 2.5f;
-  for (int x = 0; x < W; ++x) {
+  for (int x = x0; x < x1; ++x) {
     const float xf = static_cast<float>(x);
     const float nx = bx + g00 * xf, ny = by + g10 * xf, nw = bw + g20 * xf;
     const float inv = 1.f / (nw > 1e-9f ? nw : 1.f);
@@ -214,7 +227,7 @@ class Sweeper {
     if (o.cost == SweepCost::kCensus) ref_census_ = Census5x5(reference);
   }
 
-  void Band(int y0, int y1, CostVolume& volume) const {
+  void Band(int y0, int y1, const LabelRanges* ranges, CostVolume& volume) const {
     const int r = o_.window / 2, win = o_.window;
     const int ya = y0 - r, rows_in = (y1 + r) - ya;  // rows needed, may leave the image
     const int rows = y1 - y0;
@@ -227,19 +240,25 @@ class Sweeper {
     std::vector<double> ref_s, ref_ss;
     if (o_.cost == SweepCost::kZncc) RefSums(ref, rows_in, ref_s, ref_ss);
     const double w = static_cast<double>(win) * win;
+    const TileRanges tiles = BandTiles(y0, y1, ranges);
+    std::vector<Span> spans;
+    std::vector<std::uint8_t> active(W_);
     for (int j = 0; j < labels_.count(); ++j) {
+      ActiveSpans(tiles, j, spans, active);
       std::fill(sum.begin(), sum.end(), 0.f);
       std::fill(count.begin(), count.end(), 0);
-      for (std::size_t k = 0; k < views_.size(); ++k) {
+      for (std::size_t k = 0; k < views_.size() && !spans.empty(); ++k) {
         const Mat3d G = SweepHomography(views_[k].transfer, labels_.Depth(j));
-        Compare(images_[k], G, ya, rows_in, ref, cmp);
-        for (int c = 0; c < channels; ++c) {
-          HorizontalBox(cmp.data() + c * n_in, W_, rows_in, win, hbox.data() + c * n_in);
-          VerticalBox(hbox.data() + c * n_in, W_, rows_in, win, box.data() + c * n, acc);
+        for (const Span sp : spans) {
+          Compare(images_[k], G, ya, rows_in, {std::max(0, sp.xa - r), std::min(W_, sp.xb + r)}, ref, cmp);
+          for (int c = 0; c < channels; ++c) {
+            HorizontalBox(cmp.data() + c * n_in, W_, rows_in, win, sp, hbox.data() + c * n_in);
+            VerticalBox(hbox.data() + c * n_in, W_, rows_in, win, sp, box.data() + c * n, acc);
+          }
+          Accumulate(rows, sp, box, ref_s, ref_ss, w, sum, count);
         }
-        Accumulate(rows, box, ref_s, ref_ss, w, sum, count);
       }
-      Store(y0, rows, j, sum, count, volume);
+      Store(y0, rows, j, sum, count, active, ranges, volume);
     }
   }
 
@@ -277,8 +296,8 @@ class Sweeper {
     const std::size_t n = static_cast<std::size_t>(rows) * W_;
     std::vector<std::int32_t> b(n * 2);
     for (int c = 0; c < 2; ++c) {
-      HorizontalBox(a.data() + c * n_in, W_, rows_in, win, h.data() + c * n_in);
-      VerticalBox(h.data() + c * n_in, W_, rows_in, win, b.data() + c * n, acc);
+      HorizontalBox(a.data() + c * n_in, W_, rows_in, win, {0, W_}, h.data() + c * n_in);
+      VerticalBox(h.data() + c * n_in, W_, rows_in, win, {0, W_}, b.data() + c * n, acc);
     }
     s.assign(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(n));
     ss.assign(b.begin() + static_cast<std::ptrdiff_t>(n), b.end());
@@ -286,7 +305,7 @@ class Sweeper {
 
   // Per-sample comparisons of the band's input rows (channel-planar), fused
   // with the warp.
-  void Compare(const ViewImages& v, const Mat3d& G, int ya, int rows_in, const RefRows& ref,
+  void Compare(const ViewImages& v, const Mat3d& G, int ya, int rows_in, Span cols, const RefRows& ref,
                std::vector<std::int32_t>& cmp) const {
     const std::size_t n_in = static_cast<std::size_t>(rows_in) * W_;
     std::int32_t* c = cmp.data();
@@ -302,11 +321,11 @@ class Sweeper {
             SadRow(img, stride, v.grey_f.cols, v.grey_f.rows, static_cast<float>(G(0, 1) * y + G(0, 2)),
                    static_cast<float>(G(1, 1) * y + G(1, 2)), static_cast<float>(G(2, 1) * y + G(2, 2)),
                    static_cast<float>(G(0, 0)), static_cast<float>(G(1, 0)), static_cast<float>(G(2, 0)),
-                   g + static_cast<std::size_t>(i) * W_, trunc, W_, c + static_cast<std::size_t>(i) * W_);
+                   g + static_cast<std::size_t>(i) * W_, trunc, cols.xa, cols.xb, c + static_cast<std::size_t>(i) * W_);
           }
           break;
         }
-        Warp<false>(v, G, W_, ya, rows_in, o_.bilinear,
+        Warp<false>(v, G, W_, ya, rows_in, cols, o_.bilinear,
                     [&](std::size_t p, std::int32_t s) { c[p] = g[p] < 0 ? kOutside : std::min(std::abs(s - g[p]), trunc); },
                     [&](std::size_t p) { c[p] = kOutside; });
         break;
@@ -321,12 +340,12 @@ class Sweeper {
           CensusRow(codes, stride, v.census.cols, v.census.rows, static_cast<float>(G(0, 1) * y + G(0, 2)),
                     static_cast<float>(G(1, 1) * y + G(1, 2)), static_cast<float>(G(2, 1) * y + G(2, 2)),
                     static_cast<float>(G(0, 0)), static_cast<float>(G(1, 0)), static_cast<float>(G(2, 0)), rc + row,
-                    g + row, W_, c + row);
+                    g + row, cols.xa, cols.xb, c + row);
         }
         break;
       }
       case SweepCost::kZncc:
-        Warp<false>(v, G, W_, ya, rows_in, o_.bilinear,
+        Warp<false>(v, G, W_, ya, rows_in, cols, o_.bilinear,
                     [&](std::size_t p, std::int32_t s) {
                       const bool ok = g[p] >= 0;
                       c[p] = ok ? s : kOutside;
@@ -339,14 +358,23 @@ class Sweeper {
   }
 
   // Normalised cost of each band pixel for one view, folded into the rule's running sums.
-  void Accumulate(int rows, const std::vector<std::int32_t>& box, const std::vector<double>& ref_s,
+  void Accumulate(int rows, Span cols, const std::vector<std::int32_t>& box, const std::vector<double>& ref_s,
                   const std::vector<double>& ref_ss, double w, std::vector<float>& sum,
                   std::vector<std::uint8_t>& count) const {
+    for (int i = 0; i < rows; ++i) {
+      const std::size_t a = static_cast<std::size_t>(i) * W_ + cols.xa, b = static_cast<std::size_t>(i) * W_ + cols.xb;
+      AccumulatePixels(rows, a, b, box, ref_s, ref_ss, w, sum, count);
+    }
+  }
+
+  void AccumulatePixels(int rows, std::size_t pa, std::size_t pb, const std::vector<std::int32_t>& box,
+                        const std::vector<double>& ref_s, const std::vector<double>& ref_ss, double w,
+                        std::vector<float>& sum, std::vector<std::uint8_t>& count) const {
     const std::size_t n = static_cast<std::size_t>(rows) * W_;
     const float accept = static_cast<float>(o_.aggregation.accept);
     if (o_.cost != SweepCost::kZncc) {
       const float norm = static_cast<float>(o_.cost == SweepCost::kSad ? 1.0 / (w * o_.sad_truncation * kFix) : 1.0 / (w * 24));
-      for (std::size_t p = 0; p < n; ++p) {
+      for (std::size_t p = pa; p < pb; ++p) {
         const float c = box[p] >= kOutside ? 2.f : static_cast<float>(box[p]) * norm;
         const bool ok = c < accept;
         sum[p] += ok ? c : 0.f;
@@ -354,7 +382,7 @@ class Sweeper {
       }
       return;
     }
-    for (std::size_t p = 0; p < n; ++p) {
+    for (std::size_t p = pa; p < pb; ++p) {
       if (box[p] >= kOutside) continue;
       const double sx = ref_s[p], sxx = ref_ss[p], sy = box[p], syy = box[n + p], sxy = box[2 * n + p];
       const double vx = sxx - sx * sx / w, vy = syy - sy * sy / w, cov = sxy - sx * sy / w;
@@ -365,15 +393,52 @@ class Sweeper {
     }
   }
 
+  // Label spans of the band's output pixels per tile of kTile columns: a
+  // label is evaluated on the runs of tiles whose span holds it.
+  static constexpr int kTile = 32;
+  struct TileRanges {
+    std::vector<int> lo, hi;
+  };
+
+  TileRanges BandTiles(int y0, int y1, const LabelRanges* ranges) const {
+    const int n = (W_ + kTile - 1) / kTile;
+    TileRanges t{std::vector<int>(n, 0), std::vector<int>(n, labels_.count() - 1)};
+    if (!ranges) return t;
+    for (int i = 0; i < n; ++i) {
+      int lo = labels_.count(), hi = -1;
+      for (int y = y0; y < y1; ++y)
+        for (int x = i * kTile; x < std::min(W_, (i + 1) * kTile); ++x) {
+          const std::size_t p = static_cast<std::size_t>(y) * W_ + x;
+          lo = std::min<int>(lo, ranges->lo[p]), hi = std::max<int>(hi, ranges->hi[p]);
+        }
+      t.lo[i] = lo, t.hi[i] = hi;
+    }
+    return t;
+  }
+
+  void ActiveSpans(const TileRanges& t, int j, std::vector<Span>& spans, std::vector<std::uint8_t>& active) const {
+    spans.clear();
+    std::fill(active.begin(), active.end(), 0);
+    for (std::size_t i = 0; i < t.lo.size(); ++i) {
+      if (j < t.lo[i] || j > t.hi[i]) continue;
+      const int xa = static_cast<int>(i) * kTile, xb = std::min(W_, xa + kTile);
+      if (!spans.empty() && spans.back().xb == xa) spans.back().xb = xb;
+      else spans.push_back({xa, xb});
+      std::fill(active.begin() + xa, active.begin() + xb, 1);
+    }
+  }
+
   void Store(int y0, int rows, int j, const std::vector<float>& sum, const std::vector<std::uint8_t>& count,
-             CostVolume& volume) const {
+             const std::vector<std::uint8_t>& active, const LabelRanges* ranges, CostVolume& volume) const {
     const int r = o_.window / 2;
     for (int i = 0; i < rows; ++i) {
       const int y = y0 + i;
       for (int x = 0; x < W_; ++x) {
         const std::size_t p = static_cast<std::size_t>(i) * W_ + x;
+        const std::size_t q = static_cast<std::size_t>(y) * W_ + x;
         std::uint16_t v = kMaxCost;
-        if (x >= r && x < W_ - r && y >= r && y < H_ - r) {
+        if (active[x] && (!ranges || (j >= ranges->lo[q] && j <= ranges->hi[q])) && x >= r && x < W_ - r && y >= r &&
+            y < H_ - r) {
           const float e = o_.aggregation.Finish(sum[p], count[p]);
           if (std::isfinite(e))
             v = static_cast<std::uint16_t>(std::min(static_cast<int>(e * static_cast<float>(o_.cost_scale) + 0.5f) + o_.offset, kMaxCost - 1));
@@ -395,7 +460,7 @@ class Sweeper {
 }  // namespace
 
 CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
-                      const PlaneSweepOptions& options) {
+                      const PlaneSweepOptions& options, const LabelRanges* ranges) {
   options.Check();
   if (reference.empty() || reference.type() != CV_8UC1) throw InvalidArgument("plane sweep: reference must be 8-bit grey");
   if (views.empty()) throw InvalidArgument("plane sweep: no neighbour views");
@@ -403,6 +468,9 @@ CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& vi
   for (const SweepView& v : views)
     if (v.grey.empty() || v.grey.type() != CV_8UC1 || v.grey.cols < 2 || v.grey.rows < 2)
       throw InvalidArgument("plane sweep: every view must be an 8-bit grey image of at least 2 × 2 pixels");
+  if (ranges && (ranges->width != reference.cols || ranges->height != reference.rows ||
+                 ranges->lo.size() != reference.total() || ranges->hi.size() != reference.total()))
+    throw InvalidArgument("plane sweep: the label ranges differ in size from the reference");
   CostVolume volume(reference.cols, reference.rows, labels.count());
   // Padding lanes hold kMaxCost (cost_volume.h).
   for (int y = 0; y < reference.rows; ++y) {
@@ -416,7 +484,7 @@ CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& vi
   ParallelFor(0, bands, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b) {
       const int y0 = static_cast<int>(b) * kRowBand;
-      sweeper.Band(y0, std::min(reference.rows, y0 + kRowBand), volume);
+      sweeper.Band(y0, std::min(reference.rows, y0 + kRowBand), ranges, volume);
     }
   });
   return volume;

@@ -33,6 +33,7 @@
 
 #include "v2m/core/projection.h"
 #include "v2m/dense/cost_volume.h"
+#include "v2m/dense/label_ranges.h"
 #include "v2m/dense/view_aggregation.h"
 
 #include <opencv2/core.hpp>
@@ -67,10 +68,14 @@ struct SweepView {
   ViewTransfer transfer;
 };
 
-// reference: CV_8UC1. Throws InvalidArgument for empty or non-8-bit images,
-// no views, or bad options.
+// reference: CV_8UC1. ranges (optional, label_ranges.h): pixel x is evaluated
+// for labels lo(x) … hi(x) only and gets kMaxCost for the others; the costs
+// it does get equal those of a sweep without ranges. Throws InvalidArgument
+// for empty or non-8-bit images, no views, ranges of another size, or bad
+// options.
 CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& views,
-                      const InverseDepthLabels& labels, const PlaneSweepOptions& options);
+                      const InverseDepthLabels& labels, const PlaneSweepOptions& options,
+                      const LabelRanges* ranges = nullptr);
 
 // G_kj of the file comment (row-major 3 × 3).
 Mat3d SweepHomography(const ViewTransfer& transfer, double depth);

@@ -75,6 +75,40 @@ TEST_P(PlaneSweepTest, FrontoParallelPlaneGivesTheExactLabel) {
   if (GetParam() != SweepCost::kZncc) EXPECT_EQ(volume.at(40, 30, expected), 0);
 }
 
+TEST_P(PlaneSweepTest, LabelRangesGiveTheSameCostsInsideAndInfinityOutside) {
+  const ReferenceView ref(Camera(Vec3d::Zero()));
+  const cv::Mat reference = ShiftedImage(0, 0);
+  const std::vector<SweepView> views = {View(ref, 3, 0), View(ref, -3, 0), View(ref, 0, 3)};
+  const InverseDepthLabels labels = Labels(8);
+  PlaneSweepOptions o;
+  o.cost = GetParam();
+  const CostVolume full = PlaneSweep(reference, views, labels, o);
+  // Ranges that vary per pixel (narrow, empty-tiled columns, full).
+  LabelRanges r;
+  r.width = kW, r.height = kH;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const int lo = x < 32 ? (x + y) % 7 : x < 64 ? 8 : 0, hi = x < 32 ? lo + 2 : 8;
+      r.lo.push_back(static_cast<std::int16_t>(lo)), r.hi.push_back(static_cast<std::int16_t>(std::min(hi, 8)));
+    }
+  const CostVolume banded = PlaneSweep(reference, views, labels, o, &r);
+  long long inside = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x)
+      for (int j = 0; j <= 8; ++j) {
+        const std::size_t p = static_cast<std::size_t>(y) * kW + x;
+        if (j >= r.lo[p] && j <= r.hi[p]) {
+          ASSERT_EQ(banded.at(x, y, j), full.at(x, y, j)) << x << " " << y << " " << j;
+          ++inside;
+        } else {
+          ASSERT_EQ(banded.at(x, y, j), kMaxCost) << x << " " << y << " " << j;
+        }
+      }
+  EXPECT_NEAR(static_cast<double>(inside) / (kW * kH * 9), r.EvaluatedShare(9), 1e-12);
+  r.lo.pop_back();
+  EXPECT_THROW(PlaneSweep(reference, views, labels, o, &r), InvalidArgument);
+}
+
 INSTANTIATE_TEST_SUITE_P(Costs, PlaneSweepTest, ::testing::Values(SweepCost::kSad, SweepCost::kZncc, SweepCost::kCensus));
 
 TEST(PlaneSweep, HomographyMatchesTransfer) {
