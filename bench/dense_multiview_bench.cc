@@ -2,7 +2,7 @@
 // exact ground truth, time per stage and memory, for a list of
 // configurations (the ablation table of docs/dense_multiview.md).
 //
-//   v2m_bench_dense_multiview DATASET [FRAMES] [CONFIGS]
+//   v2m_bench_dense_multiview DATASET [FRAMES] [CONFIGS] [THREADS]
 //     FRAMES   comma-separated frame indices (default 10,20,30,40,50)
 //     CONFIGS  comma-separated method:cost:prior[:paths] (default sgm:sad:on)
 //              e.g. local:sad:on,local:sad:off,dp:sad:on,sgm:sad:on,sgm:sad:off,sgm:census:on
@@ -50,7 +50,7 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 struct Totals {
   double truth = 0, within = 0, tex_truth = 0, tex_within = 0, weak_truth = 0, weak_within = 0;
   double valid = 0, bad = 0, weak_valid = 0, weak_bad = 0;
-  double wall_sweep = 0, wall = 0, cpu = 0, evaluations = 0, nominal = 0;
+  double wall_sweep = 0, wall = 0, cpu = 0, cpu_sweep = 0, evaluations = 0, nominal = 0;
   std::size_t peak = 0;
   int frames = 0, labels = 0;
 };
@@ -66,17 +66,17 @@ void Add(const eval::DepthStats& s, double* truth, double* within, double* valid
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s DATASET [FRAMES] [CONFIGS]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s DATASET [FRAMES] [CONFIGS] [THREADS (default 2)]\n", argv[0]);
     return 2;
   }
   const fs::path gt = argv[1];
   const std::string frames_text = argc > 2 ? argv[2] : "10,20,30,40,50";
   const std::string configs = argc > 3 ? argv[3] : "sgm:sad:on";
-  SetThreadCount(2);
+  SetThreadCount(argc > 4 ? std::stoi(argv[4]) : 2);
   const dense::LoadedSequence seq = dense::LoadSequence(gt / "images", "colmap:" + (gt / "sparse").string());
   const std::vector<int> frames = dense::ParseFrameList(frames_text, seq.stems);
-  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s %6s\n", "config", "all1%", "tex1%", "weak1%",
-              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB", "eval%");
+  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s %6s %9s %11s\n", "config", "all1%", "tex1%", "weak1%",
+              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB", "eval%", "cpu_sweep", "Geval/cpu_s");
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
@@ -114,7 +114,7 @@ int main(int argc, char** argv) {
       const double cpu0 = CpuSeconds();
       const dense::MultiViewResult r = dense::ComputeDepthMap(seq.input, f, o);
       t.cpu += CpuSeconds() - cpu0;
-      t.wall += r.seconds_total, t.wall_sweep += r.seconds_sweep;
+      t.wall += r.seconds_total, t.wall_sweep += r.seconds_sweep, t.cpu_sweep += r.cpu_seconds_sweep;
       const double pairs = static_cast<double>(r.depth.width()) * r.depth.height() * (r.S + 1) * r.subsequence.neighbours.size();
       t.nominal += pairs;
       t.evaluations += pairs * r.evaluated_share;
@@ -145,11 +145,12 @@ int main(int argc, char** argv) {
       }
     }
     auto pct = [](double a, double b) { return b > 0 ? 100 * a / b : 0.0; };
-    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f %5.1f%%\n", config.c_str(),
+    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f %5.1f%% %9.3f %11.3f\n", config.c_str(),
                 pct(t.within, t.truth), pct(t.tex_within, t.tex_truth), pct(t.weak_within, t.weak_truth),
                 10 * pct(t.bad, t.valid), 10 * pct(t.weak_bad, t.weak_valid), pct(t.valid, t.truth), t.labels,
                 t.wall_sweep / t.frames, t.wall / t.frames, t.cpu / t.frames, t.evaluations / t.wall_sweep / 1e9,
-                t.peak / 1048576.0, pct(t.evaluations, t.nominal));
+                t.peak / 1048576.0, pct(t.evaluations, t.nominal), t.cpu_sweep / t.frames,
+                t.evaluations / t.cpu_sweep / 1e9);
     std::fflush(stdout);
   }
   return 0;

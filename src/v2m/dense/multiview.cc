@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 namespace v2m::dense {
 
@@ -68,7 +69,15 @@ void MultiViewOptions::Check() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+// Wall and process CPU time (all threads) of a stage.
+struct Stopwatch {
+  Clock::time_point wall = Clock::now();
+  std::clock_t cpu = std::clock();
+  void AddTo(double* wall_s, double* cpu_s) const {
+    *wall_s += std::chrono::duration<double>(Clock::now() - wall).count();
+    *cpu_s += static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC;
+  }
+};
 
 // Image positions and depths of the sparse points of frame `ref`: the points
 // its track names when visibility is known, else every point that projects
@@ -131,7 +140,7 @@ struct ViewsDepth {
 ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
                           const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
                           const MultiViewOptions& options, MultiViewResult& res) {
-  auto t = Clock::now();
+  Stopwatch t;
   PlaneSweepOptions sweep = options.sweep;
   // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
   // one view must do. (The spec proposes K0 = 0 already for K = 2; on
@@ -140,13 +149,13 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
   CostVolume volume = PlaneSweep(ref_grey, views, labels, sweep, ranges);
   res.volume_bytes = volume.bytes();
-  res.seconds_sweep += Since(t);
+  t.AddTo(&res.seconds_sweep, &res.cpu_seconds_sweep);
 
-  t = Clock::now();
+  t = Stopwatch();
   if (tri) AddPriorTerm(*tri, options.prior_options, labels, volume);
-  res.seconds_prior += Since(t);
+  t.AddTo(&res.seconds_prior, &res.cpu_seconds_prior);
 
-  t = Clock::now();
+  t = Stopwatch();
   ViewsDepth out;
   LabelMap m;
   if (options.method == MultiViewMethod::kLocal) {
@@ -184,7 +193,7 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   out.confidence = std::move(m.confidence);
   for (std::size_t i = 0; i < out.depth.size(); ++i)
     if (!(out.depth[i] > 0)) out.confidence[i] = 0;
-  res.seconds_optimise += Since(t);
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
   return out;
 }
 
@@ -193,7 +202,7 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
 MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const MultiViewOptions& options) {
   options.Check();
   CheckInput(in, reference);
-  const auto t_start = Clock::now();
+  const auto t_start = Stopwatch();
   MultiViewResult res;
   const FrameView& f0 = in.frames[reference];
   const Mat34d P0 = NormalizeCamera(f0.P);
@@ -248,7 +257,7 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   const cv::Mat ref_grey = Grey(in.images[reference]);
   const cv::Mat colour = in.images[reference].channels() == 3 ? in.images[reference] : cv::Mat();
   const bool use_prior = options.prior && options.prior_options.amplitude > 0;
-  auto t = Clock::now();
+  Stopwatch t;
   Triangulation tri;
   if (use_prior || options.label_window > 0) {
     tri = TriangulateInImage(pixels, depths, W, H, options.prior_options.inverse_depth);
@@ -260,7 +269,7 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
     res.evaluated_share = ranges->EvaluatedShare(labels.count());
   }
   const LabelRanges* rp = ranges ? &*ranges : nullptr;
-  res.seconds_prior = Since(t);
+  t.AddTo(&res.seconds_prior, &res.cpu_seconds_prior);
 
   ViewsDepth d;
   if (options.mode == MultiViewMode::kVolume) {
@@ -274,7 +283,7 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
       pair_depth.push_back(std::move(p.depth));
       pair_confidence.push_back(std::move(p.confidence));
     }
-    t = Clock::now();
+    t = Stopwatch();
     std::vector<float> prior;
     if (use_prior && !tri.triangles.empty()) {
       prior.assign(tri.depth.size(), 0.f);
@@ -287,9 +296,9 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
     res.pairwise_maps = static_cast<int>(views.size());
     res.p1 = static_cast<int>(p1_sum / static_cast<long long>(views.size()));
     res.p2 = static_cast<int>(p2_sum / static_cast<long long>(views.size()));
-    res.seconds_optimise += Since(t);
+    t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
   }
-  t = Clock::now();
+  t = Stopwatch();
   res.depth = DepthMap(W, H);
   std::vector<float>& depth = res.depth.depth();
   depth = std::move(d.depth);
@@ -308,9 +317,9 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   res.depth.confidence() = std::move(d.confidence);
   for (std::size_t i = 0; i < depth.size(); ++i)
     if (!(depth[i] > 0)) res.depth.confidence()[i] = 0;
-  res.seconds_optimise += Since(t);
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
   res.peak_bytes = MultiViewPeakBytes(W, H, S, static_cast<int>(views.size()), options);
-  res.seconds_total = Since(t_start);
+  t_start.AddTo(&res.seconds_total, &res.cpu_seconds_total);
   return res;
 }
 

@@ -102,6 +102,8 @@ struct MultiViewResult {
   long long snapped_pixels = 0;
   std::size_t volume_bytes = 0, peak_bytes = 0;
   double seconds_sweep = 0, seconds_prior = 0, seconds_optimise = 0, seconds_total = 0;
+  // Process CPU time of the same stages (all threads; the machine may be shared).
+  double cpu_seconds_sweep = 0, cpu_seconds_prior = 0, cpu_seconds_optimise = 0, cpu_seconds_total = 0;
   std::vector<std::string> warnings;
 };
 

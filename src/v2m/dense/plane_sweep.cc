@@ -74,7 +74,7 @@ struct Span {
 
 // Running box sum of `win` along each of `rows` rows of width W (in → out,
 // same layout), output columns of `span` only; columns without a full window
-// get kOutside. Integer sums: the same values whatever the span.
+// get kOutside. Integer sums: the same values whatever the span or order.
 void HorizontalBox(const std::int32_t* in, int W, int rows, int win, Span span, std::int32_t* out) {
   const int r = win / 2;
   const int xs = std::max(span.xa, r), xe = std::min(span.xb, W - r);
@@ -83,13 +83,11 @@ void HorizontalBox(const std::int32_t* in, int W, int rows, int win, Span span, 
     std::int32_t* o = out + static_cast<std::size_t>(y) * W;
     for (int x = span.xa; x < std::min(span.xb, xs); ++x) o[x] = kOutside;
     for (int x = std::max(span.xa, xe); x < span.xb; ++x) o[x] = kOutside;
-    if (xs >= xe) continue;
-    std::int32_t s = 0;
-    for (int x = xs - r; x <= xs + r; ++x) s += a[x];
-    for (int x = xs; x < xe; ++x) {
-      o[x] = s;
-      if (x + 1 < xe) s += a[x + r + 1] - a[x - r];
-    }
+    // Direct sums, one pass per window column: win − 1 vectorisable adds per
+    // pixel beat a running sum's loop-carried dependency for win ≤ 9.
+    for (int x = xs; x < xe; ++x) o[x] = a[x - r];
+    for (int d = -r + 1; d <= r; ++d)
+      for (int x = xs; x < xe; ++x) o[x] += a[x + d];
   }
 }
 
@@ -213,6 +211,32 @@ __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) 
   }
 }
 
+// One view's window sums folded into the running sums of (4.20): costs
+// normalised by `norm`, counted when below `accept` (outside samples never).
+__attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) void AccumulateRow(
+    const std::int32_t* __restrict box, int n, float norm, float accept, float* __restrict sum,
+    float* __restrict count) {
+  for (int p = 0; p < n; ++p) {
+    const float c = box[p] >= kOutside ? 2.f : static_cast<float>(box[p]) * norm;
+    const bool ok = c < accept;
+    sum[p] += ok ? c : 0.f;
+    count[p] += ok ? 1.f : 0.f;
+  }
+}
+
+// (4.20) of a row (ViewAggregation::Finish, same float operations) to the
+// stored integer costs: min(round(E·scale) + offset, kMaxCost − 1), ∞ → kMaxCost.
+__attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) void FinishRow(
+    const float* __restrict sum, const float* __restrict count, int n, float b1, float k0, float scale, int offset,
+    std::uint16_t* __restrict out) {
+  for (int p = 0; p < n; ++p) {
+    const bool ok = count[p] > k0;
+    const float e = sum[p] / (ok ? b1 * (count[p] - k0) + 1.f : 1.f);
+    const int v = std::min(static_cast<int>(e * scale + 0.5f) + offset, kMaxCost - 1);
+    out[p] = static_cast<std::uint16_t>(ok ? v : kMaxCost);
+  }
+}
+
 class Sweeper {
  public:
   Sweeper(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
@@ -236,17 +260,16 @@ class Sweeper {
     const RefRows ref = ReferenceRows(ya, rows_in);
     std::vector<std::int32_t> cmp(n_in * channels), hbox(n_in * channels), box(n * channels), acc;
     std::vector<float> sum(n);
-    std::vector<std::uint8_t> count(n);
+    std::vector<float> count(n);  // accepted views (small integers, exact in float)
     std::vector<double> ref_s, ref_ss;
     if (o_.cost == SweepCost::kZncc) RefSums(ref, rows_in, ref_s, ref_ss);
     const double w = static_cast<double>(win) * win;
     const TileRanges tiles = BandTiles(y0, y1, ranges);
     std::vector<Span> spans;
-    std::vector<std::uint8_t> active(W_);
     for (int j = 0; j < labels_.count(); ++j) {
-      ActiveSpans(tiles, j, spans, active);
+      ActiveSpans(tiles, j, spans);
       std::fill(sum.begin(), sum.end(), 0.f);
-      std::fill(count.begin(), count.end(), 0);
+      std::fill(count.begin(), count.end(), 0.f);
       for (std::size_t k = 0; k < views_.size() && !spans.empty(); ++k) {
         const Mat3d G = SweepHomography(views_[k].transfer, labels_.Depth(j));
         for (const Span sp : spans) {
@@ -258,7 +281,7 @@ class Sweeper {
           Accumulate(rows, sp, box, ref_s, ref_ss, w, sum, count);
         }
       }
-      Store(y0, rows, j, sum, count, active, ranges, volume);
+      Store(y0, rows, j, sum, count, spans, ranges, volume);
     }
   }
 
@@ -360,7 +383,7 @@ class Sweeper {
   // Normalised cost of each band pixel for one view, folded into the rule's running sums.
   void Accumulate(int rows, Span cols, const std::vector<std::int32_t>& box, const std::vector<double>& ref_s,
                   const std::vector<double>& ref_ss, double w, std::vector<float>& sum,
-                  std::vector<std::uint8_t>& count) const {
+                  std::vector<float>& count) const {
     for (int i = 0; i < rows; ++i) {
       const std::size_t a = static_cast<std::size_t>(i) * W_ + cols.xa, b = static_cast<std::size_t>(i) * W_ + cols.xb;
       AccumulatePixels(rows, a, b, box, ref_s, ref_ss, w, sum, count);
@@ -369,17 +392,12 @@ class Sweeper {
 
   void AccumulatePixels(int rows, std::size_t pa, std::size_t pb, const std::vector<std::int32_t>& box,
                         const std::vector<double>& ref_s, const std::vector<double>& ref_ss, double w,
-                        std::vector<float>& sum, std::vector<std::uint8_t>& count) const {
+                        std::vector<float>& sum, std::vector<float>& count) const {
     const std::size_t n = static_cast<std::size_t>(rows) * W_;
     const float accept = static_cast<float>(o_.aggregation.accept);
     if (o_.cost != SweepCost::kZncc) {
       const float norm = static_cast<float>(o_.cost == SweepCost::kSad ? 1.0 / (w * o_.sad_truncation * kFix) : 1.0 / (w * 24));
-      for (std::size_t p = pa; p < pb; ++p) {
-        const float c = box[p] >= kOutside ? 2.f : static_cast<float>(box[p]) * norm;
-        const bool ok = c < accept;
-        sum[p] += ok ? c : 0.f;
-        count[p] += ok;
-      }
+      AccumulateRow(box.data() + pa, static_cast<int>(pb - pa), norm, accept, sum.data() + pa, count.data() + pa);
       return;
     }
     for (std::size_t p = pa; p < pb; ++p) {
@@ -389,7 +407,7 @@ class Sweeper {
       // Flat windows (σ below 1 grey level) carry no information: neutral cost.
       const double flat = w * kFix * kFix;
       const float c = vx < flat || vy < flat ? 0.5f : static_cast<float>((1 - cov / std::sqrt(vx * vy)) / 2);
-      if (c < accept) sum[p] += c, ++count[p];
+      if (c < accept) sum[p] += c, count[p] += 1.f;
     }
   }
 
@@ -416,35 +434,43 @@ class Sweeper {
     return t;
   }
 
-  void ActiveSpans(const TileRanges& t, int j, std::vector<Span>& spans, std::vector<std::uint8_t>& active) const {
+  void ActiveSpans(const TileRanges& t, int j, std::vector<Span>& spans) const {
     spans.clear();
-    std::fill(active.begin(), active.end(), 0);
     for (std::size_t i = 0; i < t.lo.size(); ++i) {
       if (j < t.lo[i] || j > t.hi[i]) continue;
       const int xa = static_cast<int>(i) * kTile, xb = std::min(W_, xa + kTile);
       if (!spans.empty() && spans.back().xb == xa) spans.back().xb = xb;
       else spans.push_back({xa, xb});
-      std::fill(active.begin() + xa, active.begin() + xb, 1);
     }
   }
 
-  void Store(int y0, int rows, int j, const std::vector<float>& sum, const std::vector<std::uint8_t>& count,
-             const std::vector<std::uint8_t>& active, const LabelRanges* ranges, CostVolume& volume) const {
+  // Writes label j of the band's pixels in `spans` (the volume holds kMaxCost
+  // elsewhere: without ranges the one span is the whole row).
+  void Store(int y0, int rows, int j, const std::vector<float>& sum, const std::vector<float>& count,
+             const std::vector<Span>& spans, const LabelRanges* ranges, CostVolume& volume) const {
     const int r = o_.window / 2;
+    std::vector<std::uint16_t> v(W_);
+    const float b1 = static_cast<float>(1 + o_.aggregation.b), k0 = static_cast<float>(o_.aggregation.k0);
     for (int i = 0; i < rows; ++i) {
       const int y = y0 + i;
-      for (int x = 0; x < W_; ++x) {
-        const std::size_t p = static_cast<std::size_t>(i) * W_ + x;
-        const std::size_t q = static_cast<std::size_t>(y) * W_ + x;
-        std::uint16_t v = kMaxCost;
-        if (active[x] && (!ranges || (j >= ranges->lo[q] && j <= ranges->hi[q])) && x >= r && x < W_ - r && y >= r &&
-            y < H_ - r) {
-          const float e = o_.aggregation.Finish(sum[p], count[p]);
-          if (std::isfinite(e))
-            v = static_cast<std::uint16_t>(std::min(static_cast<int>(e * static_cast<float>(o_.cost_scale) + 0.5f) + o_.offset, kMaxCost - 1));
-        }
-        volume.pixel(x, y)[j] = v;
+      if (y < r || y >= H_ - r) {
+        for (const Span sp : spans)
+          for (int x = sp.xa; x < sp.xb; ++x) volume.pixel(x, y)[j] = kMaxCost;
+        continue;
       }
+      const std::size_t row = static_cast<std::size_t>(i) * W_;
+      FinishRow(sum.data() + row, count.data() + row, W_, b1, k0, static_cast<float>(o_.cost_scale), o_.offset, v.data());
+      for (int x = 0; x < std::min(r, W_); ++x) v[x] = v[W_ - 1 - x] = kMaxCost;
+      if (ranges) {
+        const std::int16_t* lo = ranges->lo.data() + static_cast<std::size_t>(y) * W_;
+        const std::int16_t* hi = ranges->hi.data() + static_cast<std::size_t>(y) * W_;
+        for (int x = 0; x < W_; ++x)
+          if (j < lo[x] || j > hi[x]) v[x] = kMaxCost;
+      }
+      std::uint16_t* out = volume.row(y) + j;
+      const std::size_t stride = static_cast<std::size_t>(volume.stride());
+      for (const Span sp : spans)
+        for (int x = sp.xa; x < sp.xb; ++x) out[static_cast<std::size_t>(x) * stride] = v[x];
     }
   }
 
@@ -472,8 +498,12 @@ CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& vi
                  ranges->lo.size() != reference.total() || ranges->hi.size() != reference.total()))
     throw InvalidArgument("plane sweep: the label ranges differ in size from the reference");
   CostVolume volume(reference.cols, reference.rows, labels.count());
-  // Padding lanes hold kMaxCost (cost_volume.h).
-  for (int y = 0; y < reference.rows; ++y) {
+  // Padding lanes hold kMaxCost (cost_volume.h); with ranges so does every
+  // label the sweep skips.
+  for (int y = 0; y < reference.rows && ranges; ++y)
+    std::fill(volume.row(y), volume.row(y) + static_cast<std::size_t>(reference.cols) * volume.stride(),
+              static_cast<std::uint16_t>(kMaxCost));
+  for (int y = 0; y < reference.rows && !ranges; ++y) {
     std::uint16_t* row = volume.row(y);
     for (int x = 0; x < reference.cols; ++x)
       std::fill(row + static_cast<std::size_t>(x) * volume.stride() + labels.count(),
