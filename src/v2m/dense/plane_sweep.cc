@@ -110,7 +110,8 @@ void VerticalBox(const std::int32_t* in, int W, int rows, int win, Span span, st
 }
 
 struct ViewImages {
-  cv::Mat grey_f;  // CV_32F for bilinear sampling
+  cv::Mat grey_f;  // CV_32F for bilinear sampling (ZNCC, nearest sampling)
+  std::vector<std::uint32_t> quads;  // bilinear SAD (BilinearQuads)
   cv::Mat census;  // CV_32S, census only
   const cv::Mat* grey = nullptr;
 };
@@ -163,15 +164,31 @@ void Warp(const ViewImages& v, const Mat3d& G, int W, int ya, int rows, Span col
   }
 }
 
+// The four bilinear taps I(x, y), I(x+1, y), I(x, y+1), I(x+1, y+1) of every
+// pixel packed into one 32-bit word (bytes in that order): one load per
+// sample instead of four — the loads are what the vectorised SAD row spends
+// its time on (emulated gathers). Last row / column: unused padding.
+std::vector<std::uint32_t> BilinearQuads(const cv::Mat& grey) {
+  const int w = grey.cols, h = grey.rows;
+  std::vector<std::uint32_t> q(static_cast<std::size_t>(w) * h, 0);
+  for (int y = 0; y + 1 < h; ++y) {
+    const std::uint8_t* a = grey.ptr<std::uint8_t>(y);
+    const std::uint8_t* b = grey.ptr<std::uint8_t>(y + 1);
+    for (int x = 0; x + 1 < w; ++x)
+      q[static_cast<std::size_t>(y) * w + x] = a[x] | (a[x + 1] << 8) | (b[x] << 16) | (static_cast<std::uint32_t>(b[x + 1]) << 24);
+  }
+  return q;
+}
+
 // One row of truncated absolute differences against bilinear samples, written
-// branch-free so that the compiler can vectorise it (gathers); the AVX2 clone
-// is chosen at run time and gives the same numbers (no FMA contraction in
-// ISO C++ mode, same operation order). no-trapping-math lets GCC if-convert
-// the selects (the discarded samples of outside pixels never trap anyway).
-__attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) void SadRow(const float* img, int stride, int wk, int hk,
-                                                              float bx, float by, float bw, float g00, float g10,
-                                                              float g20, const std::int32_t* ref, std::int32_t trunc,
-                                                              int x0, int x1, std::int32_t* out) {
+// branch-free so that the compiler can vectorise it; the AVX2 clone is chosen
+// at run time and gives the same numbers (no FMA contraction in ISO C++
+// mode, same operation order, the taps are the same small integers as
+// floats). no-trapping-math lets GCC if-convert the selects (the discarded
+// samples of outside pixels never trap anyway).
+__attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) void SadRow(
+    const std::uint32_t* __restrict quads, int wk, int hk, float bx, float by, float bw, float g00, float g10,
+    float g20, const std::int32_t* __restrict ref, std::int32_t trunc, int x0, int x1, std::int32_t* __restrict out) {
   const float umax = wk - 1.f, vmax = hk - 1.f;
   for (int x = x0; x < x1; ++x) {
     const float xf = static_cast<float>(x);
@@ -180,10 +197,12 @@ __attribute__((target_clones("avx2", "default"), optimize("no-trapping-math"))) 
     const float u = nx * inv, v = ny * inv;
     const bool ok = (nw > 1e-9f) & (u >= 0.f) & (v >= 0.f) & (u <= umax) & (v <= vmax) & (ref[x] >= 0);
     const float uc = ok ? u : 0.f, vc = ok ? v : 0.f;  // any in-image position when outside
-    const int x0 = std::min(static_cast<int>(uc), wk - 2), y0 = std::min(static_cast<int>(vc), hk - 2);
-    const float fx = uc - x0, fy = vc - y0;
-    const int i = y0 * stride + x0;
-    const float s = (1 - fy) * ((1 - fx) * img[i] + fx * img[i + 1]) + fy * ((1 - fx) * img[i + stride] + fx * img[i + stride + 1]);
+    const int ix = std::min(static_cast<int>(uc), wk - 2), iy = std::min(static_cast<int>(vc), hk - 2);
+    const float fx = uc - ix, fy = vc - iy;
+    const std::uint32_t q = quads[iy * wk + ix];
+    const float a0 = static_cast<float>(q & 0xFF), a1 = static_cast<float>((q >> 8) & 0xFF),
+                b0 = static_cast<float>((q >> 16) & 0xFF), b1 = static_cast<float>(q >> 24);
+    const float s = (1 - fy) * ((1 - fx) * a0 + fx * a1) + fy * ((1 - fx) * b0 + fx * b1);
     const std::int32_t d = std::abs(static_cast<std::int32_t>(s * kFix + 0.5f) - ref[x]);
     out[x] = ok ? std::min(d, trunc) : kOutside;
   }
@@ -245,7 +264,8 @@ class Sweeper {
     images_.resize(views.size());
     for (std::size_t k = 0; k < views.size(); ++k) {
       images_[k].grey = &views[k].grey;
-      views[k].grey.convertTo(images_[k].grey_f, CV_32F);
+      if (o.cost == SweepCost::kSad && o.bilinear) images_[k].quads = BilinearQuads(views[k].grey);
+      else views[k].grey.convertTo(images_[k].grey_f, CV_32F);
       if (o.cost == SweepCost::kCensus) images_[k].census = Census5x5(views[k].grey);
     }
     if (o.cost == SweepCost::kCensus) ref_census_ = Census5x5(reference);
@@ -337,11 +357,9 @@ class Sweeper {
       case SweepCost::kSad: {
         const std::int32_t trunc = static_cast<std::int32_t>(std::lround(o_.sad_truncation * kFix));
         if (o_.bilinear) {
-          const float* img = v.grey_f.ptr<float>(0);
-          const int stride = static_cast<int>(v.grey_f.step1());
           for (int i = 0; i < rows_in; ++i) {
             const double y = ya + i;
-            SadRow(img, stride, v.grey_f.cols, v.grey_f.rows, static_cast<float>(G(0, 1) * y + G(0, 2)),
+            SadRow(v.quads.data(), v.grey->cols, v.grey->rows, static_cast<float>(G(0, 1) * y + G(0, 2)),
                    static_cast<float>(G(1, 1) * y + G(1, 2)), static_cast<float>(G(2, 1) * y + G(2, 2)),
                    static_cast<float>(G(0, 0)), static_cast<float>(G(1, 0)), static_cast<float>(G(2, 0)),
                    g + static_cast<std::size_t>(i) * W_, trunc, cols.xa, cols.xb, c + static_cast<std::size_t>(i) * W_);
