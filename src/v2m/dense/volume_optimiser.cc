@@ -34,15 +34,19 @@ float ParabolaOffset(const T* c, int j, int labels) {
 }
 
 // Best and second best (|j − best| > 1) of one curve.
+// (Minimum first, then its first index: both loops vectorise, unlike a
+// running argmin.)
 template <typename T>
 void BestTwo(const T* c, int labels, int* best, double* best_cost, double* second) {
+  T m = c[0];
+  for (int j = 1; j < labels; ++j) m = std::min(m, c[j]);
   int b = 0;
-  for (int j = 1; j < labels; ++j)
-    if (c[j] < c[b]) b = j;
-  double s = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < labels; ++j)
-    if (std::abs(j - b) > 1) s = std::min<double>(s, c[j]);
-  *best = b, *best_cost = c[b], *second = s;
+  while (c[b] != m) ++b;
+  T s = std::numeric_limits<T>::max();
+  for (int j = 0; j < b - 1; ++j) s = std::min(s, c[j]);
+  for (int j = b + 2; j < labels; ++j) s = std::min(s, c[j]);
+  *best = b, *best_cost = m;
+  *second = b - 1 > 0 || b + 2 < labels ? static_cast<double>(s) : std::numeric_limits<double>::infinity();
 }
 
 float Confidence(double best, double second) {
