@@ -13,8 +13,9 @@
 // ‰ (label error > 1 of 128 labels over the ground-truth range, of the valid
 // pixels, as `video2mesh eval depth`), density, wall and CPU seconds per frame
 // (sweep / total), pixel·label·view evaluations per second of the sweep (those
-// actually evaluated), the peak memory of the formula, and the share of the
-// pixel-label pairs evaluated (< 100 % with a label window).
+// actually evaluated), the peak memory of the formula, the share of the
+// pixel-label pairs evaluated (< 100 % with a label window), CPU seconds of
+// the sweep and evaluations per CPU second, and the process's peak RSS.
 #include "v2m/core/parallel.h"
 #include "v2m/dense/multiview_input.h"
 #include "v2m/eval/depth_metrics.h"
@@ -37,6 +38,14 @@ double CpuSeconds() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
   return u.ru_utime.tv_sec + u.ru_utime.tv_usec * 1e-6 + u.ru_stime.tv_sec + u.ru_stime.tv_usec * 1e-6;
+}
+
+// Peak resident memory of the process so far (includes the loaded sequence:
+// run one configuration per process to read one configuration's peak).
+double MaxRssMiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
 }
 
 std::vector<std::string> Split(const std::string& s, char sep) {
@@ -75,8 +84,8 @@ int main(int argc, char** argv) {
   SetThreadCount(argc > 4 ? std::stoi(argv[4]) : 2);
   const dense::LoadedSequence seq = dense::LoadSequence(gt / "images", "colmap:" + (gt / "sparse").string());
   const std::vector<int> frames = dense::ParseFrameList(frames_text, seq.stems);
-  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s %6s %9s %11s\n", "config", "all1%", "tex1%", "weak1%",
-              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB", "eval%", "cpu_sweep", "Geval/cpu_s");
+  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s %6s %9s %11s %7s\n", "config", "all1%", "tex1%", "weak1%",
+              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB", "eval%", "cpu_sweep", "Geval/cpu_s", "maxRSS");
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
@@ -88,11 +97,13 @@ int main(int argc, char** argv) {
     // gN (γ = N), aN (A = N), oN (label oversampling N), cc (colour correction),
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
-    // N around the prior), lsN (its largest band share).
+    // N around the prior), lsN (its largest band share), full (a full volume
+    // even with a label window).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
       if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
       else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
+      else if (p == "full") o.store_ranges_only = false;
       else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));
       else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
       else if (p.rfind("me", 0) == 0) o.fusion.epsilon = std::stod(p.substr(2));
@@ -145,12 +156,12 @@ int main(int argc, char** argv) {
       }
     }
     auto pct = [](double a, double b) { return b > 0 ? 100 * a / b : 0.0; };
-    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f %5.1f%% %9.3f %11.3f\n", config.c_str(),
+    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f %5.1f%% %9.3f %11.3f %7.1f\n", config.c_str(),
                 pct(t.within, t.truth), pct(t.tex_within, t.tex_truth), pct(t.weak_within, t.weak_truth),
                 10 * pct(t.bad, t.valid), 10 * pct(t.weak_bad, t.weak_valid), pct(t.valid, t.truth), t.labels,
                 t.wall_sweep / t.frames, t.wall / t.frames, t.cpu / t.frames, t.evaluations / t.wall_sweep / 1e9,
                 t.peak / 1048576.0, pct(t.evaluations, t.nominal), t.cpu_sweep / t.frames,
-                t.evaluations / t.cpu_sweep / 1e9);
+                t.evaluations / t.cpu_sweep / 1e9, MaxRssMiB());
     std::fflush(stdout);
   }
   return 0;

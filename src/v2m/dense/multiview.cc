@@ -147,15 +147,32 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
   if (views.size() <= 1) sweep.aggregation.k0 = 0;
   if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
-  CostVolume volume = PlaneSweep(ref_grey, views, labels, sweep, ranges);
-  res.volume_bytes = volume.bytes();
+  // With label ranges the global optimisers get a banded volume (only the
+  // ranges stored: the memory option); the local method keeps a full one
+  // for the triangle ratio test.
+  const bool banded = ranges && options.store_ranges_only && options.method != MultiViewMethod::kLocal;
+  std::optional<CostVolume> full;
+  std::optional<BandedCostVolume> band;
+  if (banded) {
+    band.emplace(PlaneSweepBanded(ref_grey, views, labels, sweep, *ranges));
+    res.volume_bytes = band->bytes();
+  } else {
+    full.emplace(PlaneSweep(ref_grey, views, labels, sweep, ranges));
+    res.volume_bytes = full->bytes();
+  }
   t.AddTo(&res.seconds_sweep, &res.cpu_seconds_sweep);
 
   t = Stopwatch();
-  if (tri) AddPriorTerm(*tri, options.prior_options, labels, volume);
+  if (tri) {
+    if (band) AddPriorTerm(*tri, options.prior_options, labels, *band);
+    else AddPriorTerm(*tri, options.prior_options, labels, *full);
+  }
   t.AddTo(&res.seconds_prior, &res.cpu_seconds_prior);
 
   t = Stopwatch();
+  std::optional<FullVolumeCosts> full_costs;
+  if (full) full_costs.emplace(*full);
+  const StoredCosts& volume = band ? static_cast<const StoredCosts&>(*band) : *full_costs;
   ViewsDepth out;
   LabelMap m;
   if (options.method == MultiViewMethod::kLocal) {
@@ -184,7 +201,7 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
     if (m.label[i] >= 0) out.depth[i] = static_cast<float>(labels.Depth(std::clamp<double>(m.fractional[i], 0, S)));
   if (tri && !tri->triangles.empty()) {
     const ConsistencyResult c = ApplyTriangleConsistency(
-        *tri, options.prior_options, m.label, options.method == MultiViewMethod::kLocal ? &volume : nullptr, labels,
+        *tri, options.prior_options, m.label, options.method == MultiViewMethod::kLocal ? &*full : nullptr, labels,
         colour, out.depth);
     res.consistent_triangles += c.consistent_triangles;
     res.corrected_triangles += c.corrected_triangles;
@@ -318,14 +335,21 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   for (std::size_t i = 0; i < depth.size(); ++i)
     if (!(depth[i] > 0)) res.depth.confidence()[i] = 0;
   t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
-  res.peak_bytes = MultiViewPeakBytes(W, H, S, static_cast<int>(views.size()), options);
+  res.peak_bytes = MultiViewPeakBytes(W, H, S, static_cast<int>(views.size()), options, res.evaluated_share);
   t_start.AddTo(&res.seconds_total, &res.cpu_seconds_total);
   return res;
 }
 
-std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options) {
+std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options,
+                               double stored_share) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
-  const std::size_t volume = n * PaddedLabels(S + 1) * 2;
+  std::size_t volume = n * PaddedLabels(S + 1) * 2;
+  if (options.label_window > 0) {
+    volume += n * 4;  // the ranges
+    if (options.store_ranges_only && options.method != MultiViewMethod::kLocal)
+      // Stored costs, per-pixel offsets and the volume's copy of the ranges.
+      volume = static_cast<std::size_t>(stored_share * static_cast<double>(n) * (S + 1) * 2) + n * (8 + 4 + 4);
+  }
   // Grey copies of the K + 1 images, float copies (+ census codes) of the
   // neighbours one sweep holds (all K, or one in the pairwise mode) and of
   // the reference's census codes.

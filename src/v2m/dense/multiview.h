@@ -63,6 +63,10 @@ struct MultiViewOptions {
   // labels. 0 = off (every pixel evaluates every label).
   int label_window = 0;
   double label_window_max_share = 0.5;
+  // With a label window, DP and SGM get a volume that stores only the
+  // ranges (banded_volume.h; same depth maps, less memory). false = a full
+  // volume with kMaxCost outside the ranges.
+  bool store_ranges_only = true;
   PriorOptions prior_options;
   MultiViewMethod method = MultiViewMethod::kSgm;
   MultiViewMode mode = MultiViewMode::kVolume;
@@ -112,7 +116,9 @@ struct MultiViewResult {
 MultiViewResult ComputeDepthMap(const MultiViewInput& input, int reference, const MultiViewOptions& options);
 
 // Peak bytes of ComputeDepthMap for a W × H reference, S + 1 labels, K
-// neighbours (docs/dense_multiview.md gives the formula).
-std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options);
+// neighbours (docs/dense_multiview.md gives the formula); stored_share: the
+// share of the pixel-label pairs inside the label ranges (label_window).
+std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options,
+                               double stored_share = 1);
 
 }  // namespace v2m::dense

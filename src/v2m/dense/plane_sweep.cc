@@ -271,7 +271,8 @@ class Sweeper {
     if (o.cost == SweepCost::kCensus) ref_census_ = Census5x5(reference);
   }
 
-  void Band(int y0, int y1, const LabelRanges* ranges, CostVolume& volume) const {
+  // Output: the full `volume`, or `banded` (then `ranges` are its ranges).
+  void Band(int y0, int y1, const LabelRanges* ranges, CostVolume* volume, BandedCostVolume* banded) const {
     const int r = o_.window / 2, win = o_.window;
     const int ya = y0 - r, rows_in = (y1 + r) - ya;  // rows needed, may leave the image
     const int rows = y1 - y0;
@@ -301,7 +302,7 @@ class Sweeper {
           Accumulate(rows, sp, box, ref_s, ref_ss, w, sum, count);
         }
       }
-      Store(y0, rows, j, sum, count, spans, ranges, volume);
+      Store(y0, rows, j, sum, count, spans, ranges, volume, banded);
     }
   }
 
@@ -465,16 +466,18 @@ class Sweeper {
   // Writes label j of the band's pixels in `spans` (the volume holds kMaxCost
   // elsewhere: without ranges the one span is the whole row).
   void Store(int y0, int rows, int j, const std::vector<float>& sum, const std::vector<float>& count,
-             const std::vector<Span>& spans, const LabelRanges* ranges, CostVolume& volume) const {
+             const std::vector<Span>& spans, const LabelRanges* ranges, CostVolume* volume,
+             BandedCostVolume* banded) const {
     const int r = o_.window / 2;
     std::vector<std::uint16_t> v(W_);
     const float b1 = static_cast<float>(1 + o_.aggregation.b), k0 = static_cast<float>(o_.aggregation.k0);
     for (int i = 0; i < rows; ++i) {
       const int y = y0 + i;
       if (y < r || y >= H_ - r) {
-        for (const Span sp : spans)
-          for (int x = sp.xa; x < sp.xb; ++x) volume.pixel(x, y)[j] = kMaxCost;
-        continue;
+        if (volume)
+          for (const Span sp : spans)
+            for (int x = sp.xa; x < sp.xb; ++x) volume->pixel(x, y)[j] = kMaxCost;
+        continue;  // (a banded volume starts as kMaxCost)
       }
       const std::size_t row = static_cast<std::size_t>(i) * W_;
       FinishRow(sum.data() + row, count.data() + row, W_, b1, k0, static_cast<float>(o_.cost_scale), o_.offset, v.data());
@@ -485,8 +488,14 @@ class Sweeper {
         for (int x = 0; x < W_; ++x)
           if (j < lo[x] || j > hi[x]) v[x] = kMaxCost;
       }
-      std::uint16_t* out = volume.row(y) + j;
-      const std::size_t stride = static_cast<std::size_t>(volume.stride());
+      if (banded) {
+        for (const Span sp : spans)
+          for (int x = sp.xa; x < sp.xb; ++x)
+            if (banded->stored(x, y, j)) banded->cost(x, y, j) = v[x];
+        continue;
+      }
+      std::uint16_t* out = volume->row(y) + j;
+      const std::size_t stride = static_cast<std::size_t>(volume->stride());
       for (const Span sp : spans)
         for (int x = sp.xa; x < sp.xb; ++x) out[static_cast<std::size_t>(x) * stride] = v[x];
     }
@@ -503,8 +512,10 @@ class Sweeper {
 
 }  // namespace
 
-CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
-                      const PlaneSweepOptions& options, const LabelRanges* ranges) {
+namespace {
+
+void CheckSweepInput(const cv::Mat& reference, const std::vector<SweepView>& views, const PlaneSweepOptions& options,
+                     const LabelRanges* ranges) {
   options.Check();
   if (reference.empty() || reference.type() != CV_8UC1) throw InvalidArgument("plane sweep: reference must be 8-bit grey");
   if (views.empty()) throw InvalidArgument("plane sweep: no neighbour views");
@@ -515,6 +526,26 @@ CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& vi
   if (ranges && (ranges->width != reference.cols || ranges->height != reference.rows ||
                  ranges->lo.size() != reference.total() || ranges->hi.size() != reference.total()))
     throw InvalidArgument("plane sweep: the label ranges differ in size from the reference");
+}
+
+void RunBands(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
+              const PlaneSweepOptions& options, const LabelRanges* ranges, CostVolume* volume,
+              BandedCostVolume* banded) {
+  const Sweeper sweeper(reference, views, labels, options);
+  const int bands = (reference.rows + kRowBand - 1) / kRowBand;
+  ParallelFor(0, bands, [&](std::int64_t b0, std::int64_t b1) {
+    for (std::int64_t b = b0; b < b1; ++b) {
+      const int y0 = static_cast<int>(b) * kRowBand;
+      sweeper.Band(y0, std::min(reference.rows, y0 + kRowBand), ranges, volume, banded);
+    }
+  });
+}
+
+}  // namespace
+
+CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
+                      const PlaneSweepOptions& options, const LabelRanges* ranges) {
+  CheckSweepInput(reference, views, options, ranges);
   CostVolume volume(reference.cols, reference.rows, labels.count());
   // Padding lanes hold kMaxCost (cost_volume.h); with ranges so does every
   // label the sweep skips.
@@ -527,15 +558,17 @@ CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& vi
       std::fill(row + static_cast<std::size_t>(x) * volume.stride() + labels.count(),
                 row + static_cast<std::size_t>(x + 1) * volume.stride(), static_cast<std::uint16_t>(kMaxCost));
   }
-  const Sweeper sweeper(reference, views, labels, options);
-  const int bands = (reference.rows + kRowBand - 1) / kRowBand;
-  ParallelFor(0, bands, [&](std::int64_t b0, std::int64_t b1) {
-    for (std::int64_t b = b0; b < b1; ++b) {
-      const int y0 = static_cast<int>(b) * kRowBand;
-      sweeper.Band(y0, std::min(reference.rows, y0 + kRowBand), ranges, volume);
-    }
-  });
+  RunBands(reference, views, labels, options, ranges, &volume, nullptr);
   return volume;
+}
+
+BandedCostVolume PlaneSweepBanded(const cv::Mat& reference, const std::vector<SweepView>& views,
+                                  const InverseDepthLabels& labels, const PlaneSweepOptions& options,
+                                  const LabelRanges& ranges) {
+  CheckSweepInput(reference, views, options, &ranges);
+  BandedCostVolume banded(ranges, labels.count());
+  RunBands(reference, views, labels, options, &banded.ranges(), nullptr, &banded);
+  return banded;
 }
 
 }  // namespace v2m::dense

@@ -33,6 +33,7 @@
 
 #include "v2m/core/projection.h"
 #include "v2m/dense/cost_volume.h"
+#include "v2m/dense/banded_volume.h"
 #include "v2m/dense/label_ranges.h"
 #include "v2m/dense/view_aggregation.h"
 
@@ -76,6 +77,12 @@ struct SweepView {
 CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& views,
                       const InverseDepthLabels& labels, const PlaneSweepOptions& options,
                       const LabelRanges* ranges = nullptr);
+
+// The same sweep into a volume that stores only the ranges (banded_volume.h):
+// its rows equal PlaneSweep(…, &ranges)'s.
+BandedCostVolume PlaneSweepBanded(const cv::Mat& reference, const std::vector<SweepView>& views,
+                                  const InverseDepthLabels& labels, const PlaneSweepOptions& options,
+                                  const LabelRanges& ranges);
 
 // G_kj of the file comment (row-major 3 × 3).
 Mat3d SweepHomography(const ViewTransfer& transfer, double depth);

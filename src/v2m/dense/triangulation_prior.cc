@@ -1,6 +1,7 @@
 #include "v2m/dense/triangulation_prior.h"
 
 #include "v2m/core/error.h"
+#include "v2m/dense/banded_volume.h"
 
 #include <opencv2/imgproc.hpp>
 
@@ -153,12 +154,11 @@ double PriorTerm(const PriorOptions& o, double vertex_distance, double label, do
   return a * (-1 + std::min(std::abs(label - prior_label) / o.j0, 1.0));
 }
 
-void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
-                  CostVolume& volume) {
-  options.Check();
-  if (tri.triangles.empty() || options.amplitude == 0) return;
-  if (volume.width() != tri.width || volume.height() != tri.height)
-    throw InvalidArgument("prior: volume and triangulation differ in size");
+namespace {
+
+// cost(x, y, j): the stored cost of label j, or nullptr when not stored.
+template <typename Cost>
+void AddPrior(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels, Cost cost) {
   for (int y = 0; y < tri.height; ++y)
     for (int x = 0; x < tri.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * tri.width + x;
@@ -166,13 +166,34 @@ void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const I
       const double jt = labels.Label(tri.depth[i]);
       const int j0 = std::max(0, static_cast<int>(std::ceil(jt - options.j0)));
       const int j1 = std::min(labels.S(), static_cast<int>(std::floor(jt + options.j0)));
-      std::uint16_t* c = volume.pixel(x, y);
       for (int j = j0; j <= j1; ++j) {
-        if (c[j] >= kMaxCost) continue;
-        const long v = c[j] + std::lround(PriorTerm(options, tri.vertex_distance[i], j, jt));
-        c[j] = static_cast<std::uint16_t>(std::clamp<long>(v, 0, kMaxCost - 1));
+        std::uint16_t* c = cost(x, y, j);
+        if (!c || *c >= kMaxCost) continue;
+        const long v = *c + std::lround(PriorTerm(options, tri.vertex_distance[i], j, jt));
+        *c = static_cast<std::uint16_t>(std::clamp<long>(v, 0, kMaxCost - 1));
       }
     }
+}
+
+}  // namespace
+
+void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
+                  CostVolume& volume) {
+  options.Check();
+  if (tri.triangles.empty() || options.amplitude == 0) return;
+  if (volume.width() != tri.width || volume.height() != tri.height)
+    throw InvalidArgument("prior: volume and triangulation differ in size");
+  AddPrior(tri, options, labels, [&](int x, int y, int j) { return volume.pixel(x, y) + j; });
+}
+
+void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
+                  BandedCostVolume& volume) {
+  options.Check();
+  if (tri.triangles.empty() || options.amplitude == 0) return;
+  if (volume.width() != tri.width || volume.height() != tri.height)
+    throw InvalidArgument("prior: volume and triangulation differ in size");
+  AddPrior(tri, options, labels,
+           [&](int x, int y, int j) { return volume.stored(x, y, j) ? &volume.cost(x, y, j) : nullptr; });
 }
 
 namespace {

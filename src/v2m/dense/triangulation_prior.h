@@ -82,6 +82,10 @@ Triangulation TriangulateInImage(const std::vector<Vec2d>& points, const std::ve
 // cost is clipped.
 void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
                   CostVolume& volume);
+// The same on the stored labels of a banded volume (banded_volume.h).
+class BandedCostVolume;
+void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
+                  BandedCostVolume& volume);
 
 // Triangle consistency and snapping. labels: the optimiser's integer labels
 // (W × H); data: the volume (for the local ratio test; may be null for the

@@ -58,7 +58,7 @@ float Confidence(double best, double second) {
 // the pixel keeps no label when its data cost at j is ∞.
 // second: the curve's best cost at |j' − argmin| > 1 (BestTwo).
 template <typename T>
-void Finish(const CostVolume& volume, int x, int y, int j, const T* curve, double second, bool subpixel, LabelMap& m) {
+void Finish(const StoredCosts& volume, int x, int y, int j, const T* curve, double second, bool subpixel, LabelMap& m) {
   const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
   if (volume.at(x, y, j) >= kMaxCost) return;
   m.label[i] = static_cast<std::int16_t>(j);
@@ -69,31 +69,48 @@ void Finish(const CostVolume& volume, int x, int y, int j, const T* curve, doubl
 }  // namespace
 
 LabelMap WinnerTakesAll(const CostVolume& volume, bool subpixel) {
+  return WinnerTakesAll(FullVolumeCosts(volume), subpixel);
+}
+
+LabelMap WinnerTakesAll(const StoredCosts& volume, bool subpixel) {
   LabelMap m = Empty(volume.width(), volume.height());
+  const int stride = volume.stride();
   ParallelFor(0, volume.height(), [&](std::int64_t y0, std::int64_t y1) {
-    for (int y = static_cast<int>(y0); y < y1; ++y)
+    auto reader = volume.Rows(static_cast<int>(y0), static_cast<int>(y1), true);
+    for (int y = static_cast<int>(y0); y < y1; ++y) {
+      const std::uint16_t* row = reader->Next();
       for (int x = 0; x < volume.width(); ++x) {
-        const std::uint16_t* c = volume.pixel(x, y);
+        const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
         int b;
         double best, second;
         BestTwo(c, volume.labels(), &b, &best, &second);
         Finish(volume, x, y, b, c, second, subpixel, m);
       }
+    }
   });
   return m;
 }
 
 VolumePenalties AutoVolumePenalties(const CostVolume& volume, const LabelMap& wta, double factor, double quantile,
                                     double ratio) {
+  return AutoVolumePenalties(FullVolumeCosts(volume), wta, factor, quantile, ratio);
+}
+
+VolumePenalties AutoVolumePenalties(const StoredCosts& volume, const LabelMap& wta, double factor, double quantile,
+                                    double ratio) {
   std::vector<int> c1;
-  for (int y = 0; y < volume.height(); ++y)
+  auto reader = volume.Rows(0, volume.height(), true);
+  const int stride = volume.stride();
+  for (int y = 0; y < volume.height(); ++y) {
+    const std::uint16_t* row = reader->Next();
     for (int x = 0; x < volume.width(); ++x) {
       const int j = wta.label[static_cast<std::size_t>(y) * volume.width() + x];
       if (j <= 0 || j >= volume.labels() - 1) continue;
-      const std::uint16_t* c = volume.pixel(x, y);
+      const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
       if (c[j - 1] >= kMaxCost || c[j + 1] >= kMaxCost) continue;
       c1.push_back(std::abs(c[j] - c[j - 1]) + std::abs(c[j] - c[j + 1]));
     }
+  }
   VolumePenalties p;
   p.samples = static_cast<long long>(c1.size());
   if (c1.empty()) {
@@ -110,25 +127,37 @@ VolumePenalties AutoVolumePenalties(const CostVolume& volume, const LabelMap& wt
 }
 
 LabelMap OptimiseDp(const CostVolume& volume, int p1, int p2, bool subpixel) {
-  const VolumeCostSource source(volume);
-  const std::vector<std::int16_t> labels = ScanlineDp(source, p1, p2);
+  return OptimiseDp(FullVolumeCosts(volume), p1, p2, subpixel);
+}
+
+LabelMap OptimiseDp(const StoredCosts& volume, int p1, int p2, bool subpixel) {
+  const std::vector<std::int16_t> labels = ScanlineDp(volume, p1, p2);
   LabelMap m = Empty(volume.width(), volume.height());
+  const int stride = volume.stride();
   ParallelFor(0, volume.height(), [&](std::int64_t y0, std::int64_t y1) {
-    for (int y = static_cast<int>(y0); y < y1; ++y)
+    auto reader = volume.Rows(static_cast<int>(y0), static_cast<int>(y1), true);
+    for (int y = static_cast<int>(y0); y < y1; ++y) {
+      const std::uint16_t* row = reader->Next();
       for (int x = 0; x < volume.width(); ++x) {
         const int j = labels[static_cast<std::size_t>(y) * volume.width() + x];
         if (j < 0) continue;
+        const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
         int b;
         double best, second;
-        BestTwo(volume.pixel(x, y), volume.labels(), &b, &best, &second);
-        Finish(volume, x, y, j, volume.pixel(x, y), second, subpixel, m);
+        BestTwo(c, volume.labels(), &b, &best, &second);
+        Finish(volume, x, y, j, c, second, subpixel, m);
       }
+    }
   });
   return m;
 }
 
 LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool subpixel) {
-  const VolumeCostSource source(volume);
+  return OptimiseSgm(FullVolumeCosts(volume), paths, p1, p2, subpixel);
+}
+
+LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool subpixel) {
+  const CostSource& source = volume;
   SgmOptions options;
   options.paths = paths;
   options.p1 = p1;

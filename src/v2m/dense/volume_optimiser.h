@@ -7,6 +7,7 @@
 // chosen label has that cost gets no depth.
 #pragma once
 
+#include "v2m/dense/banded_volume.h"
 #include "v2m/dense/cost_volume.h"
 
 #include <cstdint>
@@ -23,6 +24,7 @@ struct LabelMap {
 
 // argmin_j per pixel (ties: smallest j).
 LabelMap WinnerTakesAll(const CostVolume& volume, bool subpixel);
+LabelMap WinnerTakesAll(const StoredCosts& costs, bool subpixel);
 
 // Automatic penalties from the winner-takes-all labels of `volume`:
 // λ1 = factor · C1^q, λ2 = ratio · λ1 (4.26), clamped to 1 ≤ p1 ≤ p2 ≤ 2047.
@@ -37,8 +39,13 @@ struct VolumePenalties {
 };
 VolumePenalties AutoVolumePenalties(const CostVolume& volume, const LabelMap& wta, double factor, double quantile,
                                     double ratio);
+VolumePenalties AutoVolumePenalties(const StoredCosts& costs, const LabelMap& wta, double factor, double quantile,
+                                    double ratio);
 
 LabelMap OptimiseDp(const CostVolume& volume, int p1, int p2, bool subpixel);
 LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool subpixel);
+// The same on any stored costs (a full or a banded volume, banded_volume.h).
+LabelMap OptimiseDp(const StoredCosts& costs, int p1, int p2, bool subpixel);
+LabelMap OptimiseSgm(const StoredCosts& costs, int paths, int p1, int p2, bool subpixel);
 
 }  // namespace v2m::dense
