@@ -71,6 +71,58 @@ void Add(const eval::DepthStats& s, double* truth, double* within, double* valid
   if (valid) *valid += s.valid_pixels, *bad += s.bad;
 }
 
+// Where the textured ground-truth pixels that miss 1 % fail (token `an`):
+// no depth; 1–2 % (sub-label); > 2 % at a depth edge (a 3 × 3 neighbour
+// differs by > 5 % in the ground truth); > 2 % seen by < 2 neighbours (the
+// ground-truth point, transferred into neighbour k, disagrees with k's
+// ground-truth depth by > 1 %: occluded or outside); > 2 % elsewhere.
+struct Failures {
+  double textured = 0, missing = 0, sub = 0, edge = 0, occluded = 0, other = 0;
+};
+
+void AnalyseFailures(const dense::LoadedSequence& seq, const fs::path& gt, int f, const dense::MultiViewResult& r,
+                     const DepthMap& truth, const std::vector<std::uint8_t>& weak, Failures& out) {
+  std::vector<DepthMap> nt;
+  std::vector<Mat34d> np;
+  for (int k : r.subsequence.neighbours) {
+    nt.push_back(io::ReadDepthMap(gt / "depth" / (seq.stems[k] + ".depth.bin")));
+    np.push_back(NormalizeCamera(seq.input.frames[k].P));
+  }
+  const ReferenceView ref(seq.input.frames[f].P);
+  const int W = truth.width(), H = truth.height();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const float t = truth.at(x, y), e = r.depth.at(x, y);
+      if (!(t > 0) || (!weak.empty() && weak[i])) continue;
+      ++out.textured;
+      const double rel = e > 0 ? std::abs(e - t) / t : 1;
+      if (rel <= 0.01) continue;
+      if (!(e > 0)) { ++out.missing; continue; }
+      if (rel <= 0.02) { ++out.sub; continue; }
+      bool edge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int u = std::clamp(x + dx, 0, W - 1), v = std::clamp(y + dy, 0, H - 1);
+          const float n = truth.at(u, v);
+          edge |= !(n > 0) || std::abs(n - t) > 0.05 * t;
+        }
+      if (edge) { ++out.edge; continue; }
+      const Vec3d X = ref.BackProject(Vec2d(x, y), t);
+      int seen = 0;
+      for (std::size_t k = 0; k < nt.size(); ++k) {
+        const Vec3d q = np[k] * X.homogeneous();
+        if (!(q.z() > 0)) continue;
+        const int u = static_cast<int>(std::lround(q.x() / q.z())), v = static_cast<int>(std::lround(q.y() / q.z()));
+        if (u < 0 || v < 0 || u >= nt[k].width() || v >= nt[k].height()) continue;
+        const float dk = nt[k].at(u, v);
+        seen += dk > 0 && std::abs(dk - q.z()) <= 0.01 * q.z();
+      }
+      if (seen < 2) ++out.occluded;
+      else ++out.other;
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -89,6 +141,7 @@ int main(int argc, char** argv) {
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
+    bool analyse = false;
     o.method = dense::ParseMultiViewMethod(parts.at(0));
     o.sweep.cost = dense::ParseSweepCost(parts.at(1));
     o.prior = parts.at(2) == "on";
@@ -98,12 +151,15 @@ int main(int argc, char** argv) {
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
-    // even with a label window).
+    // even with a label window), an (where the textured pixels fail),
+    // subagg (SGM sub-pixel from the aggregated sums, the former default).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
       if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
       else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
       else if (p == "full") o.store_ranges_only = false;
+      else if (p == "an") analyse = true;
+      else if (p == "subagg") o.subpixel_from_data = false;
       else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));
       else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
       else if (p.rfind("me", 0) == 0) o.fusion.epsilon = std::stod(p.substr(2));
@@ -121,6 +177,7 @@ int main(int argc, char** argv) {
       else if (p[0] == 'b') o.sweep.aggregation.b = std::stod(p.substr(1));
     }
     Totals t;
+    Failures fail;
     for (int f : frames) {
       const double cpu0 = CpuSeconds();
       const dense::MultiViewResult r = dense::ComputeDepthMap(seq.input, f, o);
@@ -148,6 +205,7 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < tex.mask.size(); ++i) tex.mask[i] = !weak.mask[i];
         regions = {weak, tex};
       }
+      if (analyse) AnalyseFailures(seq, gt, f, r, truth, regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask, fail);
       const eval::DepthEvaluation e = eval::EvaluateDepth(r.depth, truth, eo, regions);
       Add(e.all, &t.truth, &t.within, &t.valid, &t.bad);
       for (const auto& [name, s] : e.regions) {
@@ -162,6 +220,11 @@ int main(int argc, char** argv) {
                 t.wall_sweep / t.frames, t.wall / t.frames, t.cpu / t.frames, t.evaluations / t.wall_sweep / 1e9,
                 t.peak / 1048576.0, pct(t.evaluations, t.nominal), t.cpu_sweep / t.frames,
                 t.evaluations / t.cpu_sweep / 1e9, MaxRssMiB());
+    if (analyse && fail.textured > 0)
+      std::printf("  textured pixels missing 1 %%: no depth %.2f%%, 1-2 %% %.2f%%, >2 %% at depth edges %.2f%%, "
+                  ">2 %% seen by < 2 neighbours %.2f%%, >2 %% elsewhere %.2f%% (of the textured pixels)\n",
+                  100 * fail.missing / fail.textured, 100 * fail.sub / fail.textured, 100 * fail.edge / fail.textured,
+                  100 * fail.occluded / fail.textured, 100 * fail.other / fail.textured);
     std::fflush(stdout);
   }
   return 0;

@@ -188,7 +188,8 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
     if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
     res.p1 = out.p1 = p1, res.p2 = out.p2 = p2;
     m = options.method == MultiViewMethod::kDp ? OptimiseDp(volume, p1, p2, options.subpixel)
-                                               : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel);
+                                               : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel,
+                                                             options.subpixel_from_data);
   }
   const int W = volume.width(), H = volume.height(), S = labels.count() - 1;
   if (options.median) {

@@ -156,7 +156,7 @@ LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool s
   return OptimiseSgm(FullVolumeCosts(volume), paths, p1, p2, subpixel);
 }
 
-LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool subpixel) {
+LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool subpixel, bool subpixel_from_data) {
   const CostSource& source = volume;
   SgmOptions options;
   options.paths = paths;
@@ -173,6 +173,13 @@ LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool 
       double best, second;
       BestTwo(c, volume.labels(), &b, &best, &second);
       Finish(volume, x, y, b, c, second, subpixel, m);
+      if (subpixel_from_data && subpixel && b > 0 && b < volume.labels() - 1) {
+        const std::uint16_t d[3] = {volume.at(x, y, b - 1), volume.at(x, y, b), volume.at(x, y, b + 1)};
+        if (d[0] < kMaxCost && d[2] < kMaxCost && d[1] < kMaxCost) {
+          const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
+          if (m.label[i] >= 0) m.fractional[i] = b + ParabolaOffset(d, 1, 3);
+        }
+      }
     }
   });
   return m;

@@ -46,6 +46,11 @@ LabelMap OptimiseDp(const CostVolume& volume, int p1, int p2, bool subpixel);
 LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool subpixel);
 // The same on any stored costs (a full or a banded volume, banded_volume.h).
 LabelMap OptimiseDp(const StoredCosts& costs, int p1, int p2, bool subpixel);
-LabelMap OptimiseSgm(const StoredCosts& costs, int paths, int p1, int p2, bool subpixel);
+// subpixel_from_data: the parabola through the data costs (with E_T) at the
+// SGM label ± 1 instead of the aggregated sums, whose λ1 kinks pull the
+// offset towards whole labels (on the synthetic flight: textured pixels
+// within 1 % 90.9 → 91.3 %, N_B 111 → 103 ‰; docs/dense_multiview.md).
+LabelMap OptimiseSgm(const StoredCosts& costs, int paths, int p1, int p2, bool subpixel,
+                     bool subpixel_from_data = false);
 
 }  // namespace v2m::dense
