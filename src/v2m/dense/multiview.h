@@ -75,8 +75,8 @@ struct MultiViewOptions {
   int p1 = 0, p2 = 0;              // 0 = automatic
   double lambda_factor = 2.5, lambda_quantile = 0.9, lambda_ratio = 2;
   bool subpixel = true;
-  // SGM: sub-pixel parabola through the data costs at the chosen label ± 1
-  // (false: through the aggregated sums).
+  // SGM: sub-pixel by the equiangular fit through the data costs at the
+  // chosen label ± 1 (false: the parabola through the aggregated sums).
   bool subpixel_from_data = true;
   bool median = true;
   // Pixels whose 5 × 5 reference window has a grey-level standard deviation

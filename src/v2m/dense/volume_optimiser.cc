@@ -33,6 +33,15 @@ float ParabolaOffset(const T* c, int j, int labels) {
   return static_cast<float>(std::clamp((cm - cp) / (2 * den), -0.5, 0.5));
 }
 
+// Equiangular (V) fit through c[0], c[1], c[2] with c[1] the minimum: the
+// sub-pixel model of L1 costs such as SAD.
+inline float EquiangularOffset(const std::uint16_t* c) {
+  const double cm = c[0], c0 = c[1], cp = c[2];
+  const double den = 2 * (std::max(cm, cp) - c0);
+  if (!(den > 0)) return 0.f;
+  return static_cast<float>(std::clamp((cm - cp) / den, -0.5, 0.5));
+}
+
 // Best and second best (|j − best| > 1) of one curve.
 // (Minimum first, then its first index: both loops vectorise, unlike a
 // running argmin.)
@@ -177,7 +186,7 @@ LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool 
         const std::uint16_t d[3] = {volume.at(x, y, b - 1), volume.at(x, y, b), volume.at(x, y, b + 1)};
         if (d[0] < kMaxCost && d[2] < kMaxCost && d[1] < kMaxCost) {
           const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
-          if (m.label[i] >= 0) m.fractional[i] = b + ParabolaOffset(d, 1, 3);
+          if (m.label[i] >= 0) m.fractional[i] = b + EquiangularOffset(d);
         }
       }
     }

@@ -46,10 +46,12 @@ LabelMap OptimiseDp(const CostVolume& volume, int p1, int p2, bool subpixel);
 LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool subpixel);
 // The same on any stored costs (a full or a banded volume, banded_volume.h).
 LabelMap OptimiseDp(const StoredCosts& costs, int p1, int p2, bool subpixel);
-// subpixel_from_data: the parabola through the data costs (with E_T) at the
-// SGM label ± 1 instead of the aggregated sums, whose λ1 kinks pull the
-// offset towards whole labels (on the synthetic flight: textured pixels
-// within 1 % 90.9 → 91.3 %, N_B 111 → 103 ‰; docs/dense_multiview.md).
+// subpixel_from_data: instead of the parabola through the aggregated sums
+// (whose λ1 kinks pull the offset towards whole labels), the equiangular (V)
+// fit through the data costs (with E_T) at the SGM label ± 1 — the model of
+// L1-like costs (truncated SAD, census). On the synthetic flight, frames 10,
+// 30, 50: textured pixels within 1 % 90.86 → 91.31 % (parabola on the data
+// costs) → 91.66 % (V fit), N_B 111 → 102 ‰ (docs/dense_multiview.md).
 LabelMap OptimiseSgm(const StoredCosts& costs, int paths, int p1, int p2, bool subpixel,
                      bool subpixel_from_data = false);
 
