@@ -73,7 +73,11 @@ struct MultiViewOptions {
   MedianFusionOptions fusion;      // kPairwiseMedian only; d_T enters when `prior` is on
   int paths = 8;
   int p1 = 0, p2 = 0;              // 0 = automatic
-  double lambda_factor = 2.5, lambda_quantile = 0.9, lambda_ratio = 2;
+  // λ1 = lambda_factor · (lambda_quantile quantile of C1), λ2 = lambda_ratio · λ1.
+  // Factor 1 (was 2.5) since the SGM sub-pixel step uses the data costs:
+  // frames 10–50 of the synthetic flight, SAD, 92.3 % within 1 % vs 90.9 %
+  // (0.6: 92.0 %, 0.3: 91.3 %; docs/dense_multiview.md).
+  double lambda_factor = 1, lambda_quantile = 0.9, lambda_ratio = 2;
   bool subpixel = true;
   // SGM: sub-pixel by the equiangular fit through the data costs at the
   // chosen label ± 1 (false: the parabola through the aggregated sums).
