@@ -198,13 +198,20 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--min-contrast", c->o.min_contrast,
                  "No depth where the 5x5 grey-level std is below this (0 = off; e.g. 4 for a black background)")
       ->capture_default_str();
+  app.add_option("--label-window", c->o.label_window,
+                 "Evaluate each pixel only within the labels of its prior triangle +- this many (0 = all labels)")
+      ->capture_default_str();
   app.add_option("--mode", c->o.mode,
                  "volume (one cost volume over all views, Sec. 4.5.3) or median (median of the K pairwise depth maps, "
                  "Sec. 4.5.2) [volume]")
-      ->transform(CLI::CheckedTransformer(std::map<std::string, dense::MultiViewMode>{{"volume", dense::MultiViewMode::kVolume}, {"median", dense::MultiViewMode::kPairwiseMedian}}));
-  app.add_option("--label-window", c->o.label_window, "Evaluate each pixel only within the labels of its prior triangle +- this many (0 = all labels)")->capture_default_str();
-  app.add_option("--min-pairs", c->o.fusion.min_inliers, "Median mode: pairwise depths that must agree (0 = max(2, ceil(K/3)))")->capture_default_str();
-  app.add_option("--fusion-tolerance", c->o.fusion.epsilon, "Median mode: relative tolerance of an agreeing pairwise depth")->capture_default_str();
+      ->transform(CLI::CheckedTransformer(std::map<std::string, dense::MultiViewMode>{
+          {"volume", dense::MultiViewMode::kVolume}, {"median", dense::MultiViewMode::kPairwiseMedian}}));
+  app.add_option("--min-pairs", c->o.fusion.min_inliers,
+                 "Median mode: pairwise depths that must agree (0 = max(2, ceil(K/3)))")
+      ->capture_default_str();
+  app.add_option("--fusion-tolerance", c->o.fusion.epsilon,
+                 "Median mode: relative tolerance of an agreeing pairwise depth")
+      ->capture_default_str();
   app.add_flag("--no-points", c->no_points, "Do not write points/<stem>.ply");
   app.footer(
       "Example:\n"
