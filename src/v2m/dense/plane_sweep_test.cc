@@ -121,6 +121,33 @@ TEST_P(PlaneSweepTest, LabelRangesGiveTheSameCostsInsideAndInfinityOutside) {
   EXPECT_THROW(PlaneSweep(reference, views, labels, o, &r), InvalidArgument);
 }
 
+TEST(PlaneSweep, OptimisersGiveTheSameMapsOnABandedVolume) {
+  const ReferenceView ref(Camera(Vec3d::Zero()));
+  const cv::Mat reference = ShiftedImage(0, 0);
+  const std::vector<SweepView> views = {View(ref, 3, 0), View(ref, -3, 0), View(ref, 0, 3)};
+  const InverseDepthLabels labels = Labels(16);
+  PlaneSweepOptions o;
+  LabelRanges r;
+  r.width = kW, r.height = kH;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) {
+      const int lo = (x / 7 + y / 5) % 9;
+      r.lo.push_back(static_cast<std::int16_t>(lo)), r.hi.push_back(static_cast<std::int16_t>(std::min(16, lo + 6)));
+    }
+  const CostVolume full = PlaneSweep(reference, views, labels, o, &r);
+  const BandedCostVolume banded = PlaneSweepBanded(reference, views, labels, o, r);
+  auto same = [](const LabelMap& a, const LabelMap& b) {
+    ASSERT_EQ(a.label, b.label);
+    ASSERT_EQ(a.fractional, b.fractional);
+    ASSERT_EQ(a.confidence, b.confidence);
+  };
+  same(WinnerTakesAll(full, true), WinnerTakesAll(banded, true));
+  same(OptimiseDp(full, 20, 60, true), OptimiseDp(banded, 20, 60, true));
+  same(OptimiseSgm(FullVolumeCosts(full), 8, 20, 60, true, true), OptimiseSgm(banded, 8, 20, 60, true, true));
+  const LabelMap wta = WinnerTakesAll(full, false);
+  EXPECT_EQ(AutoVolumePenalties(full, wta, 1, 0.9, 2).p1, AutoVolumePenalties(banded, wta, 1, 0.9, 2).p1);
+}
+
 INSTANTIATE_TEST_SUITE_P(Costs, PlaneSweepTest, ::testing::Values(SweepCost::kSad, SweepCost::kZncc, SweepCost::kCensus));
 
 TEST(PlaneSweep, HomographyMatchesTransfer) {
