@@ -198,6 +198,9 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--min-contrast", c->o.min_contrast,
                  "No depth where the 5x5 grey-level std is below this (0 = off; e.g. 4 for a black background)")
       ->capture_default_str();
+  app.add_option("--lambda-factor", c->o.lambda_factor,
+                 "Automatic penalties: lambda1 = factor x the 0.9-quantile of C1, lambda2 = 2 lambda1")
+      ->capture_default_str();
   app.add_option("--label-window", c->o.label_window,
                  "Evaluate each pixel only within the labels of its prior triangle +- this many (0 = all labels)")
       ->capture_default_str();
