@@ -83,11 +83,22 @@ void HorizontalBox(const std::int32_t* in, int W, int rows, int win, Span span, 
     std::int32_t* o = out + static_cast<std::size_t>(y) * W;
     for (int x = span.xa; x < std::min(span.xb, xs); ++x) o[x] = kOutside;
     for (int x = std::max(span.xa, xe); x < span.xb; ++x) o[x] = kOutside;
-    // Direct sums, one pass per window column: win − 1 vectorisable adds per
-    // pixel beat a running sum's loop-carried dependency for win ≤ 9.
-    for (int x = xs; x < xe; ++x) o[x] = a[x - r];
-    for (int d = -r + 1; d <= r; ++d)
-      for (int x = xs; x < xe; ++x) o[x] += a[x + d];
+    if (win <= 5) {
+      // Direct sums, one pass per window column: up to 4 vectorised adds per
+      // pixel beat the running sum's loop-carried dependency.
+      for (int x = xs; x < xe; ++x) o[x] = a[x - r];
+      for (int d = -r + 1; d <= r; ++d)
+        for (int x = xs; x < xe; ++x) o[x] += a[x + d];
+      continue;
+    }
+    // Larger windows: a running sum, so that the work per label does not
+    // grow with the window.
+    std::int32_t s = 0;
+    for (int x = xs - r; x <= xs + r; ++x) s += a[x];
+    for (int x = xs; x < xe; ++x) {
+      o[x] = s;
+      if (x + 1 < xe) s += a[x + r + 1] - a[x - r];
+    }
   }
 }
 

@@ -80,45 +80,50 @@ TEST_P(PlaneSweepTest, LabelRangesGiveTheSameCostsInsideAndInfinityOutside) {
   const cv::Mat reference = ShiftedImage(0, 0);
   const std::vector<SweepView> views = {View(ref, 3, 0), View(ref, -3, 0), View(ref, 0, 3)};
   const InverseDepthLabels labels = Labels(8);
-  PlaneSweepOptions o;
-  o.cost = GetParam();
-  const CostVolume full = PlaneSweep(reference, views, labels, o);
-  // Ranges that vary per pixel (narrow, empty-tiled columns, full).
-  LabelRanges r;
-  r.width = kW, r.height = kH;
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x) {
-      const int lo = x < 32 ? (x + y) % 7 : x < 64 ? 8 : 0, hi = x < 32 ? lo + 2 : 8;
-      r.lo.push_back(static_cast<std::int16_t>(lo)), r.hi.push_back(static_cast<std::int16_t>(std::min(hi, 8)));
-    }
-  const CostVolume ranged = PlaneSweep(reference, views, labels, o, &r);
-  long long inside = 0;
-  for (int y = 0; y < kH; ++y)
-    for (int x = 0; x < kW; ++x)
-      for (int j = 0; j <= 8; ++j) {
-        const std::size_t p = static_cast<std::size_t>(y) * kW + x;
-        if (j >= r.lo[p] && j <= r.hi[p]) {
-          ASSERT_EQ(ranged.at(x, y, j), full.at(x, y, j)) << x << " " << y << " " << j;
-          ++inside;
-        } else {
-          ASSERT_EQ(ranged.at(x, y, j), kMaxCost) << x << " " << y << " " << j;
+  // Window 3 (direct horizontal sums) and 7 (running sums).
+  for (const int window : {3, 7}) {
+    SCOPED_TRACE(window);
+    PlaneSweepOptions o;
+    o.cost = GetParam();
+    o.window = window;
+    const CostVolume full = PlaneSweep(reference, views, labels, o);
+    // Ranges that vary per pixel (narrow, empty-tiled columns, full).
+    LabelRanges r;
+    r.width = kW, r.height = kH;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x) {
+        const int lo = x < 32 ? (x + y) % 7 : x < 64 ? 8 : 0, hi = x < 32 ? lo + 2 : 8;
+        r.lo.push_back(static_cast<std::int16_t>(lo)), r.hi.push_back(static_cast<std::int16_t>(std::min(hi, 8)));
+      }
+    const CostVolume ranged = PlaneSweep(reference, views, labels, o, &r);
+    long long inside = 0;
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        for (int j = 0; j <= 8; ++j) {
+          const std::size_t p = static_cast<std::size_t>(y) * kW + x;
+          if (j >= r.lo[p] && j <= r.hi[p]) {
+            ASSERT_EQ(ranged.at(x, y, j), full.at(x, y, j)) << x << " " << y << " " << j;
+            ++inside;
+          } else {
+            ASSERT_EQ(ranged.at(x, y, j), kMaxCost) << x << " " << y << " " << j;
+          }
         }
-      }
-  EXPECT_NEAR(static_cast<double>(inside) / (kW * kH * 9), r.EvaluatedShare(9), 1e-12);
-  // The ranged volume stores only the ranges and reads the same rows.
-  const BandedCostVolume stored = PlaneSweepBanded(reference, views, labels, o, r);
-  EXPECT_LT(stored.bytes(), ranged.bytes());
-  auto rows = stored.Rows(0, kH, false);
-  for (int y = kH - 1; y >= 0; --y) {
-    const std::uint16_t* row = rows->Next();
-    for (int x = 0; x < kW; ++x)
-      for (int j = 0; j < ranged.stride(); ++j) {
-        ASSERT_EQ(row[x * ranged.stride() + j], ranged.pixel(x, y)[j]) << x << " " << y << " " << j;
-        if (j <= 8) ASSERT_EQ(stored.at(x, y, j), ranged.at(x, y, j));
-      }
+    EXPECT_NEAR(static_cast<double>(inside) / (kW * kH * 9), r.EvaluatedShare(9), 1e-12);
+    // The ranged volume stores only the ranges and reads the same rows.
+    const BandedCostVolume stored = PlaneSweepBanded(reference, views, labels, o, r);
+    EXPECT_LT(stored.bytes(), ranged.bytes());
+    auto rows = stored.Rows(0, kH, false);
+    for (int y = kH - 1; y >= 0; --y) {
+      const std::uint16_t* row = rows->Next();
+      for (int x = 0; x < kW; ++x)
+        for (int j = 0; j < ranged.stride(); ++j) {
+          ASSERT_EQ(row[x * ranged.stride() + j], ranged.pixel(x, y)[j]) << x << " " << y << " " << j;
+          if (j <= 8) ASSERT_EQ(stored.at(x, y, j), ranged.at(x, y, j));
+        }
   }
   r.lo.pop_back();
   EXPECT_THROW(PlaneSweep(reference, views, labels, o, &r), InvalidArgument);
+  }
 }
 
 TEST(PlaneSweep, OptimisersGiveTheSameMapsOnABandedVolume) {
