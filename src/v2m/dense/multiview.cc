@@ -215,6 +215,38 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   return out;
 }
 
+
+// Sec. 4.5.2: one depth map per neighbour alone, fused by the clustered
+// median (median_fusion.h), d_T as an extra observation when the prior is on.
+ViewsDepth PairwiseMedianDepth(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
+                               const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
+                               const MultiViewOptions& options, MultiViewResult& res) {
+  std::vector<std::vector<float>> pair_depth, pair_confidence;
+  long long p1_sum = 0, p2_sum = 0;
+  for (const SweepView& v : views) {
+    ViewsDepth p = DepthFromViews(ref_grey, colour, {v}, labels, tri, ranges, options, res);
+    p1_sum += p.p1, p2_sum += p.p2;
+    pair_depth.push_back(std::move(p.depth));
+    pair_confidence.push_back(std::move(p.confidence));
+  }
+  Stopwatch t;
+  std::vector<float> prior;
+  if (tri && !tri->triangles.empty()) {
+    prior.assign(tri->depth.size(), 0.f);
+    for (std::size_t i = 0; i < prior.size(); ++i)
+      if (tri->label[i] >= 0) prior[i] = tri->depth[i];
+  }
+  FusedDepth fused = FuseMedian(pair_depth, pair_confidence, prior, options.fusion);
+  ViewsDepth d;
+  d.depth = std::move(fused.depth);
+  d.confidence = std::move(fused.confidence);
+  res.pairwise_maps = static_cast<int>(views.size());
+  res.p1 = d.p1 = static_cast<int>(p1_sum / static_cast<long long>(views.size()));
+  res.p2 = d.p2 = static_cast<int>(p2_sum / static_cast<long long>(views.size()));
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+  return d;
+}
+
 }  // namespace
 
 MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const MultiViewOptions& options) {
@@ -293,28 +325,7 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   if (options.mode == MultiViewMode::kVolume) {
     d = DepthFromViews(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, rp, options, res);
   } else {
-    std::vector<std::vector<float>> pair_depth, pair_confidence;
-    long long p1_sum = 0, p2_sum = 0;
-    for (const SweepView& v : views) {
-      ViewsDepth p = DepthFromViews(ref_grey, colour, {v}, labels, use_prior ? &tri : nullptr, rp, options, res);
-      p1_sum += p.p1, p2_sum += p.p2;
-      pair_depth.push_back(std::move(p.depth));
-      pair_confidence.push_back(std::move(p.confidence));
-    }
-    t = Stopwatch();
-    std::vector<float> prior;
-    if (use_prior && !tri.triangles.empty()) {
-      prior.assign(tri.depth.size(), 0.f);
-      for (std::size_t i = 0; i < prior.size(); ++i)
-        if (tri.label[i] >= 0) prior[i] = tri.depth[i];
-    }
-    FusedDepth fused = FuseMedian(pair_depth, pair_confidence, prior, options.fusion);
-    d.depth = std::move(fused.depth);
-    d.confidence = std::move(fused.confidence);
-    res.pairwise_maps = static_cast<int>(views.size());
-    res.p1 = static_cast<int>(p1_sum / static_cast<long long>(views.size()));
-    res.p2 = static_cast<int>(p2_sum / static_cast<long long>(views.size()));
-    t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+    d = PairwiseMedianDepth(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, rp, options, res);
   }
   t = Stopwatch();
   res.depth = DepthMap(W, H);

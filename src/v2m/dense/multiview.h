@@ -11,8 +11,13 @@
 //   4. optimiser: local winner-takes-all, dynamic programming along rows
 //      (Alg. 8.2, dp.h) or SGM with 8 / 16 paths (sgm.h) with automatic
 //      penalties λ1 = factor · C1^q, λ2 = ratio · λ1 (Sec. 4.5.4)
-//   5. sub-pixel parabola, 3 × 3 median (on fractional labels), triangle
-//      consistency with γ (snaps consistent triangles to d_T), confidence
+//   5. sub-pixel step (parabola on the cost curve for WTA / DP; for SGM the
+//      equiangular fit on the data costs at the label ± 1), 3 × 3 median (on
+//      fractional labels), triangle consistency with γ (snaps consistent
+//      triangles to d_T), confidence
+//
+// Option label_window: per-pixel label ranges around the triangulation
+// (label_ranges.h), evaluated by the sweep and stored banded (banded_volume.h).
 //
 // Mode kPairwiseMedian (Sec. 4.5.2) runs steps 2–5 once per neighbour with
 // that neighbour alone (K pairwise depth maps of the same labels, costs and
