@@ -2,7 +2,7 @@
 // exact ground truth, time per stage and memory, for a list of
 // configurations (the ablation table of docs/dense_multiview.md).
 //
-//   v2m_bench_dense_multiview DATASET [FRAMES] [CONFIGS]
+//   v2m_bench_dense_multiview DATASET [FRAMES] [CONFIGS] [THREADS]
 //     FRAMES   comma-separated frame indices (default 10,20,30,40,50)
 //     CONFIGS  comma-separated method:cost:prior[:paths] (default sgm:sad:on)
 //              e.g. local:sad:on,local:sad:off,dp:sad:on,sgm:sad:on,sgm:sad:off,sgm:census:on
@@ -12,8 +12,10 @@
 // 1 % relative depth (whole frame, textured = outside gt/weak, weak), N_B in
 // ‰ (label error > 1 of 128 labels over the ground-truth range, of the valid
 // pixels, as `video2mesh eval depth`), density, wall and CPU seconds per frame
-// (sweep / total), pixel·label·view evaluations per second of the sweep, and
-// the peak memory of the formula.
+// (sweep / total), pixel·label·view evaluations per second of the sweep (those
+// actually evaluated), the peak memory of the formula, the share of the
+// pixel-label pairs evaluated (< 100 % with a label window), CPU seconds of
+// the sweep and evaluations per CPU second, and the process's peak RSS.
 #include "v2m/core/parallel.h"
 #include "v2m/dense/multiview_input.h"
 #include "v2m/eval/depth_metrics.h"
@@ -38,6 +40,14 @@ double CpuSeconds() {
   return u.ru_utime.tv_sec + u.ru_utime.tv_usec * 1e-6 + u.ru_stime.tv_sec + u.ru_stime.tv_usec * 1e-6;
 }
 
+// Peak resident memory of the process so far (includes the loaded sequence:
+// run one configuration per process to read one configuration's peak).
+double MaxRssMiB() {
+  rusage u{};
+  getrusage(RUSAGE_SELF, &u);
+  return u.ru_maxrss / 1024.0;
+}
+
 std::vector<std::string> Split(const std::string& s, char sep) {
   std::vector<std::string> out;
   std::stringstream ss(s);
@@ -49,7 +59,7 @@ std::vector<std::string> Split(const std::string& s, char sep) {
 struct Totals {
   double truth = 0, within = 0, tex_truth = 0, tex_within = 0, weak_truth = 0, weak_within = 0;
   double valid = 0, bad = 0, weak_valid = 0, weak_bad = 0;
-  double wall_sweep = 0, wall = 0, cpu = 0, evaluations = 0;
+  double wall_sweep = 0, wall = 0, cpu = 0, cpu_sweep = 0, evaluations = 0, nominal = 0;
   std::size_t peak = 0;
   int frames = 0, labels = 0;
 };
@@ -61,33 +71,99 @@ void Add(const eval::DepthStats& s, double* truth, double* within, double* valid
   if (valid) *valid += s.valid_pixels, *bad += s.bad;
 }
 
+// Where the textured ground-truth pixels that miss 1 % fail (token `an`):
+// no depth; 1–2 % (sub-label); > 2 % at a depth edge (a 3 × 3 neighbour
+// differs by > 5 % in the ground truth); > 2 % seen by < 2 neighbours (the
+// ground-truth point, transferred into neighbour k, disagrees with k's
+// ground-truth depth by > 1 %: occluded or outside); > 2 % elsewhere.
+struct Failures {
+  double textured = 0, missing = 0, sub = 0, edge = 0, occluded = 0, other = 0;
+};
+
+void AnalyseFailures(const dense::LoadedSequence& seq, const fs::path& gt, int f, const dense::MultiViewResult& r,
+                     const DepthMap& truth, const std::vector<std::uint8_t>& weak, Failures& out) {
+  std::vector<DepthMap> nt;
+  std::vector<Mat34d> np;
+  for (int k : r.subsequence.neighbours) {
+    nt.push_back(io::ReadDepthMap(gt / "depth" / (seq.stems[k] + ".depth.bin")));
+    np.push_back(NormalizeCamera(seq.input.frames[k].P));
+  }
+  const ReferenceView ref(seq.input.frames[f].P);
+  const int W = truth.width(), H = truth.height();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const float t = truth.at(x, y), e = r.depth.at(x, y);
+      if (!(t > 0) || (!weak.empty() && weak[i])) continue;
+      ++out.textured;
+      const double rel = e > 0 ? std::abs(e - t) / t : 1;
+      if (rel <= 0.01) continue;
+      if (!(e > 0)) { ++out.missing; continue; }
+      if (rel <= 0.02) { ++out.sub; continue; }
+      bool edge = false;
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+          const int u = std::clamp(x + dx, 0, W - 1), v = std::clamp(y + dy, 0, H - 1);
+          const float n = truth.at(u, v);
+          edge |= !(n > 0) || std::abs(n - t) > 0.05 * t;
+        }
+      if (edge) { ++out.edge; continue; }
+      const Vec3d X = ref.BackProject(Vec2d(x, y), t);
+      int seen = 0;
+      for (std::size_t k = 0; k < nt.size(); ++k) {
+        const Vec3d q = np[k] * X.homogeneous();
+        if (!(q.z() > 0)) continue;
+        const int u = static_cast<int>(std::lround(q.x() / q.z())), v = static_cast<int>(std::lround(q.y() / q.z()));
+        if (u < 0 || v < 0 || u >= nt[k].width() || v >= nt[k].height()) continue;
+        const float dk = nt[k].at(u, v);
+        seen += dk > 0 && std::abs(dk - q.z()) <= 0.01 * q.z();
+      }
+      if (seen < 2) ++out.occluded;
+      else ++out.other;
+    }
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fprintf(stderr, "usage: %s DATASET [FRAMES] [CONFIGS]\n", argv[0]);
+    std::fprintf(stderr, "usage: %s DATASET [FRAMES] [CONFIGS] [THREADS (default 2)]\n", argv[0]);
     return 2;
   }
   const fs::path gt = argv[1];
   const std::string frames_text = argc > 2 ? argv[2] : "10,20,30,40,50";
   const std::string configs = argc > 3 ? argv[3] : "sgm:sad:on";
-  SetThreadCount(2);
+  SetThreadCount(argc > 4 ? std::stoi(argv[4]) : 2);
   const dense::LoadedSequence seq = dense::LoadSequence(gt / "images", "colmap:" + (gt / "sparse").string());
   const std::vector<int> frames = dense::ParseFrameList(frames_text, seq.stems);
-  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s\n", "config", "all1%", "tex1%", "weak1%",
-              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB");
+  std::printf("%-22s %8s %8s %8s %8s %9s %8s %7s %9s %9s %8s %9s %7s %6s %9s %11s %7s\n", "config", "all1%", "tex1%", "weak1%",
+              "N_B‰", "N_Bweak‰", "density", "labels", "sweep_s", "total_s", "cpu_s", "Geval/s", "MiB", "eval%", "cpu_sweep", "Geval/cpu_s", "maxRSS");
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
+    bool analyse = false;
     o.method = dense::ParseMultiViewMethod(parts.at(0));
     o.sweep.cost = dense::ParseSweepCost(parts.at(1));
     o.prior = parts.at(2) == "on";
     if (parts.size() > 3) o.paths = std::stoi(parts[3]);
     // Further tokens: inv (prior interpolates 1/d), lin (interpolates d),
-    // gN (γ = N), aN (A = N), oN (label oversampling N), cc (colour correction).
+    // gN (γ = N), aN (A = N), oN (label oversampling N), cc (colour correction),
+    // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
+    // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
+    // N around the prior), lsN (its largest band share), full (a full volume
+    // even with a label window), an (where the textured pixels fail),
+    // subagg (SGM sub-pixel from the aggregated sums, the former default).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
-      if (p == "inv") o.prior_options.inverse_depth = true;
+      if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
+      else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
+      else if (p == "full") o.store_ranges_only = false;
+      else if (p == "an") analyse = true;
+      else if (p == "subagg") o.subpixel_from_data = false;
+      else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));
+      else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
+      else if (p.rfind("me", 0) == 0) o.fusion.epsilon = std::stod(p.substr(2));
+      else if (p == "inv") o.prior_options.inverse_depth = true;
       else if (p == "lin") o.prior_options.inverse_depth = false;
       else if (p == "cc") o.prior_options.colour_correction = true;
       else if (p[0] == 'g') o.prior_options.gamma = std::stod(p.substr(1));
@@ -101,12 +177,15 @@ int main(int argc, char** argv) {
       else if (p[0] == 'b') o.sweep.aggregation.b = std::stod(p.substr(1));
     }
     Totals t;
+    Failures fail;
     for (int f : frames) {
       const double cpu0 = CpuSeconds();
       const dense::MultiViewResult r = dense::ComputeDepthMap(seq.input, f, o);
       t.cpu += CpuSeconds() - cpu0;
-      t.wall += r.seconds_total, t.wall_sweep += r.seconds_sweep;
-      t.evaluations += static_cast<double>(r.depth.width()) * r.depth.height() * (r.S + 1) * r.subsequence.neighbours.size();
+      t.wall += r.seconds_total, t.wall_sweep += r.seconds_sweep, t.cpu_sweep += r.cpu_seconds_sweep;
+      const double pairs = static_cast<double>(r.depth.width()) * r.depth.height() * (r.S + 1) * r.subsequence.neighbours.size();
+      t.nominal += pairs;
+      t.evaluations += pairs * r.evaluated_share;
       t.peak = std::max(t.peak, r.peak_bytes);
       t.labels = r.S + 1;
       ++t.frames;
@@ -126,6 +205,7 @@ int main(int argc, char** argv) {
         for (std::size_t i = 0; i < tex.mask.size(); ++i) tex.mask[i] = !weak.mask[i];
         regions = {weak, tex};
       }
+      if (analyse) AnalyseFailures(seq, gt, f, r, truth, regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask, fail);
       const eval::DepthEvaluation e = eval::EvaluateDepth(r.depth, truth, eo, regions);
       Add(e.all, &t.truth, &t.within, &t.valid, &t.bad);
       for (const auto& [name, s] : e.regions) {
@@ -134,11 +214,17 @@ int main(int argc, char** argv) {
       }
     }
     auto pct = [](double a, double b) { return b > 0 ? 100 * a / b : 0.0; };
-    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f\n", config.c_str(),
+    std::printf("%-22s %7.2f%% %7.2f%% %7.2f%% %8.2f %9.2f %7.2f%% %7d %9.3f %9.3f %8.3f %9.3f %7.1f %5.1f%% %9.3f %11.3f %7.1f\n", config.c_str(),
                 pct(t.within, t.truth), pct(t.tex_within, t.tex_truth), pct(t.weak_within, t.weak_truth),
                 10 * pct(t.bad, t.valid), 10 * pct(t.weak_bad, t.weak_valid), pct(t.valid, t.truth), t.labels,
                 t.wall_sweep / t.frames, t.wall / t.frames, t.cpu / t.frames, t.evaluations / t.wall_sweep / 1e9,
-                t.peak / 1048576.0);
+                t.peak / 1048576.0, pct(t.evaluations, t.nominal), t.cpu_sweep / t.frames,
+                t.evaluations / t.cpu_sweep / 1e9, MaxRssMiB());
+    if (analyse && fail.textured > 0)
+      std::printf("  textured pixels missing 1 %%: no depth %.2f%%, 1-2 %% %.2f%%, >2 %% at depth edges %.2f%%, "
+                  ">2 %% seen by < 2 neighbours %.2f%%, >2 %% elsewhere %.2f%% (of the textured pixels)\n",
+                  100 * fail.missing / fail.textured, 100 * fail.sub / fail.textured, 100 * fail.edge / fail.textured,
+                  100 * fail.occluded / fail.textured, 100 * fail.other / fail.textured);
     std::fflush(stdout);
   }
   return 0;

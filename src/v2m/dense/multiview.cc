@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <ctime>
 
 namespace v2m::dense {
 
@@ -30,11 +31,22 @@ const char* MultiViewMethodName(MultiViewMethod method) {
   return "?";
 }
 
+MultiViewMode ParseMultiViewMode(const std::string& name) {
+  if (name == "volume") return MultiViewMode::kVolume;
+  if (name == "median" || name == "pairwise_median") return MultiViewMode::kPairwiseMedian;
+  throw InvalidArgument("unknown multi-view mode '" + name + "' (expected volume or median)");
+}
+
+const char* MultiViewModeName(MultiViewMode mode) {
+  return mode == MultiViewMode::kVolume ? "volume" : "median";
+}
+
 void MultiViewOptions::Check() const {
   subsequence.Check();
   range.Check();
   sweep.Check();
   prior_options.Check();
+  fusion.Check();
   if (depth_range && !(depth_range->first > 0 && depth_range->second > depth_range->first &&
                        std::isfinite(depth_range->second)))
     throw InvalidArgument("depth range: need 0 < d_min < d_max");
@@ -44,6 +56,9 @@ void MultiViewOptions::Check() const {
   if (paths != 8 && paths != 16) throw InvalidArgument("paths must be 8 or 16");
   if (p1 < 0 || p2 < 0 || p1 > kMaxPenalty || p2 > kMaxPenalty || (p2 && p1 > p2))
     throw InvalidArgument("penalties: need 0 ≤ p1 ≤ p2 ≤ 2047");
+  if (label_window < 0 || label_window > 4095) throw InvalidArgument("label_window must be in 0 … 4095 (0 = off)");
+  if (!(label_window_max_share > 0 && label_window_max_share <= 1))
+    throw InvalidArgument("label_window_max_share must be in (0, 1]");
   if (!(min_contrast >= 0)) throw InvalidArgument("min_contrast must be ≥ 0");
   if (!(lambda_factor > 0 && lambda_quantile > 0 && lambda_quantile <= 1 && lambda_ratio >= 1))
     throw InvalidArgument("automatic penalties: need factor > 0, 0 < quantile ≤ 1, ratio ≥ 1");
@@ -54,7 +69,15 @@ void MultiViewOptions::Check() const {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double Since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+// Wall and process CPU time (all threads) of a stage.
+struct Stopwatch {
+  Clock::time_point wall = Clock::now();
+  std::clock_t cpu = std::clock();
+  void AddTo(double* wall_s, double* cpu_s) const {
+    *wall_s += std::chrono::duration<double>(Clock::now() - wall).count();
+    *cpu_s += static_cast<double>(std::clock() - cpu) / CLOCKS_PER_SEC;
+  }
+};
 
 // Image positions and depths of the sparse points of frame `ref`: the points
 // its track names when visibility is known, else every point that projects
@@ -105,12 +128,131 @@ void CheckInput(const MultiViewInput& in, int reference) {
   }
 }
 
+
+// Depth and confidence of the reference from the data costs of `views` (all
+// K neighbours, or one in the pairwise mode): steps 2–5 of the file comment
+// of multiview.h. Adds its times, bytes and prior counts to `res`.
+struct ViewsDepth {
+  std::vector<float> depth, confidence;
+  int p1 = 0, p2 = 0;
+};
+
+ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
+                          const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
+                          const MultiViewOptions& options, MultiViewResult& res) {
+  Stopwatch t;
+  PlaneSweepOptions sweep = options.sweep;
+  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
+  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
+  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
+  if (views.size() <= 1) sweep.aggregation.k0 = 0;
+  if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
+  // With label ranges the global optimisers get a banded volume (only the
+  // ranges stored: the memory option); the local method keeps a full one
+  // for the triangle ratio test.
+  const bool banded = ranges && options.store_ranges_only && options.method != MultiViewMethod::kLocal;
+  std::optional<CostVolume> full;
+  std::optional<BandedCostVolume> band;
+  if (banded) {
+    band.emplace(PlaneSweepBanded(ref_grey, views, labels, sweep, *ranges));
+    res.volume_bytes = band->bytes();
+  } else {
+    full.emplace(PlaneSweep(ref_grey, views, labels, sweep, ranges));
+    res.volume_bytes = full->bytes();
+  }
+  t.AddTo(&res.seconds_sweep, &res.cpu_seconds_sweep);
+
+  t = Stopwatch();
+  if (tri) {
+    if (band) AddPriorTerm(*tri, options.prior_options, labels, *band);
+    else AddPriorTerm(*tri, options.prior_options, labels, *full);
+  }
+  t.AddTo(&res.seconds_prior, &res.cpu_seconds_prior);
+
+  t = Stopwatch();
+  std::optional<FullVolumeCosts> full_costs;
+  if (full) full_costs.emplace(*full);
+  const StoredCosts& volume = band ? static_cast<const StoredCosts&>(*band) : *full_costs;
+  ViewsDepth out;
+  LabelMap m;
+  if (options.method == MultiViewMethod::kLocal) {
+    m = WinnerTakesAll(volume, options.subpixel);
+  } else {
+    int p1 = options.p1, p2 = options.p2;
+    if (p1 == 0) {
+      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false), options.lambda_factor,
+                                                         options.lambda_quantile, options.lambda_ratio);
+      p1 = auto_p.p1;
+      if (p2 == 0) p2 = auto_p.p2;
+    }
+    if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
+    res.p1 = out.p1 = p1, res.p2 = out.p2 = p2;
+    m = options.method == MultiViewMethod::kDp ? OptimiseDp(volume, p1, p2, options.subpixel)
+                                               : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel,
+                                                             options.subpixel_from_data);
+  }
+  const int W = volume.width(), H = volume.height(), S = labels.count() - 1;
+  if (options.median) {
+    std::vector<std::uint8_t> valid(m.label.size());
+    for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.label[i] >= 0;
+    MedianFilter3x3(m.fractional.data(), valid.data(), W, H);
+  }
+  out.depth.assign(static_cast<std::size_t>(W) * H, 0.f);
+  for (std::size_t i = 0; i < out.depth.size(); ++i)
+    if (m.label[i] >= 0) out.depth[i] = static_cast<float>(labels.Depth(std::clamp<double>(m.fractional[i], 0, S)));
+  if (tri && !tri->triangles.empty()) {
+    const ConsistencyResult c = ApplyTriangleConsistency(
+        *tri, options.prior_options, m.label, options.method == MultiViewMethod::kLocal ? &*full : nullptr, labels,
+        colour, out.depth);
+    res.consistent_triangles += c.consistent_triangles;
+    res.corrected_triangles += c.corrected_triangles;
+    res.snapped_pixels += c.snapped_pixels;
+  }
+  out.confidence = std::move(m.confidence);
+  for (std::size_t i = 0; i < out.depth.size(); ++i)
+    if (!(out.depth[i] > 0)) out.confidence[i] = 0;
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+  return out;
+}
+
+
+// Sec. 4.5.2: one depth map per neighbour alone, fused by the clustered
+// median (median_fusion.h), d_T as an extra observation when the prior is on.
+ViewsDepth PairwiseMedianDepth(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
+                               const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
+                               const MultiViewOptions& options, MultiViewResult& res) {
+  std::vector<std::vector<float>> pair_depth, pair_confidence;
+  long long p1_sum = 0, p2_sum = 0;
+  for (const SweepView& v : views) {
+    ViewsDepth p = DepthFromViews(ref_grey, colour, {v}, labels, tri, ranges, options, res);
+    p1_sum += p.p1, p2_sum += p.p2;
+    pair_depth.push_back(std::move(p.depth));
+    pair_confidence.push_back(std::move(p.confidence));
+  }
+  Stopwatch t;
+  std::vector<float> prior;
+  if (tri && !tri->triangles.empty()) {
+    prior.assign(tri->depth.size(), 0.f);
+    for (std::size_t i = 0; i < prior.size(); ++i)
+      if (tri->label[i] >= 0) prior[i] = tri->depth[i];
+  }
+  FusedDepth fused = FuseMedian(pair_depth, pair_confidence, prior, options.fusion);
+  ViewsDepth d;
+  d.depth = std::move(fused.depth);
+  d.confidence = std::move(fused.confidence);
+  res.pairwise_maps = static_cast<int>(views.size());
+  res.p1 = d.p1 = static_cast<int>(p1_sum / static_cast<long long>(views.size()));
+  res.p2 = d.p2 = static_cast<int>(p2_sum / static_cast<long long>(views.size()));
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+  return d;
+}
+
 }  // namespace
 
 MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const MultiViewOptions& options) {
   options.Check();
   CheckInput(in, reference);
-  const auto t_start = Clock::now();
+  const auto t_start = Stopwatch();
   MultiViewResult res;
   const FrameView& f0 = in.frames[reference];
   const Mat34d P0 = NormalizeCamera(f0.P);
@@ -158,67 +300,37 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   res.S = S;
   const InverseDepthLabels labels(res.range.d_min, res.range.d_max, S);
 
-  // Data costs.
-  auto t = Clock::now();
   const ReferenceView ref(P0);
   std::vector<SweepView> views;
   for (int k : res.subsequence.neighbours)
     views.push_back({Grey(in.images[k]), ViewTransfer::Between(ref, NormalizeCamera(in.frames[k].P))});
-  PlaneSweepOptions sweep = options.sweep;
-  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
-  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
-  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
-  if (views.size() <= 1) sweep.aggregation.k0 = 0;
+  const cv::Mat ref_grey = Grey(in.images[reference]);
+  const cv::Mat colour = in.images[reference].channels() == 3 ? in.images[reference] : cv::Mat();
   const bool use_prior = options.prior && options.prior_options.amplitude > 0;
-  if (use_prior) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
-  CostVolume volume = PlaneSweep(Grey(in.images[reference]), views, labels, sweep);
-  res.volume_bytes = volume.bytes();
-  res.seconds_sweep = Since(t);
-
-  t = Clock::now();
+  Stopwatch t;
   Triangulation tri;
-  if (use_prior) {
+  if (use_prior || options.label_window > 0) {
     tri = TriangulateInImage(pixels, depths, W, H, options.prior_options.inverse_depth);
-    AddPriorTerm(tri, options.prior_options, labels, volume);
     res.triangles = static_cast<int>(tri.triangles.size());
   }
-  res.seconds_prior = Since(t);
+  std::optional<LabelRanges> ranges;
+  if (options.label_window > 0 && !tri.triangles.empty()) {
+    ranges = PriorLabelRanges(tri, labels, options.label_window, options.label_window_max_share);
+    res.evaluated_share = ranges->EvaluatedShare(labels.count());
+  }
+  const LabelRanges* rp = ranges ? &*ranges : nullptr;
+  t.AddTo(&res.seconds_prior, &res.cpu_seconds_prior);
 
-  // Optimiser.
-  t = Clock::now();
-  LabelMap m;
-  if (options.method == MultiViewMethod::kLocal) {
-    m = WinnerTakesAll(volume, options.subpixel);
+  ViewsDepth d;
+  if (options.mode == MultiViewMode::kVolume) {
+    d = DepthFromViews(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, rp, options, res);
   } else {
-    int p1 = options.p1, p2 = options.p2;
-    if (p1 == 0) {
-      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false), options.lambda_factor,
-                                                         options.lambda_quantile, options.lambda_ratio);
-      p1 = auto_p.p1;
-      if (p2 == 0) p2 = auto_p.p2;
-    }
-    if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
-    res.p1 = p1, res.p2 = p2;
-    m = options.method == MultiViewMethod::kDp ? OptimiseDp(volume, p1, p2, options.subpixel)
-                                               : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel);
+    d = PairwiseMedianDepth(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, rp, options, res);
   }
-  if (options.median) {
-    std::vector<std::uint8_t> valid(m.label.size());
-    for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.label[i] >= 0;
-    MedianFilter3x3(m.fractional.data(), valid.data(), W, H);
-  }
+  t = Stopwatch();
   res.depth = DepthMap(W, H);
   std::vector<float>& depth = res.depth.depth();
-  for (std::size_t i = 0; i < depth.size(); ++i)
-    if (m.label[i] >= 0) depth[i] = static_cast<float>(labels.Depth(std::clamp<double>(m.fractional[i], 0, S)));
-  if (use_prior && !tri.triangles.empty()) {
-    const ConsistencyResult c = ApplyTriangleConsistency(
-        tri, options.prior_options, m.label, options.method == MultiViewMethod::kLocal ? &volume : nullptr, labels,
-        in.images[reference].channels() == 3 ? in.images[reference] : cv::Mat(), depth);
-    res.consistent_triangles = c.consistent_triangles;
-    res.corrected_triangles = c.corrected_triangles;
-    res.snapped_pixels = c.snapped_pixels;
-  }
+  depth = std::move(d.depth);
   if (options.min_contrast > 0) {
     cv::Mat grey, mean, sq;
     Grey(in.images[reference]).convertTo(grey, CV_32F);
@@ -231,20 +343,34 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
         if (sq.at<float>(y, x) - mu * mu < limit) depth[static_cast<std::size_t>(y) * W + x] = 0;
       }
   }
-  res.depth.confidence() = std::move(m.confidence);
+  res.depth.confidence() = std::move(d.confidence);
   for (std::size_t i = 0; i < depth.size(); ++i)
     if (!(depth[i] > 0)) res.depth.confidence()[i] = 0;
-  res.seconds_optimise = Since(t);
-  res.peak_bytes = MultiViewPeakBytes(W, H, S, static_cast<int>(views.size()), options);
-  res.seconds_total = Since(t_start);
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+  res.peak_bytes = MultiViewPeakBytes(W, H, S, static_cast<int>(views.size()), options, res.evaluated_share);
+  t_start.AddTo(&res.seconds_total, &res.cpu_seconds_total);
   return res;
 }
 
-std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options) {
+std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options,
+                               double stored_share) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
-  const std::size_t volume = n * PaddedLabels(S + 1) * 2;
-  // Grey + float copy (+ census codes) of the K + 1 images.
-  const std::size_t images = (K + 1) * n * (1 + 4 + (options.sweep.cost == SweepCost::kCensus ? 4 : 0));
+  std::size_t volume = n * PaddedLabels(S + 1) * 2;
+  if (options.label_window > 0) {
+    volume += n * 4;  // the ranges
+    if (options.store_ranges_only && options.method != MultiViewMethod::kLocal)
+      // Stored costs, per-pixel offsets and the volume's copy of the ranges.
+      volume = static_cast<std::size_t>(stored_share * static_cast<double>(n) * (S + 1) * 2) + n * (8 + 4 + 4);
+  }
+  // Grey copies of the K + 1 images, float copies (+ census codes) of the
+  // neighbours one sweep holds (all K, or one in the pairwise mode) and of
+  // the reference's census codes.
+  const bool pairwise = options.mode == MultiViewMode::kPairwiseMedian;
+  const std::size_t per_view = 4 + (options.sweep.cost == SweepCost::kCensus ? 4 : 0);
+  std::size_t images = (K + 1) * n + (pairwise ? 1 : K) * n * per_view;
+  if (options.sweep.cost == SweepCost::kCensus) images += n * 4;
+  // Pairwise mode: K depth + confidence maps and the fusion's output.
+  if (pairwise) images += static_cast<std::size_t>(K) * n * 8 + n * 9;
   // Label map, fractional labels, confidence, depth, prior rasters.
   const std::size_t maps = n * (2 + 4 + 4 + 4 + (options.prior ? 12 : 0));
   std::size_t optimiser = 0;

@@ -11,14 +11,24 @@
 //   4. optimiser: local winner-takes-all, dynamic programming along rows
 //      (Alg. 8.2, dp.h) or SGM with 8 / 16 paths (sgm.h) with automatic
 //      penalties λ1 = factor · C1^q, λ2 = ratio · λ1 (Sec. 4.5.4)
-//   5. sub-pixel parabola, 3 × 3 median (on fractional labels), triangle
-//      consistency with γ (snaps consistent triangles to d_T), confidence
+//   5. sub-pixel step (parabola on the cost curve for WTA / DP; for SGM the
+//      equiangular fit on the data costs at the label ± 1), 3 × 3 median (on
+//      fractional labels), triangle consistency with γ (snaps consistent
+//      triangles to d_T), confidence
+//
+// Option label_window: per-pixel label ranges around the triangulation
+// (label_ranges.h), evaluated by the sweep and stored banded (banded_volume.h).
+//
+// Mode kPairwiseMedian (Sec. 4.5.2) runs steps 2–5 once per neighbour with
+// that neighbour alone (K pairwise depth maps of the same labels, costs and
+// optimiser) and fuses them by the clustered median of median_fusion.h.
 //
 // Output depth is along the optical axis (DepthMap convention), 0 = none.
 #pragma once
 
 #include "v2m/core/depth_map.h"
 #include "v2m/dense/depth_range.h"
+#include "v2m/dense/median_fusion.h"
 #include "v2m/dense/plane_sweep.h"
 #include "v2m/dense/subsequence.h"
 #include "v2m/dense/triangulation_prior.h"
@@ -36,6 +46,13 @@ enum class MultiViewMethod { kLocal, kDp, kSgm };
 MultiViewMethod ParseMultiViewMethod(const std::string& name);  // local | dp | sgm
 const char* MultiViewMethodName(MultiViewMethod method);
 
+// kVolume: one cost volume aggregated over all K views by (4.20) (Sec. 4.5.3,
+// the default); kPairwiseMedian: K pairwise depth maps fused by the median
+// (Sec. 4.5.2).
+enum class MultiViewMode { kVolume, kPairwiseMedian };
+MultiViewMode ParseMultiViewMode(const std::string& name);  // volume | median (also pairwise_median)
+const char* MultiViewModeName(MultiViewMode mode);
+
 struct MultiViewOptions {
   SubsequenceOptions subsequence;
   DepthRangeOptions range;
@@ -45,12 +62,31 @@ struct MultiViewOptions {
   int max_labels = 256;            // S is clamped to this (with a warning)
   PlaneSweepOptions sweep;
   bool prior = true;
+  // Per-pixel label ranges around the triangulation (label_ranges.h): the
+  // band of a triangle's vertex labels ± label_window; full range outside the
+  // hull and in triangles whose band exceeds label_window_max_share of the
+  // labels. 0 = off (every pixel evaluates every label).
+  int label_window = 0;
+  double label_window_max_share = 0.5;
+  // With a label window, DP and SGM get a volume that stores only the
+  // ranges (banded_volume.h; same depth maps, less memory). false = a full
+  // volume with kMaxCost outside the ranges.
+  bool store_ranges_only = true;
   PriorOptions prior_options;
   MultiViewMethod method = MultiViewMethod::kSgm;
+  MultiViewMode mode = MultiViewMode::kVolume;
+  MedianFusionOptions fusion;      // kPairwiseMedian only; d_T enters when `prior` is on
   int paths = 8;
   int p1 = 0, p2 = 0;              // 0 = automatic
-  double lambda_factor = 2.5, lambda_quantile = 0.9, lambda_ratio = 2;
+  // λ1 = lambda_factor · (lambda_quantile quantile of C1), λ2 = lambda_ratio · λ1.
+  // Factor 1 (was 2.5) since the SGM sub-pixel step uses the data costs:
+  // frames 10–50 of the synthetic flight, SAD, 92.3 % within 1 % vs 90.9 %
+  // (0.6: 92.0 %, 0.3: 91.3 %; docs/dense_multiview.md).
+  double lambda_factor = 1, lambda_quantile = 0.9, lambda_ratio = 2;
   bool subpixel = true;
+  // SGM: sub-pixel by the equiangular fit through the data costs at the
+  // chosen label ± 1 (false: the parabola through the aggregated sums).
+  bool subpixel_from_data = true;
   bool median = true;
   // Pixels whose 5 × 5 reference window has a grey-level standard deviation
   // below this get no depth (0 = off). For scenes on a featureless
@@ -76,10 +112,14 @@ struct MultiViewResult {
   int S = 0;
   int p1 = 0, p2 = 0;
   int sparse_points = 0;  // points of I_0 used for range and prior
-  int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;
+  int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;  // summed over the pairs in kPairwiseMedian
+  double evaluated_share = 1;  // share of the pixel-label pairs the sweep evaluated (label_window)
+  int pairwise_maps = 0;                  // kPairwiseMedian: depth maps fused (= K)
   long long snapped_pixels = 0;
   std::size_t volume_bytes = 0, peak_bytes = 0;
   double seconds_sweep = 0, seconds_prior = 0, seconds_optimise = 0, seconds_total = 0;
+  // Process CPU time of the same stages (all threads; the machine may be shared).
+  double cpu_seconds_sweep = 0, cpu_seconds_prior = 0, cpu_seconds_optimise = 0, cpu_seconds_total = 0;
   std::vector<std::string> warnings;
 };
 
@@ -88,7 +128,9 @@ struct MultiViewResult {
 MultiViewResult ComputeDepthMap(const MultiViewInput& input, int reference, const MultiViewOptions& options);
 
 // Peak bytes of ComputeDepthMap for a W × H reference, S + 1 labels, K
-// neighbours (docs/dense_multiview.md gives the formula).
-std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options);
+// neighbours (docs/dense_multiview.md gives the formula); stored_share: the
+// share of the pixel-label pairs inside the label ranges (label_window).
+std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiViewOptions& options,
+                               double stored_share = 1);
 
 }  // namespace v2m::dense

@@ -33,16 +33,29 @@ float ParabolaOffset(const T* c, int j, int labels) {
   return static_cast<float>(std::clamp((cm - cp) / (2 * den), -0.5, 0.5));
 }
 
+// Equiangular (V) fit through c[0], c[1], c[2] with c[1] the minimum: the
+// sub-pixel model of L1 costs such as SAD.
+inline float EquiangularOffset(const std::uint16_t* c) {
+  const double cm = c[0], c0 = c[1], cp = c[2];
+  const double den = 2 * (std::max(cm, cp) - c0);
+  if (!(den > 0)) return 0.f;
+  return static_cast<float>(std::clamp((cm - cp) / den, -0.5, 0.5));
+}
+
 // Best and second best (|j − best| > 1) of one curve.
+// (Minimum first, then its first index: both loops vectorise, unlike a
+// running argmin.)
 template <typename T>
 void BestTwo(const T* c, int labels, int* best, double* best_cost, double* second) {
+  T m = c[0];
+  for (int j = 1; j < labels; ++j) m = std::min(m, c[j]);
   int b = 0;
-  for (int j = 1; j < labels; ++j)
-    if (c[j] < c[b]) b = j;
-  double s = std::numeric_limits<double>::infinity();
-  for (int j = 0; j < labels; ++j)
-    if (std::abs(j - b) > 1) s = std::min<double>(s, c[j]);
-  *best = b, *best_cost = c[b], *second = s;
+  while (c[b] != m) ++b;
+  T s = std::numeric_limits<T>::max();
+  for (int j = 0; j < b - 1; ++j) s = std::min(s, c[j]);
+  for (int j = b + 2; j < labels; ++j) s = std::min(s, c[j]);
+  *best = b, *best_cost = m;
+  *second = b - 1 > 0 || b + 2 < labels ? static_cast<double>(s) : std::numeric_limits<double>::infinity();
 }
 
 float Confidence(double best, double second) {
@@ -54,7 +67,7 @@ float Confidence(double best, double second) {
 // the pixel keeps no label when its data cost at j is ∞.
 // second: the curve's best cost at |j' − argmin| > 1 (BestTwo).
 template <typename T>
-void Finish(const CostVolume& volume, int x, int y, int j, const T* curve, double second, bool subpixel, LabelMap& m) {
+void Finish(const StoredCosts& volume, int x, int y, int j, const T* curve, double second, bool subpixel, LabelMap& m) {
   const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
   if (volume.at(x, y, j) >= kMaxCost) return;
   m.label[i] = static_cast<std::int16_t>(j);
@@ -65,31 +78,48 @@ void Finish(const CostVolume& volume, int x, int y, int j, const T* curve, doubl
 }  // namespace
 
 LabelMap WinnerTakesAll(const CostVolume& volume, bool subpixel) {
+  return WinnerTakesAll(FullVolumeCosts(volume), subpixel);
+}
+
+LabelMap WinnerTakesAll(const StoredCosts& volume, bool subpixel) {
   LabelMap m = Empty(volume.width(), volume.height());
+  const int stride = volume.stride();
   ParallelFor(0, volume.height(), [&](std::int64_t y0, std::int64_t y1) {
-    for (int y = static_cast<int>(y0); y < y1; ++y)
+    auto reader = volume.Rows(static_cast<int>(y0), static_cast<int>(y1), true);
+    for (int y = static_cast<int>(y0); y < y1; ++y) {
+      const std::uint16_t* row = reader->Next();
       for (int x = 0; x < volume.width(); ++x) {
-        const std::uint16_t* c = volume.pixel(x, y);
+        const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
         int b;
         double best, second;
         BestTwo(c, volume.labels(), &b, &best, &second);
         Finish(volume, x, y, b, c, second, subpixel, m);
       }
+    }
   });
   return m;
 }
 
 VolumePenalties AutoVolumePenalties(const CostVolume& volume, const LabelMap& wta, double factor, double quantile,
                                     double ratio) {
+  return AutoVolumePenalties(FullVolumeCosts(volume), wta, factor, quantile, ratio);
+}
+
+VolumePenalties AutoVolumePenalties(const StoredCosts& volume, const LabelMap& wta, double factor, double quantile,
+                                    double ratio) {
   std::vector<int> c1;
-  for (int y = 0; y < volume.height(); ++y)
+  auto reader = volume.Rows(0, volume.height(), true);
+  const int stride = volume.stride();
+  for (int y = 0; y < volume.height(); ++y) {
+    const std::uint16_t* row = reader->Next();
     for (int x = 0; x < volume.width(); ++x) {
       const int j = wta.label[static_cast<std::size_t>(y) * volume.width() + x];
       if (j <= 0 || j >= volume.labels() - 1) continue;
-      const std::uint16_t* c = volume.pixel(x, y);
+      const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
       if (c[j - 1] >= kMaxCost || c[j + 1] >= kMaxCost) continue;
       c1.push_back(std::abs(c[j] - c[j - 1]) + std::abs(c[j] - c[j + 1]));
     }
+  }
   VolumePenalties p;
   p.samples = static_cast<long long>(c1.size());
   if (c1.empty()) {
@@ -106,25 +136,37 @@ VolumePenalties AutoVolumePenalties(const CostVolume& volume, const LabelMap& wt
 }
 
 LabelMap OptimiseDp(const CostVolume& volume, int p1, int p2, bool subpixel) {
-  const VolumeCostSource source(volume);
-  const std::vector<std::int16_t> labels = ScanlineDp(source, p1, p2);
+  return OptimiseDp(FullVolumeCosts(volume), p1, p2, subpixel);
+}
+
+LabelMap OptimiseDp(const StoredCosts& volume, int p1, int p2, bool subpixel) {
+  const std::vector<std::int16_t> labels = ScanlineDp(volume, p1, p2);
   LabelMap m = Empty(volume.width(), volume.height());
+  const int stride = volume.stride();
   ParallelFor(0, volume.height(), [&](std::int64_t y0, std::int64_t y1) {
-    for (int y = static_cast<int>(y0); y < y1; ++y)
+    auto reader = volume.Rows(static_cast<int>(y0), static_cast<int>(y1), true);
+    for (int y = static_cast<int>(y0); y < y1; ++y) {
+      const std::uint16_t* row = reader->Next();
       for (int x = 0; x < volume.width(); ++x) {
         const int j = labels[static_cast<std::size_t>(y) * volume.width() + x];
         if (j < 0) continue;
+        const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
         int b;
         double best, second;
-        BestTwo(volume.pixel(x, y), volume.labels(), &b, &best, &second);
-        Finish(volume, x, y, j, volume.pixel(x, y), second, subpixel, m);
+        BestTwo(c, volume.labels(), &b, &best, &second);
+        Finish(volume, x, y, j, c, second, subpixel, m);
       }
+    }
   });
   return m;
 }
 
 LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool subpixel) {
-  const VolumeCostSource source(volume);
+  return OptimiseSgm(FullVolumeCosts(volume), paths, p1, p2, subpixel);
+}
+
+LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool subpixel, bool subpixel_from_data) {
+  const CostSource& source = volume;
   SgmOptions options;
   options.paths = paths;
   options.p1 = p1;
@@ -140,6 +182,13 @@ LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool s
       double best, second;
       BestTwo(c, volume.labels(), &b, &best, &second);
       Finish(volume, x, y, b, c, second, subpixel, m);
+      if (subpixel_from_data && subpixel && b > 0 && b < volume.labels() - 1) {
+        const std::uint16_t d[3] = {volume.at(x, y, b - 1), volume.at(x, y, b), volume.at(x, y, b + 1)};
+        if (d[0] < kMaxCost && d[2] < kMaxCost && d[1] < kMaxCost) {
+          const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
+          if (m.label[i] >= 0) m.fractional[i] = b + EquiangularOffset(d);
+        }
+      }
     }
   });
   return m;
