@@ -90,6 +90,35 @@ TEST_F(DepthCli, SevenViewsMatchTheGroundTruth) {
   }
 }
 
+// The alternative modes end to end: median fusion of pairwise maps (Sec.
+// 4.5.2) and per-pixel label windows around the triangulation. Both must
+// still match the ground truth, and say in depth.json what they did.
+TEST_F(DepthCli, MedianFusionAndLabelWindowsMatchTheGroundTruth) {
+  for (const std::string mode : {"--mode median", "--label-window 8"}) {
+    ScratchDir out;
+    std::string log;
+    ASSERT_EQ(RunCommand(Cli() + "depth --images " + (Data() / "images").string() + " --poses colmap:" +
+                             (Data() / "sparse").string() + " --out " + out.path().string() + " --frames 30 " + mode +
+                             " --no-points",
+                         &log),
+              0)
+        << log;
+    const DepthMap estimate = io::ReadDepthMap(out / "depth" / "frame_0030.depth.bin");
+    const DepthMap truth = io::ReadDepthMap(Data() / "depth" / "frame_0030.depth.bin");
+    // The volume mode's threshold above; median fusion leaves pixels without
+    // enough agreeing pairs empty (≈ 6 % at 640×480), hence the lower bar.
+    EXPECT_GT(FractionWithin(estimate, truth, 0.01), 0.7) << mode;
+    std::ifstream json_file(out / "depth.json");
+    const nlohmann::json frame = nlohmann::json::parse(json_file).at(0);
+    if (mode == "--mode median") {
+      EXPECT_EQ(frame["mode"], "median") << frame.dump();
+      EXPECT_EQ(frame["pairwise_maps"], 6) << frame.dump();
+    } else {
+      EXPECT_LT(frame["evaluated_share"].get<double>(), 0.6) << frame.dump();  // ~22 % at 640×480
+    }
+  }
+}
+
 TEST_F(DepthCli, BadInputs) {
   ScratchDir out;
   std::string log;

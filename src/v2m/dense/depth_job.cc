@@ -68,7 +68,8 @@ void WriteOutputs(const DepthJobLayout& layout, const std::string& stem, const D
   }
 }
 
-json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vector<std::string>& stems) {
+json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vector<std::string>& stems,
+               MultiViewMode mode) {
   json n = json::array();
   for (int k : r.subsequence.neighbours) n.push_back(stems[k]);
   return {{"frame", stem},
@@ -85,9 +86,15 @@ json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vec
           {"corrected_triangles", r.corrected_triangles},
           {"snapped_pixels", r.snapped_pixels},
           {"density", r.depth.Density()},
+          {"mode", MultiViewModeName(mode)},
+          {"pairwise_maps", r.pairwise_maps},
+          {"evaluated_share", r.evaluated_share},
+          {"volume_bytes", r.volume_bytes},
           {"peak_bytes", r.peak_bytes},
           {"seconds", {{"sweep", r.seconds_sweep}, {"prior", r.seconds_prior}, {"optimise", r.seconds_optimise},
                        {"total", r.seconds_total}}},
+          {"cpu_seconds", {{"sweep", r.cpu_seconds_sweep}, {"prior", r.cpu_seconds_prior},
+                           {"optimise", r.cpu_seconds_optimise}, {"total", r.cpu_seconds_total}}},
           {"warnings", r.warnings}};
 }
 
@@ -157,7 +164,7 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
                  seq.stems[f], r.subsequence.neighbours.size(), r.range.d_min, r.range.d_max, r.S + 1,
                  100 * r.depth.Density(), r.seconds_total);
     WriteOutputs(layout, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f]);
-    summary.push_back(FrameJson(seq.stems[f], r, seq.stems));
+    summary.push_back(FrameJson(seq.stems[f], r, seq.stems, o.multiview.mode));
     depth[f] = r.depth;
     neighbours[f] = r.subsequence.neighbours;
     progress.Advance();

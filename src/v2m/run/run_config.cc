@@ -23,6 +23,9 @@ json DefaultDepth() {
           {"max_labels", o.max_labels}, {"window", o.sweep.window},
           {"truncation", o.sweep.sad_truncation},
           {"prior", o.prior},         {"min_contrast", o.min_contrast},
+          {"mode", dense::MultiViewModeName(o.mode)},
+          {"label_window", o.label_window},
+          {"lambda_factor", o.lambda_factor},
           {"consistency", dense::ToString(d.consistency)},
           {"tolerance", d.tolerance}, {"every", 1}};
 }
@@ -101,9 +104,11 @@ json PresetConfig(const std::string& preset) {
   json config = DefaultConfig();
   if (preset == "default") return config;
   if (preset == "fast") {
-    // Half the reference frames, fewer neighbours and labels, the
-    // dissertation's per-face view choice and a half-resolution atlas.
-    Overlay(config, {{"depth", {{"neighbours", 4}, {"max_labels", 96}, {"every", 2}}},
+    // Half the reference frames, fewer neighbours and labels, each pixel's
+    // labels restricted to ±8 around the triangulation (docs/dense_multiview.md:
+    // no measurable accuracy cost, 40 % less time), the dissertation's
+    // per-face view choice and a half-resolution atlas.
+    Overlay(config, {{"depth", {{"neighbours", 4}, {"max_labels", 96}, {"every", 2}, {"label_window", 8}}},
                      {"texture", {{"views", "best"}, {"color_adjust", false}, {"texel_scale", 0.5}}}},
             "preset fast");
     return config;
@@ -154,6 +159,9 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   o.sweep.sad_truncation = s.at("truncation");
   o.prior = s.at("prior");
   o.min_contrast = s.at("min_contrast");
+  o.mode = dense::ParseMultiViewMode(s.at("mode"));
+  o.label_window = s.at("label_window");
+  o.lambda_factor = s.at("lambda_factor");
   d.consistency = dense::ParseConsistencyMode(s.at("consistency"));
   d.tolerance = s.at("tolerance");
   if (ReferenceEvery(s) < 1) throw InvalidArgument("depth.every must be >= 1");
