@@ -123,6 +123,12 @@ TEST(CliRun, AnEmptyImageFolderIsRefused) {
   ExpectRefused(dir, "", "no images");
 }
 
+TEST(CliRun, AGroundTruthThatIsNotAFolderIsRefused) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  ExpectRefused(dir, "--gt " + (dir / "no-such-dataset").string(), "no-such-dataset");
+}
+
 TEST(CliRun, AWorkspaceOfAnotherRunIsRefusedUnlessForced) {
   ScratchDir dir;
   WriteDataset(dir.path());

@@ -80,38 +80,42 @@ void RemoveIfNothingCompleted(const fs::path& out) {
   fs::remove_all(out, ec);
 }
 
+// frames, then — with poses — sparse, depth, tessellate, model and report.
+void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner& runner) {
+  runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, pipeline::KeyframeOptionsFromJson(config["keyframes"])));
+  if (o.poses.empty()) {
+    V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
+    return;
+  }
+  runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
+  runner.Add(run::MakeDepthStage(config["depth"]));
+  runner.Add(run::MakeTessellateStage(config["tessellate"], config["depth"]));
+  runner.Add(run::MakeModelStage(config["texture"]));
+  report::ReportOptions report;
+  report.gt = o.gt;
+  runner.Add(report::MakeReportStage(report));
+}
+
 void Run(const RunCliOptions& o) {
   if (o.images.empty() == o.video.empty()) throw InvalidArgument("run: give exactly one of --images and --video");
   if (!o.video.empty() && !o.poses.empty()) {
     throw InvalidArgument("run: --poses with --video is not supported yet (poses are paired with image files)");
   }
+  if (!o.gt.empty() && o.poses.empty()) throw InvalidArgument("run: --gt needs --poses (the report scores the model)");
   const json config = RunConfig(o);
-  const bool existed = fs::exists(o.out);
-  const pipeline::KeyframeOptions keyframes = pipeline::KeyframeOptionsFromJson(config["keyframes"]);
-  json inputs = o.images.empty() ? json{{"video", fs::absolute(o.video).string()}}
-                                 : json{{"images", fs::absolute(o.images).string()}};
-  if (!o.poses.empty()) inputs["poses"] = o.poses;
   // Fail fast: poses that do not load or do not match the frames are
   // reported before any stage runs (the sparse stage loads them again).
   if (!o.images.empty()) io::ListImages(o.images);  // Error naming the folder when it holds no image
   if (!o.poses.empty()) io::LoadPoses(io::PoseSource::Parse(o.poses), o.images);
+  json inputs = o.images.empty() ? json{{"video", fs::absolute(o.video).string()}}
+                                 : json{{"images", fs::absolute(o.images).string()}};
+  if (!o.poses.empty()) inputs["poses"] = o.poses;
+  const bool existed = fs::exists(o.out);
   pipeline::StageRunner runner(pipeline::Workspace::Open(o.out), inputs, {{"preset", o.preset}, {"config", config}});
-  runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, keyframes));
-  if (!o.poses.empty()) {
-    runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
-    runner.Add(run::MakeDepthStage(config["depth"]));
-    runner.Add(run::MakeTessellateStage(config["tessellate"], config["depth"]));
-    runner.Add(run::MakeModelStage(config["texture"]));
-    report::ReportOptions report;
-    report.gt = o.gt;
-    runner.Add(report::MakeReportStage(report));
-  } else {
-    V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
-    if (!o.gt.empty()) throw InvalidArgument("run: --gt needs --poses (the report scores the model)");
-  }
   InstallInterruptHandler();
   std::vector<pipeline::StageOutcome> outcomes;
   try {
+    AddStages(o, config, runner);  // may refuse options (e.g. a --gt that is not a folder)
     outcomes = runner.Run({o.from, o.until, o.force});
   } catch (...) {
     if (!existed) RemoveIfNothingCompleted(o.out);
