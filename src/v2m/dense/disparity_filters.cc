@@ -2,6 +2,7 @@
 
 #include "v2m/core/parallel.h"
 #include "v2m/dense/cost_volume.h"
+#include "v2m/dense/kernels.h"
 
 #include <algorithm>
 #include <cstdlib>
@@ -29,64 +30,30 @@ long long LeftRightCheck(const std::int16_t* left, const std::int16_t* right, in
       [](long long a, long long b) { return a + b; });
 }
 
-namespace {
-
-inline void Sort2(float& a, float& b) {
-  const float lo = std::min(a, b), hi = std::max(a, b);
-  a = lo, b = hi;
-}
-
-// The median of 9 values (Paeth's 19 compare-exchange network).
-inline float Median9(float* p) {
-  Sort2(p[1], p[2]), Sort2(p[4], p[5]), Sort2(p[7], p[8]);
-  Sort2(p[0], p[1]), Sort2(p[3], p[4]), Sort2(p[6], p[7]);
-  Sort2(p[1], p[2]), Sort2(p[4], p[5]), Sort2(p[7], p[8]);
-  Sort2(p[0], p[3]), Sort2(p[5], p[8]), Sort2(p[4], p[7]);
-  Sort2(p[3], p[6]), Sort2(p[1], p[4]), Sort2(p[2], p[5]);
-  Sort2(p[4], p[7]), Sort2(p[4], p[2]), Sort2(p[6], p[4]);
-  Sort2(p[4], p[2]);
-  return p[4];
-}
-
-// The lower median of n ≤ 9 values (insertion sort).
-inline float LowerMedian(float* v, int n) {
-  for (int i = 1; i < n; ++i) {
-    const float t = v[i];
-    int j = i - 1;
-    while (j >= 0 && v[j] > t) v[j + 1] = v[j], --j;
-    v[j + 1] = t;
-  }
-  return v[(n - 1) / 2];
-}
-
-}  // namespace
-
 void MedianFilter3x3(float* disparity, const std::uint8_t* valid, int W, int H) {
   // Bands of rows write their rows of the output; every band reads the
   // original values, so the input is copied once (W × H floats).
   std::vector<float> src(disparity, disparity + static_cast<std::size_t>(W) * H);
   const std::int64_t bands = (H + kRowBand - 1) / kRowBand;
+  const internal::Kernels& k = internal::ActiveKernels();
   ParallelFor(0, bands, [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b) {
       const int y0 = static_cast<int>(b) * kRowBand, y1 = std::min(H, y0 + kRowBand);
       for (int y = y0; y < y1; ++y) {
-        const int ya = std::max(y - 1, 0), yb = std::min(y + 1, H - 1);
-        const std::size_t rows[3] = {static_cast<std::size_t>(ya) * W, static_cast<std::size_t>(y) * W,
-                                     static_cast<std::size_t>(yb) * W};
-        const int nrows = 1 + (ya < y) + (yb > y);
-        const std::size_t* r = ya < y ? rows : rows + 1;
-        float* out = disparity + rows[1];
-        const std::uint8_t* vc = valid + rows[1];
-        for (int x = 0; x < W; ++x) {
-          if (!vc[x]) continue;
-          const int xa = std::max(x - 1, 0), xb = std::min(x + 1, W - 1);
-          float v[9];
-          int n = 0;
-          for (int k = 0; k < nrows; ++k)
-            for (int u = xa; u <= xb; ++u)
-              if (valid[r[k] + u]) v[n++] = src[r[k] + u];
-          out[x] = n == 9 ? Median9(v) : LowerMedian(v, n);
+        // The distinct rows y − 1, y, y + 1 inside the image, in that order.
+        internal::MedianRowArgs a;
+        int n = 0;
+        for (const int r : {y - 1, y, y + 1}) {
+          if (r < 0 || r >= H) continue;
+          a.src[n] = src.data() + static_cast<std::size_t>(r) * W;
+          a.valid[n] = valid + static_cast<std::size_t>(r) * W;
+          ++n;
         }
+        a.rows = n;
+        a.width = W;
+        a.valid_centre = valid + static_cast<std::size_t>(y) * W;
+        a.out = disparity + static_cast<std::size_t>(y) * W;
+        k.median_row(a);
       }
     }
   });

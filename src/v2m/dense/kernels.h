@@ -58,16 +58,34 @@ struct WinnerRowArgs {
   std::uint16_t* scratch = nullptr;   // 2·(W + stride + 32) uint16
 };
 
+// One output row of the 3×3 median over valid pixels (disparity_filters.h).
+// src: the input rows y − 1, y, y + 1 that lie inside the image, in this
+// order (`rows` of them: 3, or fewer at the image border); valid: the same
+// rows' validity. Pixels with valid_centre[x] = 0 are not
+// written.
+struct MedianRowArgs {
+  const float* src[3] = {nullptr, nullptr, nullptr};
+  const std::uint8_t* valid[3] = {nullptr, nullptr, nullptr};
+  int rows = 3;
+  int width = 0;
+  const std::uint8_t* valid_centre = nullptr;
+  float* out = nullptr;
+};
+
 struct Kernels {
   SimdLevel level;
   // m[x·stride + j] = min(|left[x] − right_rev[W−1−x+j]|, trunc), all stride lanes.
   void (*sad_row)(const std::uint8_t* left, const std::uint8_t* right_rev, int width, int stride, int trunc,
                   std::uint8_t* m);
   // m[x·stride + j] = popcount(left[x] ^ right_rev[W−1−x+j]) for all stride lanes.
-  // right_planes: the same descriptors as `planes` nibble planes (plane p,
-  // element i at right_planes[p·plane_len + i] = (right_rev[i] >> 4p) & 15).
-  void (*census_row)(const std::uint64_t* left, const std::uint64_t* right_rev, const std::uint8_t* right_planes,
-                     int planes, int plane_len, int width, int stride, std::uint8_t* m);
+  // left_planes, right_planes: the same descriptors as `planes` nibble planes
+  // (left plane p, pixel x at left_planes[p·width + x] = (left[x] >> 4p) & 15;
+  // right_planes[p·plane_len + i] = (right_rev[i] >> 4p) & 15). The portable
+  // kernel reads the descriptors, the AVX2 kernel the planes (the other
+  // pointers may be null).
+  void (*census_row)(const std::uint64_t* left, const std::uint8_t* left_planes, const std::uint64_t* right_rev,
+                     const std::uint8_t* right_planes, int planes, int plane_len, int width, int stride,
+                     std::uint8_t* m);
   // acc[i] += add[i] (− sub[i] when sub is not null), i < n.
   void (*accumulate)(std::uint16_t* acc, const std::uint8_t* add, const std::uint8_t* sub, std::size_t n);
   // raw(x) = Σ_{u=−r..r} colsum(clamp(x+u)) per lane; out = raw·a + ((raw·b) >> 16).
@@ -89,6 +107,11 @@ struct Kernels {
   void (*finish_cost_row)(std::uint16_t* row, int width, int labels, int stride);
   void (*sgm_row)(const SgmRowArgs& args);
   void (*winner_row)(const WinnerRowArgs& args);
+  void (*median_row)(const MedianRowArgs& args);
+  // Per pixel x0 ≤ x < W of a cost row: the first label of the smallest cost
+  // among 0 … labels−1 and the sum of those costs (automatic penalties).
+  void (*cost_stats_row)(const std::uint16_t* row, int x0, int width, int labels, int stride, std::int16_t* best_j,
+                         std::uint32_t* total);
 };
 
 const Kernels& ScalarKernels();

@@ -76,34 +76,52 @@ void SadRow(const std::uint8_t* left, const std::uint8_t* right_rev, int width, 
 }
 
 // Hamming distances by nibble planes: popcount(a ^ b) = Σ_p pop4[(a_p ^ b_p)]
-// with pop4 a 16-entry table looked up by vpshufb, 32 labels at a time.
-void CensusRow(const std::uint64_t* left, const std::uint64_t*, const std::uint8_t* right_planes, int planes,
-               int plane_len, int width, int stride, std::uint8_t* m) {
+// with pop4 a 16-entry table looked up by vpshufb, 32 labels at a time. One
+// chunk of up to 32·NB labels keeps its NB accumulators in registers and
+// reads each plane's key once (lanes: the labels of the chunk, a multiple of
+// 16; a trailing half vector is stored as 16 bytes).
+template <int NB>
+V2M_INLINE void CensusChunk(const std::uint8_t* left_planes, int width, const std::uint8_t* r, int planes,
+                            int plane_len, int lanes, __m256i pop4, std::uint8_t* out) {
+  __m256i acc[NB];
+#pragma GCC unroll 8
+  for (int b = 0; b < NB; ++b) acc[b] = _mm256_setzero_si256();
+  for (int p = 0; p < planes; ++p) {
+    const __m256i key = _mm256_set1_epi8(static_cast<char>(left_planes[static_cast<std::size_t>(p) * width]));
+    const std::uint8_t* rp = r + static_cast<std::size_t>(p) * plane_len;
+#pragma GCC unroll 8
+    for (int b = 0; b < NB; ++b)
+      acc[b] = _mm256_add_epi8(acc[b], _mm256_shuffle_epi8(pop4, _mm256_xor_si256(LoadU(rp + 32 * b), key)));
+  }
+#pragma GCC unroll 8
+  for (int b = 0; b < NB; ++b) {
+    if (32 * b + 32 <= lanes) StoreU(out + 32 * b, acc[b]);
+    else Store128U(out + 32 * b, _mm256_castsi256_si128(acc[b]));
+  }
+}
+
+// Reads up to 16 bytes past the chunk in the right planes, which the layout
+// allows (reversed rows are W + stride + 32 long).
+void CensusRow(const std::uint64_t*, const std::uint8_t* left_planes, const std::uint64_t*,
+               const std::uint8_t* right_planes, int planes, int plane_len, int width, int stride, std::uint8_t* m) {
   const __m256i pop4 = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2,
                                         2, 3, 2, 3, 3, 4);
-  __m256i keys[16];
   for (int x = 0; x < width; ++x) {
-    const std::uint64_t l = left[x];
-    for (int p = 0; p < planes; ++p) keys[p] = _mm256_set1_epi8(static_cast<char>((l >> (4 * p)) & 15));
+    const std::uint8_t* lp = left_planes + x;
     const std::uint8_t* r = right_planes + (width - 1 - x);
     std::uint8_t* out = m + static_cast<std::size_t>(x) * stride;
-    int j = 0;
-    for (; j + 32 <= stride; j += 32) {
-      __m256i acc = _mm256_setzero_si256();
-      for (int p = 0; p < planes; ++p) {
-        const __m256i v = LoadU(r + static_cast<std::size_t>(p) * plane_len + j);
-        acc = _mm256_add_epi8(acc, _mm256_shuffle_epi8(pop4, _mm256_xor_si256(v, keys[p])));
+    for (int j = 0; j < stride; j += 256) {
+      const int lanes = std::min(256, stride - j);
+      switch ((lanes + 31) / 32) {
+        case 1: CensusChunk<1>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 2: CensusChunk<2>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 3: CensusChunk<3>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 4: CensusChunk<4>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 5: CensusChunk<5>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 6: CensusChunk<6>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 7: CensusChunk<7>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        default: CensusChunk<8>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
       }
-      StoreU(out + j, acc);
-    }
-    if (j < stride) {
-      __m128i acc = _mm_setzero_si128();
-      const __m128i pop4_128 = _mm256_castsi256_si128(pop4);
-      for (int p = 0; p < planes; ++p) {
-        const __m128i v = Load128U(r + static_cast<std::size_t>(p) * plane_len + j);
-        acc = _mm_add_epi8(acc, _mm_shuffle_epi8(pop4_128, _mm_xor_si128(v, _mm256_castsi256_si128(keys[p]))));
-      }
-      Store128U(out + j, acc);
     }
   }
 }
@@ -369,12 +387,94 @@ void WinnerRow(const WinnerRowArgs& a) {
   }
 }
 
+// ------------------------------------------------------------------ median
+
+// The 19-exchange network of GenericMedian9 on 8 pixels at once.
+V2M_INLINE void Sort2(__m256& a, __m256& b) {
+  const __m256 lo = _mm256_min_ps(b, a), hi = _mm256_max_ps(b, a);
+  a = lo, b = hi;
+}
+
+V2M_INLINE bool NoZeroByte(std::uint64_t v) {
+  return ((v - 0x0101010101010101ull) & ~v & 0x8080808080808080ull) == 0;
+}
+
+void MedianRow(const MedianRowArgs& a) {
+  const int W = a.width;
+  int x = 0;
+  if (a.rows == 3 && W >= 10) {
+    if (a.valid_centre[0]) GenericMedianPixel(a, 0);
+    for (x = 1; x + 9 <= W; x += 8) {
+      // All ten columns x − 1 … x + 8 of the three rows valid: the full network.
+      bool all = true;
+      for (int k = 0; k < 3; ++k) {
+        std::uint64_t lo, hi;
+        std::memcpy(&lo, a.valid[k] + x - 1, 8);
+        std::memcpy(&hi, a.valid[k] + x + 1, 8);
+        all = all && NoZeroByte(lo) && NoZeroByte(hi);
+      }
+      if (!all) {
+        for (int i = x; i < x + 8; ++i)
+          if (a.valid_centre[i]) GenericMedianPixel(a, i);
+        continue;
+      }
+      __m256 p[9];
+      for (int k = 0; k < 3; ++k)
+        for (int u = 0; u < 3; ++u) p[3 * k + u] = _mm256_loadu_ps(a.src[k] + x - 1 + u);
+      Sort2(p[1], p[2]), Sort2(p[4], p[5]), Sort2(p[7], p[8]);
+      Sort2(p[0], p[1]), Sort2(p[3], p[4]), Sort2(p[6], p[7]);
+      Sort2(p[1], p[2]), Sort2(p[4], p[5]), Sort2(p[7], p[8]);
+      Sort2(p[0], p[3]), Sort2(p[5], p[8]), Sort2(p[4], p[7]);
+      Sort2(p[3], p[6]), Sort2(p[1], p[4]), Sort2(p[2], p[5]);
+      Sort2(p[4], p[7]), Sort2(p[4], p[2]), Sort2(p[6], p[4]);
+      Sort2(p[4], p[2]);
+      _mm256_storeu_ps(a.out + x, p[4]);
+    }
+  }
+  for (; x < W; ++x)
+    if (a.valid_centre[x]) GenericMedianPixel(a, x);
+}
+
+// ------------------------------------------------------------------ penalty statistics
+
+void CostStatsRow(const std::uint16_t* row, int x0, int width, int labels, int stride, std::int16_t* best_j,
+                  std::uint32_t* total) {
+  const int nb = stride / 16;
+  const __m256i pad = PadMask(labels, stride);
+  const __m256i zero = _mm256_setzero_si256();
+  for (int x = x0; x < width; ++x) {
+    const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
+    __m256i mv = _mm256_set1_epi16(-1), sum = zero;
+    for (int k = 0; k < nb; ++k) {
+      __m256i v = LoadU(c + 16 * k);
+      if (k == nb - 1) v = _mm256_andnot_si256(pad, v);  // padding lanes add 0 …
+      sum = _mm256_add_epi32(sum, _mm256_add_epi32(_mm256_unpacklo_epi16(v, zero), _mm256_unpackhi_epi16(v, zero)));
+      if (k == nb - 1) v = _mm256_or_si256(pad, v);  // … and never win
+      mv = _mm256_min_epu16(mv, v);
+    }
+    const __m128i s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256(sum, 1));
+    const __m128i s2 = _mm_add_epi32(s4, _mm_unpackhi_epi64(s4, s4));
+    total[x] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(s2) + _mm_extract_epi32(s2, 1));
+    const __m256i bv = _mm256_set1_epi16(static_cast<short>(HMin16(mv)));
+    int j = 0;
+    for (int k = 0; k < nb; ++k) {
+      const unsigned mask = static_cast<unsigned>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(LoadU(c + 16 * k), bv)));
+      if (mask) {
+        j = 16 * k + __builtin_ctz(mask) / 2;
+        break;
+      }
+    }
+    best_j[x] = static_cast<std::int16_t>(j);
+  }
+}
+
 }  // namespace
 
 const Kernels& Avx2Kernels() {
   static const Kernels table{SimdLevel::kAvx2,   SadRow,               CensusRow, Accumulate,
                              BoxScaleRow,        UpdateBoxScaleRow,    GenericCensusPlanes,
-                             ScaleRow,           GenericFinishCostRow, SgmRow,    WinnerRow};
+                             ScaleRow,           GenericFinishCostRow, SgmRow,    WinnerRow,
+                             MedianRow,          CostStatsRow};
   return table;
 }
 

@@ -32,8 +32,8 @@ inline void GenericSadRow(const std::uint8_t* left, const std::uint8_t* right_re
   }
 }
 
-inline void GenericCensusRow(const std::uint64_t* left, const std::uint64_t* right_rev, const std::uint8_t*, int,
-                             int, int width, int stride, std::uint8_t* m) {
+inline void GenericCensusRow(const std::uint64_t* left, const std::uint8_t*, const std::uint64_t* right_rev,
+                             const std::uint8_t*, int, int, int width, int stride, std::uint8_t* m) {
   for (int x = 0; x < width; ++x) {
     const std::uint64_t l = left[x];
     const std::uint64_t* r = right_rev + (width - 1 - x);
@@ -225,4 +225,66 @@ inline void GenericWinnerRow(const WinnerRowArgs& a) {
   }
   if (a.right)
     for (int xr = 0; xr < W; ++xr) a.right[xr] = rarg[W - 1 - xr];
+}
+
+inline void MedianSort2(float& a, float& b) {
+  // lo = std::min(a, b), hi = std::max(a, b), written as the SIMD min/max do
+  // them (minps(b, a) = b < a ? b : a), so both tables agree on every input.
+  const float lo = b < a ? b : a, hi = b > a ? b : a;
+  a = lo, b = hi;
+}
+
+// The median of 9 values (Paeth's 19 compare-exchange network).
+inline float GenericMedian9(float* p) {
+  MedianSort2(p[1], p[2]), MedianSort2(p[4], p[5]), MedianSort2(p[7], p[8]);
+  MedianSort2(p[0], p[1]), MedianSort2(p[3], p[4]), MedianSort2(p[6], p[7]);
+  MedianSort2(p[1], p[2]), MedianSort2(p[4], p[5]), MedianSort2(p[7], p[8]);
+  MedianSort2(p[0], p[3]), MedianSort2(p[5], p[8]), MedianSort2(p[4], p[7]);
+  MedianSort2(p[3], p[6]), MedianSort2(p[1], p[4]), MedianSort2(p[2], p[5]);
+  MedianSort2(p[4], p[7]), MedianSort2(p[4], p[2]), MedianSort2(p[6], p[4]);
+  MedianSort2(p[4], p[2]);
+  return p[4];
+}
+
+// The lower median of n ≤ 9 values (insertion sort).
+inline float GenericLowerMedian(float* v, int n) {
+  for (int i = 1; i < n; ++i) {
+    const float t = v[i];
+    int j = i - 1;
+    while (j >= 0 && v[j] > t) v[j + 1] = v[j], --j;
+    v[j + 1] = t;
+  }
+  return v[(n - 1) / 2];
+}
+
+inline void GenericMedianPixel(const MedianRowArgs& a, int x) {
+  const int W = a.width;
+  const int xa = x > 0 ? x - 1 : 0, xb = x + 1 < W ? x + 1 : W - 1;
+  float v[9];
+  int n = 0;
+  for (int k = 0; k < a.rows; ++k)
+    for (int u = xa; u <= xb; ++u)
+      if (a.valid[k][u]) v[n++] = a.src[k][u];
+  a.out[x] = n == 9 ? GenericMedian9(v) : GenericLowerMedian(v, n);
+}
+
+inline void GenericMedianRow(const MedianRowArgs& a) {
+  for (int x = 0; x < a.width; ++x)
+    if (a.valid_centre[x]) GenericMedianPixel(a, x);
+}
+
+inline void GenericCostStatsRow(const std::uint16_t* row, int x0, int width, int labels, int stride,
+                                std::int16_t* best_j, std::uint32_t* total) {
+  for (int x = x0; x < width; ++x) {
+    const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
+    int j = 0;
+    std::uint16_t best = c[0];
+    std::uint32_t t = c[0];
+    for (int i = 1; i < labels; ++i) {
+      t += c[i];
+      if (c[i] < best) best = c[i], j = i;
+    }
+    best_j[x] = static_cast<std::int16_t>(j);
+    total[x] = t;
+  }
 }

@@ -18,7 +18,8 @@ const Kernels& ScalarKernels() {
   static const Kernels table{SimdLevel::kScalar,      GenericSadRow,        GenericCensusRow,
                              GenericAccumulate,       GenericBoxScaleRow,   GenericUpdateBoxScaleRow,
                              GenericCensusPlanes,     GenericScaleRow,      GenericFinishCostRow,
-                             GenericSgmRow,           GenericWinnerRow};
+                             GenericSgmRow,           GenericWinnerRow,     GenericMedianRow,
+                             GenericCostStatsRow};
   return table;
 }
 

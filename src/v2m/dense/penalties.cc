@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/parallel.h"
+#include "v2m/dense/kernels.h"
 
 #include <algorithm>
 #include <cmath>
@@ -48,6 +49,7 @@ Penalties AutoPenalties(const CostSource& costs, const AutoPenaltyOptions& o) {
   const std::size_t S = static_cast<std::size_t>(costs.stride());
   if (D < 3) throw InvalidArgument("automatic λ: needs at least 3 labels");
   const std::int64_t bands = (H + o.sample_period - 1) / o.sample_period;
+  const internal::Kernels& k = internal::ActiveKernels();
   // Per band histograms, merged in band order (integer counts: order-free anyway).
   std::vector<Histograms> partial(static_cast<std::size_t>(bands));
   ParallelFor(0, bands, [&](std::int64_t b0, std::int64_t b1) {
@@ -55,18 +57,17 @@ Penalties AutoPenalties(const CostSource& costs, const AutoPenaltyOptions& o) {
       Histograms& h = partial[static_cast<std::size_t>(b)];
       const int y0 = static_cast<int>(b) * o.sample_period, y1 = std::min(H, y0 + o.sample_rows);
       auto reader = costs.Rows(y0, y1, true);
+      std::vector<std::int16_t> best_j(static_cast<std::size_t>(W));
+      std::vector<std::uint32_t> totals(static_cast<std::size_t>(W));
       for (int y = y0; y < y1; ++y) {
         const std::uint16_t* row = reader->Next();
+        k.cost_stats_row(row, D - 1, W, D, static_cast<int>(S), best_j.data(), totals.data());
         for (int x = D - 1; x < W; ++x) {
           const std::uint16_t* c = row + static_cast<std::size_t>(x) * S;
-          int j = 0;
-          std::uint16_t best = c[0];
-          long long total = c[0];
-          for (int i = 1; i < D; ++i) {
-            total += c[i];
-            if (c[i] < best) best = c[i], j = i;
-          }
+          const int j = best_j[x];
           if (j == 0 || j == D - 1) continue;
+          const std::uint16_t best = c[j];
+          const long long total = totals[x];
           const int c1 = (c[j + 1] - best) + (c[j - 1] - best);
           const long long c2 = (total - static_cast<long long>(best) * D) / (D - 1);
           ++h.c1[static_cast<std::size_t>(c1)];

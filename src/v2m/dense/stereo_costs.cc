@@ -177,8 +177,7 @@ RectifiedReader::RectifiedReader(const RectifiedCostSource& s, int y0, int y1, b
     planes_l_.resize(static_cast<std::size_t>(s.planes_) * W);
     planes_r_.resize(static_cast<std::size_t>(s.planes_) * W);
     planes_rev_.resize(static_cast<std::size_t>(s.planes_) * ext);
-    desc_l_.resize(W);
-    if (k_.level == SimdLevel::kScalar) desc_rev_.resize(ext);
+    if (k_.level == SimdLevel::kScalar) desc_l_.resize(W), desc_rev_.resize(ext);
     census_rows_.resize(static_cast<std::size_t>(s.o_.census_height));
     census_ext_.resize(static_cast<std::size_t>(W + s.o_.census_width));
   }
@@ -199,11 +198,14 @@ void RectifiedReader::ComputeTerms(int row, std::uint8_t* m) {
     for (int v = 0; v < ch; ++v) census_rows_[v] = img->ptr<std::uint8_t>(std::clamp(row + v - ch / 2, 0, H - 1));
     k_.census_planes(census_rows_.data(), W, cw, ch, planes->data(), census_ext_.data());
   }
-  // Plane by plane (contiguous, so the compiler vectorises it).
-  std::fill(desc_l_.begin(), desc_l_.end(), std::uint64_t{0});
-  for (int p = 0; p < P; ++p) {
-    const std::uint8_t* plane = planes_l_.data() + static_cast<std::size_t>(p) * W;
-    for (int x = 0; x < W; ++x) desc_l_[x] |= static_cast<std::uint64_t>(plane[x]) << (4 * p);
+  // Left descriptors for the portable kernel (the AVX2 one reads the planes),
+  // plane by plane (contiguous, so the compiler vectorises it).
+  if (!desc_l_.empty()) {
+    std::fill(desc_l_.begin(), desc_l_.end(), std::uint64_t{0});
+    for (int p = 0; p < P; ++p) {
+      const std::uint8_t* plane = planes_l_.data() + static_cast<std::size_t>(p) * W;
+      for (int x = 0; x < W; ++x) desc_l_[x] |= static_cast<std::uint64_t>(plane[x]) << (4 * p);
+    }
   }
   // Reversed right row, extended by clamping: nibble planes (AVX2) or
   // descriptors (portable).
@@ -220,7 +222,8 @@ void RectifiedReader::ComputeTerms(int row, std::uint8_t* m) {
       for (int p = 0; p < P; ++p) d |= static_cast<std::uint64_t>(planes_r_[static_cast<std::size_t>(p) * W + xr]) << (4 * p);
       desc_rev_[i] = d;
     }
-  k_.census_row(desc_l_.data(), desc_rev_.data(), planes_rev_.data(), P, static_cast<int>(ext), W, S, m);
+  k_.census_row(desc_l_.data(), planes_l_.data(), desc_rev_.data(), planes_rev_.data(), P, static_cast<int>(ext), W, S,
+                m);
 }
 
 const std::uint8_t* RectifiedReader::Terms(int row) {
