@@ -266,55 +266,97 @@ V2M_INLINE void SgmBlock(PixelPaths<P>& pp, const std::uint16_t* c, std::uint16_
 
 constexpr int kPrefetchPixels = 6;
 
-template <int P, bool kFirst>
+// One pixel of a sweep once its predecessors are known: broadcast the
+// predecessors' minima, run the label blocks, store the new minima.
+template <int P, bool kFirst, bool kAdaptive>
+V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, std::size_t S, int nb, __m256i p1,
+                         __m256i p2, __m256i pad) {
+  const int W = a.width;
+  const int x = a.reversed ? W - 1 - i : i;
+  const std::uint16_t* c = a.cost + static_cast<std::size_t>(x) * S;
+  std::uint16_t* sum = a.sum + static_cast<std::size_t>(x) * S;
+  std::uint16_t* out = kFirst ? nullptr : a.out + static_cast<std::size_t>(x) * S;
+  if (!kFirst) {
+    // The partial sums come from DRAM, in an order (descending pixels in
+    // the backward sweep) the hardware prefetchers follow badly.
+    const int ia = i + kPrefetchPixels;
+    if (ia < W) {
+      const char* ahead =
+          reinterpret_cast<const char*>(a.sum + static_cast<std::size_t>(a.reversed ? W - 1 - ia : ia) * S);
+      for (std::size_t off = 0; off < S * 2; off += 64) _mm_prefetch(ahead + off, _MM_HINT_T0);
+    }
+  }
+  const __m256i ones = _mm256_set1_epi16(-1);
+#pragma GCC unroll 8
+  for (int p = 0; p < P; ++p) {
+    // m + λ2 ≤ 4094 + 2047: no wrap, as in the portable code.
+    pp.m[p] = _mm256_set1_epi16(static_cast<short>(pp.pred[p][S + 1]));
+    const __m256i p2p = kAdaptive ? _mm256_set1_epi16(static_cast<short>(a.paths[p].p2 ? a.paths[p].p2[i] : a.p2)) : p2;
+    pp.mp2[p] = _mm256_add_epi16(pp.m[p], p2p);
+    pp.minv[p] = ones;
+  }
+  int k = 0;
+  for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+  SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+#pragma GCC unroll 8
+  for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
+}
+
+template <int P, bool kFirst, bool kAdaptive>
 void SgmRowT(const SgmRowArgs& a) {
   const int W = a.width;
   const std::size_t S = static_cast<std::size_t>(a.stride), SS = static_cast<std::size_t>(a.slot_stride);
   const int nb = a.stride / 16;
   const __m256i p1 = _mm256_set1_epi16(static_cast<short>(a.p1));
+  const __m256i p2 = _mm256_set1_epi16(static_cast<short>(a.p2));
   const __m256i pad = PadMask(a.labels, a.stride);
-  const __m256i ones = _mm256_set1_epi16(-1);
   PixelPaths<P> pp;
-  for (int i = 0; i < W; ++i) {
-    const int x = a.reversed ? W - 1 - i : i;
-    const std::uint16_t* c = a.cost + static_cast<std::size_t>(x) * S;
-    std::uint16_t* sum = a.sum + static_cast<std::size_t>(x) * S;
-    std::uint16_t* out = kFirst ? nullptr : a.out + static_cast<std::size_t>(x) * S;
-    if (!kFirst) {
-      // The partial sums come from DRAM, in an order (descending pixels in
-      // the backward sweep) the hardware prefetchers follow badly.
-      const int ia = i + kPrefetchPixels;
-      if (ia < W) {
-        const char* ahead =
-            reinterpret_cast<const char*>(a.sum + static_cast<std::size_t>(a.reversed ? W - 1 - ia : ia) * S);
-        for (std::size_t off = 0; off < S * 2; off += 64) _mm_prefetch(ahead + off, _MM_HINT_T0);
-      }
-    }
+  // Pixels whose predecessor may lie outside the row (|rx| ≤ 2): the
+  // general rule; in between, every predecessor is prev + (i − rx) slots.
+  auto general = [&](int i) {
 #pragma GCC unroll 8
     for (int p = 0; p < P; ++p) {
       const SgmPath& path = a.paths[p];
       const int j = i - path.rx;
       pp.pred[p] = (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j) * SS : a.zero_slot;
-      const std::uint16_t m = pp.pred[p][S + 1];
-      const std::uint16_t p2 = path.p2 ? path.p2[i] : a.p2;
-      pp.m[p] = _mm256_set1_epi16(static_cast<short>(m));
-      pp.mp2[p] = _mm256_set1_epi16(static_cast<short>(static_cast<std::uint16_t>(m + p2)));
       pp.cur[p] = path.cur + static_cast<std::size_t>(i) * SS;
-      pp.minv[p] = ones;
     }
-    int k = 0;
-    for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
-    SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
+  };
+  const int lo = std::min(2, W), hi = std::max(lo, W - 2);
+  for (int i = 0; i < lo; ++i) general(i);
+  const std::uint16_t* base[P];
+  std::size_t step[P];
 #pragma GCC unroll 8
-    for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
+  for (int p = 0; p < P; ++p) {
+    const SgmPath& path = a.paths[p];
+    step[p] = path.prev ? SS : 0;
+    base[p] = path.prev ? path.prev - static_cast<std::ptrdiff_t>(path.rx) * static_cast<std::ptrdiff_t>(SS) : a.zero_slot;
   }
+  for (int i = lo; i < hi; ++i) {
+#pragma GCC unroll 8
+    for (int p = 0; p < P; ++p) {
+      pp.pred[p] = base[p] + static_cast<std::size_t>(i) * step[p];
+      pp.cur[p] = a.paths[p].cur + static_cast<std::size_t>(i) * SS;
+    }
+    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
+  }
+  for (int i = hi; i < W; ++i) general(i);
   if (kFirst) _mm_sfence();
+}
+
+template <int P>
+void SgmRowP(const SgmRowArgs& a) {
+  bool adaptive = false;
+  for (int p = 0; p < P; ++p) adaptive = adaptive || a.paths[p].p2 != nullptr;
+  if (adaptive) return a.first ? SgmRowT<P, true, true>(a) : SgmRowT<P, false, true>(a);
+  return a.first ? SgmRowT<P, true, false>(a) : SgmRowT<P, false, false>(a);
 }
 
 void SgmRow(const SgmRowArgs& a) {
   switch (a.npaths) {
-    case 4: return a.first ? SgmRowT<4, true>(a) : SgmRowT<4, false>(a);
-    case 8: return a.first ? SgmRowT<8, true>(a) : SgmRowT<8, false>(a);
+    case 4: return SgmRowP<4>(a);
+    case 8: return SgmRowP<8>(a);
     default: return GenericSgmRow(a);
   }
 }
