@@ -95,7 +95,11 @@ struct Method {
 };
 
 // Our base options: the CLI defaults, changed by --set key=value.
-v2m::dense::StereoOptions g_base;
+v2m::dense::StereoOptions g_base = [] {
+  v2m::dense::StereoOptions o;
+  o.confidence = false;  // as `video2mesh stereo` without --confidence
+  return o;
+}();
 std::vector<std::string> g_sets;
 std::string g_save;
 bool g_verbose = false;

@@ -62,6 +62,7 @@ void Run(StereoCliOptions& o) {
   s.cost.type = dense::ParseCostType(o.cost);
   ParseCensusWindow(o.census, &s.cost);
   s.subpixel = !o.no_subpixel, s.median = !o.no_median, s.lr_check = !o.no_lr_check;
+  s.confidence = !o.confidence.empty();  // computed only when it is written
   if (fs::path(o.out).extension() != ".pfm") throw InvalidArgument("--out " + o.out + ": expected a .pfm file");
 
   const cv::Mat left = ReadGrey(o.left, "left"), right = ReadGrey(o.right, "right");

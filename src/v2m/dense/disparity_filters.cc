@@ -10,6 +10,18 @@
 
 namespace v2m::dense {
 
+int LeftRightCheckRow(const std::int16_t* left, const std::int16_t* right, int W, int max_diff,
+                      bool keep_out_of_frame, std::uint8_t* valid) {
+  int n = 0;
+  for (int x = 0; x < W; ++x) {
+    if (!valid[x]) continue;
+    const int d = left[x], xr = x - d;
+    const bool ok = xr < 0 ? keep_out_of_frame : std::abs(d - right[xr]) <= max_diff;
+    if (!ok) valid[x] = 0, ++n;
+  }
+  return n;
+}
+
 long long LeftRightCheck(const std::int16_t* left, const std::int16_t* right, int W, int H, int max_diff,
                          bool keep_out_of_frame, std::uint8_t* valid) {
   return DeterministicReduce(
@@ -18,12 +30,7 @@ long long LeftRightCheck(const std::int16_t* left, const std::int16_t* right, in
         long long n = 0;
         for (std::int64_t y = y0; y < y1; ++y) {
           const std::size_t o = static_cast<std::size_t>(y) * W;
-          for (int x = 0; x < W; ++x) {
-            if (!valid[o + x]) continue;
-            const int d = left[o + x], xr = x - d;
-            const bool ok = xr < 0 ? keep_out_of_frame : std::abs(d - right[o + xr]) <= max_diff;
-            if (!ok) valid[o + x] = 0, ++n;
-          }
+          n += LeftRightCheckRow(left + o, right + o, W, max_diff, keep_out_of_frame, valid + o);
         }
         return n;
       },

@@ -14,6 +14,10 @@ namespace v2m::dense {
 // number of pixels it invalidated.
 long long LeftRightCheck(const std::int16_t* left, const std::int16_t* right, int width, int height, int max_diff,
                          bool keep_out_of_frame, std::uint8_t* valid);
+// The same for one row (rows are independent): what the SGM row sink calls,
+// so that the right image's disparities never need a W × H map.
+int LeftRightCheckRow(const std::int16_t* left, const std::int16_t* right, int width, int max_diff,
+                      bool keep_out_of_frame, std::uint8_t* valid);
 
 // Replaces every valid pixel by the median of the valid pixels of its 3×3
 // neighbourhood (the lower median for an even count); invalid pixels stay.

@@ -52,8 +52,9 @@ struct WinnerRowArgs {
   bool subpixel = true;
   std::int16_t* left = nullptr;       // W: argmin label (smallest on ties)
   float* left_sub = nullptr;          // W: parabola-refined label
-  float* confidence = nullptr;        // W: 1 − best / second best (|j − j*| > 1), 0 … 1
-  std::uint8_t* unique = nullptr;     // W: 1 when second·(100 − u) ≥ best·100
+  float* confidence = nullptr;        // W or nullptr: 1 − best / second best (|j − j*| > 1), 0 … 1
+  std::uint8_t* unique = nullptr;     // W or nullptr: 1 when second·(100 − u) ≥ best·100
+                                      // (the second best is only searched when one of the two is asked for)
   std::int16_t* right = nullptr;      // W or nullptr: per right pixel xr, argmin_j row(xr + j, j) (smallest j on ties)
   std::uint16_t* scratch = nullptr;   // 2·(W + stride + 32) uint16
 };

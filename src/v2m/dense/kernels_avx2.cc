@@ -412,7 +412,7 @@ void WinnerRow(const WinnerRowArgs& a) {
     const __m256i lo = _mm256_set1_epi16(static_cast<short>(best_j - 2));
     const __m256i hi = _mm256_set1_epi16(static_cast<short>(best_j + 2));
     __m256i sv = ones;
-    for (int k = 0; k < nb; ++k) {
+    for (int k = 0; k < (a.confidence || a.unique ? nb : 0); ++k) {
       __m256i w = LoadU(v + 16 * k);
       if (k >= k0 && k <= k1) {
         const __m256i idx = Load(idx_lanes + 16 * k);

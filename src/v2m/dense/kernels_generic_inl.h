@@ -213,8 +213,9 @@ inline void GenericWinnerRow(const WinnerRowArgs& a) {
     int best_j = 0;
     while (v[best_j] != best) ++best_j;
     std::uint16_t second = 0xFFFF;
-    for (int j = 0; j < D; ++j)
-      if (j < best_j - 1 || j > best_j + 1) second = std::min(second, v[j]);
+    if (a.confidence || a.unique)
+      for (int j = 0; j < D; ++j)
+        if (j < best_j - 1 || j > best_j + 1) second = std::min(second, v[j]);
     WinnerFinish(v, D, best_j, second, a, x);
     if (a.right) {
       std::uint16_t* r = rmin + (W - 1 - x);

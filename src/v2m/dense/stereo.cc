@@ -68,31 +68,56 @@ cv::Mat ToGrey(const cv::Mat& image, const char* which) {
   return grey.isContinuous() ? grey : grey.clone();
 }
 
-// The W × H maps the optimisers fill.
+// The W × H maps the optimisers fill. The right image's labels are kept for
+// the whole image only by DP (SGM and local check each row as it is done).
 struct Maps {
-  Maps(int W, int H)
-      : left(static_cast<std::size_t>(W) * H), right(static_cast<std::size_t>(W) * H),
-        unique(static_cast<std::size_t>(W) * H, 1), disparity(H, W, CV_32F), confidence(H, W, CV_32F) {}
+  Maps(int W, int H, const StereoOptions& o)
+      : left(static_cast<std::size_t>(W) * H),
+        right(o.method == StereoMethod::kDp && o.lr_check ? static_cast<std::size_t>(W) * H : 0),
+        unique(static_cast<std::size_t>(W) * H, 1), disparity(H, W, CV_32F),
+        unique_rejects(static_cast<std::size_t>(H), 0), lr_rejects(static_cast<std::size_t>(H), 0) {
+    if (o.confidence) confidence.create(H, W, CV_32F);
+  }
   std::vector<std::int16_t> left, right;
   std::vector<std::uint8_t> unique;
   cv::Mat disparity, confidence;
+  std::vector<int> unique_rejects, lr_rejects;  // per row
 };
 
 std::size_t ScratchElems(int W, int S) { return 2 * (static_cast<std::size_t>(W) + S + 32); }
 
-internal::WinnerRowArgs WinnerArgs(Maps& m, int y, int W, int D, int S, const StereoOptions& o, std::uint16_t* scratch) {
+// Per-thread scratch of the winner selection: the kernel's, and the right
+// image's labels of the row.
+struct WinnerScratch {
+  std::vector<std::uint16_t> kernel;
+  std::vector<std::int16_t> right;
+  void Resize(int W, int S) {
+    kernel.resize(ScratchElems(W, S));
+    right.resize(static_cast<std::size_t>(W));
+  }
+};
+
+// Winners of row y from its W × stride values, then the row's validity:
+// uniqueness (when asked for) and the left–right check.
+void WinnersOfRow(Maps& m, int y, const std::uint16_t* row, int W, int D, int S, const StereoOptions& o,
+                  const internal::Kernels& k, WinnerScratch& scratch) {
   internal::WinnerRowArgs a;
   const std::size_t off = static_cast<std::size_t>(y) * W;
+  a.row = row;
   a.width = W, a.labels = D, a.stride = S;
   a.uniqueness = o.uniqueness;
   a.subpixel = o.subpixel;
   a.left = m.left.data() + off;
   a.left_sub = m.disparity.ptr<float>(y);
-  a.confidence = m.confidence.ptr<float>(y);
-  a.unique = m.unique.data() + off;
-  a.right = o.lr_check ? m.right.data() + off : nullptr;
-  a.scratch = scratch;
-  return a;
+  a.confidence = o.confidence ? m.confidence.ptr<float>(y) : nullptr;
+  a.unique = o.uniqueness > 0 ? m.unique.data() + off : nullptr;
+  a.right = o.lr_check ? scratch.right.data() : nullptr;
+  a.scratch = scratch.kernel.data();
+  k.winner_row(a);
+  std::uint8_t* valid = m.unique.data() + off;
+  if (o.uniqueness > 0) m.unique_rejects[y] = static_cast<int>(std::count(valid, valid + W, std::uint8_t{0}));
+  if (o.lr_check)
+    m.lr_rejects[y] = LeftRightCheckRow(a.left, a.right, W, o.lr_max_diff, o.keep_out_of_frame, valid);
 }
 
 // The data-cost view of a DP label: parabola (only at a local minimum) and
@@ -127,18 +152,21 @@ void RightCosts(const std::uint16_t* c, int W, int D, int S, std::uint16_t* cr) 
 }  // namespace
 
 std::size_t StereoPeakBytes(int W, int H, const StereoOptions& o) {
-  const std::size_t maps = static_cast<std::size_t>(W) * H * (2 + 2 + 1 + 4 + 4);
+  // left labels, validity, disparity, [confidence], [DP: right labels]; per-row counts
+  const std::size_t per_pixel = 2 + 1 + 4 + (o.confidence ? 4 : 0) + (o.method == StereoMethod::kDp && o.lr_check ? 2 : 0);
+  const std::size_t maps = static_cast<std::size_t>(W) * H * per_pixel + 2 * sizeof(int) * static_cast<std::size_t>(H);
+  const std::size_t row_scratch = ScratchElems(W, PaddedLabels(o.max_disparity)) * 2 + 2 * static_cast<std::size_t>(W);
   const std::size_t S = static_cast<std::size_t>(PaddedLabels(o.max_disparity));
   const std::size_t readers = 2 * RectifiedReaderBytes(W, o.max_disparity, o.cost);
   switch (o.method) {
     case StereoMethod::kSgm: {
       SgmOptions s;
       s.paths = o.paths, s.p2_gradient = o.p2_gradient;
-      return maps + SgmBytes(W, H, o.max_disparity, s) + readers + 2 * ScratchElems(W, static_cast<int>(S)) * 2;
+      return maps + SgmBytes(W, H, o.max_disparity, s) + readers + 2 * row_scratch;
     }
     case StereoMethod::kDp:
       return maps + readers + 2 * (W * S * 2 + static_cast<std::size_t>(W) * o.max_disparity + 16 * W);
-    case StereoMethod::kLocal: return maps + readers + 2 * ScratchElems(W, static_cast<int>(S)) * 2;
+    case StereoMethod::kLocal: return maps + readers + 2 * row_scratch;
   }
   return maps;
 }
@@ -176,7 +204,7 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
   }
 
   result.max_cost = cost.max_cost;
-  Maps maps(W, H);
+  Maps maps(W, H, o);
   const internal::Kernels& k = internal::ActiveKernels();
   const std::int64_t bands = (H + kRowBand - 1) / kRowBand;
   switch (o.method) {
@@ -184,25 +212,20 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
       SgmOptions s;
       s.paths = o.paths, s.p1 = result.p1, s.p2 = result.p2, s.p2_gradient = o.p2_gradient;
       AggregateSgm(*costs, s, left, [&](int y, const std::uint16_t* sums) {
-        thread_local std::vector<std::uint16_t> scratch;
-        scratch.resize(ScratchElems(W, S));
-        internal::WinnerRowArgs a = WinnerArgs(maps, y, W, D, S, o, scratch.data());
-        a.row = sums;
-        k.winner_row(a);
+        thread_local WinnerScratch scratch;
+        scratch.Resize(W, S);
+        WinnersOfRow(maps, y, sums, W, D, S, o, k, scratch);
       }, nullptr, workspace);
       break;
     }
     case StereoMethod::kLocal:
       ParallelFor(0, bands, [&](std::int64_t b0, std::int64_t b1) {
-        std::vector<std::uint16_t> scratch(ScratchElems(W, S));
+        WinnerScratch scratch;
+        scratch.Resize(W, S);
         for (std::int64_t b = b0; b < b1; ++b) {
           const int y0 = static_cast<int>(b) * kRowBand, y1 = std::min(H, y0 + kRowBand);
           auto reader = costs->Rows(y0, y1, true);
-          for (int y = y0; y < y1; ++y) {
-            internal::WinnerRowArgs a = WinnerArgs(maps, y, W, D, S, o, scratch.data());
-            a.row = reader->Next();
-            k.winner_row(a);
-          }
+          for (int y = y0; y < y1; ++y) WinnersOfRow(maps, y, reader->Next(), W, D, S, o, k, scratch);
         }
       });
       break;
@@ -218,9 +241,11 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
             const std::size_t off = static_cast<std::size_t>(y) * W;
             RowDp(c, W, D, S, result.p1, result.p2, maps.left.data() + off, scratch);
             float* sub = maps.disparity.ptr<float>(y);
-            float* conf = maps.confidence.ptr<float>(y);
+            float* conf = o.confidence ? maps.confidence.ptr<float>(y) : nullptr;
+            float unused;
             for (int x = 0; x < W; ++x)
-              DpPixel(c + static_cast<std::size_t>(x) * S, D, maps.left[off + x], o.subpixel, sub + x, conf + x);
+              DpPixel(c + static_cast<std::size_t>(x) * S, D, maps.left[off + x], o.subpixel, sub + x,
+                      conf ? conf + x : &unused);
             if (o.lr_check) {
               RightCosts(c, W, D, S, cr.data());
               RowDp(cr.data(), W, D, S, result.p1, result.p2, maps.right.data() + off, scratch);
@@ -231,17 +256,17 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
       break;
   }
 
-  // Validity: uniqueness, then the cross-check.
+  // Validity: uniqueness, then the cross-check (SGM and local did both row
+  // by row; DP checks against its own right-image labels now).
   const std::size_t N = static_cast<std::size_t>(W) * H;
   std::vector<std::uint8_t>& valid = maps.unique;  // reused in place
-  if (o.method == StereoMethod::kDp || o.uniqueness == 0) std::fill(valid.begin(), valid.end(), 1);
   result.pixels = static_cast<long long>(N);
-  result.rejected_uniqueness = static_cast<long long>(std::count(valid.begin(), valid.end(), 0));
-  if (o.lr_check)
+  for (int y = 0; y < H; ++y) result.rejected_uniqueness += maps.unique_rejects[y], result.rejected_lr += maps.lr_rejects[y];
+  if (o.method == StereoMethod::kDp && o.lr_check)
     result.rejected_lr = LeftRightCheck(maps.left.data(), maps.right.data(), W, H, o.lr_max_diff,
                                         o.keep_out_of_frame, valid.data());
   float* disp = maps.disparity.ptr<float>(0);
-  float* conf = maps.confidence.ptr<float>(0);
+  float* conf = o.confidence ? maps.confidence.ptr<float>(0) : nullptr;
   if (o.median) MedianFilter3x3(disp, valid.data(), W, H);
   if (o.fill) FillInvalid(disp, valid.data(), W, H);
   // Final values; counts per band, summed in band order.
@@ -259,10 +284,13 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
             if (valid[i] != 1) {
               if (!valid[i]) disp[i] = 0;
               else ++c.valid, ++c.filled;
-              conf[i] = 0;
+              if (conf) conf[i] = 0;
             } else {
               ++c.valid;
-              if (maps.left[i] > x) conf[i] *= 0.5f, ++c.out_of_frame;  // no cross-check possible
+              if (maps.left[i] > x) {  // no cross-check possible
+                if (conf) conf[i] *= 0.5f;
+                ++c.out_of_frame;
+              }
             }
           }
         return c;

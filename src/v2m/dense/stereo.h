@@ -54,6 +54,9 @@ struct StereoOptions {
   bool keep_out_of_frame = true;
   // Fill invalid pixels with the background (FillInvalid) after the filters.
   bool fill = false;
+  // Compute StereoResult::confidence (one more scan of the labels per pixel
+  // and a W × H float map); false leaves it empty.
+  bool confidence = true;
 
   // Throws InvalidArgument naming the field; width = the image width.
   void Check(int width) const;
@@ -65,7 +68,7 @@ struct StereoResult {
   // the output format cannot tell the two apart.
   cv::Mat disparity;
   cv::Mat confidence;  // CV_32F in [0, 1]: 1 − best / second best cost (|j − j*| > 1), halved
-                       // out of frame; 0 = no value or filled
+                       // out of frame; 0 = no value or filled. Empty unless options.confidence.
   int p1 = 0, p2 = 0;    // the penalties used
   int max_cost = 0;      // the cost scale used (lowered when λ2 had to exceed it)
   Penalties auto_penalties;  // when chosen automatically
