@@ -170,6 +170,12 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
   args.reversed = !top_down;
   args.zero_slot = zero.data() + 16;
 
+  std::uint16_t p2_table[256];
+  for (int step = 0; step < 256; ++step) {
+    const int g = std::max(1, o_.p2_gradient);
+    p2_table[step] = static_cast<std::uint16_t>(std::max(o_.p1, o_.p2 * g / std::max(g, step)));
+  }
+
   auto reader = costs_.Rows(0, H, top_down);
   for (int r = 0; r < H; ++r) {
     const int y = top_down ? r : H - 1 - r;
@@ -191,20 +197,25 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
       path.prev = r >= ry ? arrays[first_array[p] + (r - ry) % n].data() + 16 : nullptr;
       path.p2 = nullptr;
       if (o_.p2_gradient > 0 && r >= ry) {
-        const int g = o_.p2_gradient;
+        // λ2' by the intensity step to the predecessor, through the table of
+        // the 256 possible steps (no division per pixel).
+        const int rx = dirs[p].rx;
         const int yp = top_down ? y - ry : y + ry;
         const std::uint8_t* row = guide_.ptr<std::uint8_t>(y);
         const std::uint8_t* prow = guide_.ptr<std::uint8_t>(yp);
         std::uint16_t* q = p2[p].data();
-        for (int i = 0; i < W; ++i) {
-          const int ip = i - dirs[p].rx;
-          if (ip < 0 || ip >= W) {
-            q[i] = static_cast<std::uint16_t>(o_.p2);
-            continue;
-          }
-          const int x = top_down ? i : W - 1 - i, xp = top_down ? ip : W - 1 - ip;
-          const int step = std::abs(static_cast<int>(row[x]) - static_cast<int>(prow[xp]));
-          q[i] = static_cast<std::uint16_t>(std::max(o_.p1, o_.p2 * g / std::max(g, step)));
+        // In image x: the predecessor is x − rx (top-down) or x + rx, and the
+        // local index i = x or W − 1 − x.
+        const int dx = top_down ? -rx : rx;
+        const int x0 = std::clamp(-dx, 0, W), x1 = std::clamp(W - dx, x0, W);
+        for (int x = 0; x < x0; ++x) q[top_down ? x : W - 1 - x] = static_cast<std::uint16_t>(o_.p2);
+        for (int x = x1; x < W; ++x) q[top_down ? x : W - 1 - x] = static_cast<std::uint16_t>(o_.p2);
+        const std::uint8_t* pr = prow + dx;
+        if (top_down) {
+          for (int x = x0; x < x1; ++x) q[x] = p2_table[row[x] > pr[x] ? row[x] - pr[x] : pr[x] - row[x]];
+        } else {
+          std::uint16_t* qr = q + (W - 1);
+          for (int x = x0; x < x1; ++x) qr[-x] = p2_table[row[x] > pr[x] ? row[x] - pr[x] : pr[x] - row[x]];
         }
         path.p2 = q;
       }
