@@ -29,6 +29,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -325,6 +326,24 @@ int main(int argc, char** argv) {
                     "%.2f%% density %.1f%%; bad2_all %.2f%%\n",
                     p.labels, 100 * ei.rates[1].bad_all, 100 * ei.rates[1].bad_valid, 100 * ei.density,
                     100 * es.rates[1].bad_all, 100 * es.rates[1].bad_valid, 100 * es.density, 100 * e.rates[2].bad_all);
+      if (g_verbose) {
+        // Signed error of the valid estimates: a bias shows as an off-centre histogram.
+        int hist[13] = {0};
+        double sum = 0;
+        long n = 0;
+        for (int y = 0; y < disparity.rows; ++y)
+          for (int x = 0; x < disparity.cols; ++x) {
+            const double t = p.truth.at<std::uint8_t>(y, x) / p.truth_scale;
+            const float d = disparity.at<float>(y, x);
+            if (!(t > 0) || std::isnan(d)) continue;
+            const double e = d - t;
+            sum += e, ++n;
+            ++hist[std::clamp(static_cast<int>(std::floor(e * 2)) + 6, 0, 12)];
+          }
+        std::printf("    signed error: mean %+.3f; per half pixel from -3 (permille):", n ? sum / n : 0.0);
+        for (int b = 0; b < 13; ++b) std::printf(" %ld", n ? 1000L * hist[b] / n : 0L);
+        std::printf("\n");
+      }
       if (!g_save.empty()) {
         cv::Mat vis;
         cv::Mat d = disparity.clone();

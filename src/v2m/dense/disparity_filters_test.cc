@@ -1,7 +1,13 @@
 #include "v2m/dense/disparity_filters.h"
 
+#include "v2m/dense/simd.h"
+
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstring>
+#include <random>
+#include <string>
 #include <vector>
 
 namespace v2m::dense {
@@ -70,6 +76,100 @@ TEST(FillInvalid, TakesTheFartherNeighbourAlongTheRow) {
   std::vector<std::uint8_t> none(W, 0);
   FillInvalid(empty.data(), none.data(), W, 1);
   EXPECT_EQ(none, std::vector<std::uint8_t>(W, 0));
+}
+
+// A random disparity map where most pixels are valid (so that the AVX2
+// kernel's full 8-pixel blocks occur) and some runs are not.
+void RandomMap(int W, int H, std::uint32_t seed, std::vector<float>* d, std::vector<std::uint8_t>* valid) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> value(0.f, 60.f);
+  d->resize(static_cast<std::size_t>(W) * H);
+  valid->resize(d->size());
+  for (std::size_t i = 0; i < d->size(); ++i) {
+    (*d)[i] = std::round(value(rng) * 4) / 4;  // quarter steps: ties occur
+    (*valid)[i] = rng() % 10 != 0;
+  }
+  for (int k = 0; k < 3; ++k) {  // a few invalid runs
+    const int y = static_cast<int>(rng() % H), x0 = static_cast<int>(rng() % W);
+    for (int x = x0; x < std::min(W, x0 + 7); ++x) (*valid)[static_cast<std::size_t>(y) * W + x] = 0;
+  }
+}
+
+class MedianKernel : public ::testing::TestWithParam<SimdLevel> {};
+
+// Against the definition: the (lower) median of the valid values of the 3×3
+// neighbourhood inside the image, for every valid pixel.
+TEST_P(MedianKernel, EqualsTheSortedNeighbourhood) {
+  if (GetParam() == SimdLevel::kAvx2 && DetectedSimdLevel() != SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2";
+  ScopedSimdLevel level(GetParam());
+  for (const auto& [W, H] : {std::pair{37, 23}, std::pair{10, 3}, std::pair{9, 1}, std::pair{64, 2}}) {
+    std::vector<float> d;
+    std::vector<std::uint8_t> valid;
+    RandomMap(W, H, static_cast<std::uint32_t>(W * 100 + H), &d, &valid);
+    std::vector<float> want = d;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        if (!valid[y * W + x]) continue;
+        std::vector<float> v;
+        for (int yy = std::max(0, y - 1); yy <= std::min(H - 1, y + 1); ++yy)
+          for (int xx = std::max(0, x - 1); xx <= std::min(W - 1, x + 1); ++xx)
+            if (valid[yy * W + xx]) v.push_back(d[yy * W + xx]);
+        std::sort(v.begin(), v.end());
+        want[y * W + x] = v[(v.size() - 1) / 2];
+      }
+    MedianFilter3x3(d.data(), valid.data(), W, H);
+    EXPECT_EQ(d, want) << W << "x" << H;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Simd, MedianKernel, ::testing::Values(SimdLevel::kScalar, SimdLevel::kAvx2),
+                         [](const auto& info) { return std::string(SimdLevelName(info.param)); });
+
+TEST(FillInvalid, FillsOnlyInvalidPixelsWithTheFartherRowNeighbour) {
+  const int W = 31, H = 9;
+  std::vector<float> d;
+  std::vector<std::uint8_t> valid;
+  RandomMap(W, H, 5, &d, &valid);
+  for (int x = 0; x < W; ++x) valid[4 * W + x] = 0;  // a row without any valid pixel
+  const std::vector<float> before = d;
+  const std::vector<std::uint8_t> was = valid;
+  FillInvalid(d.data(), valid.data(), W, H);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const int i = y * W + x;
+      if (was[i]) {  // valid pixels are untouched
+        EXPECT_EQ(valid[i], 1);
+        EXPECT_EQ(d[i], before[i]);
+        continue;
+      }
+      float left = -1, right = -1;
+      for (int u = x - 1; u >= 0 && left < 0; --u)
+        if (was[y * W + u]) left = before[y * W + u];
+      for (int u = x + 1; u < W && right < 0; ++u)
+        if (was[y * W + u]) right = before[y * W + u];
+      if (left < 0 && right < 0) {
+        EXPECT_EQ(valid[i], 0) << x << "," << y;
+        continue;
+      }
+      EXPECT_EQ(valid[i], 2);
+      EXPECT_EQ(d[i], left < 0 ? right : right < 0 ? left : std::min(left, right)) << x << "," << y;
+    }
+}
+
+TEST(LeftRightCheck, RowByRowEqualsTheWholeImage) {
+  const int W = 40, H = 6;
+  std::mt19937 rng(3);
+  std::vector<std::int16_t> left(W * H), right(W * H);
+  for (auto& v : left) v = static_cast<std::int16_t>(rng() % 8);
+  for (auto& v : right) v = static_cast<std::int16_t>(rng() % 8);
+  std::vector<std::uint8_t> whole(W * H, 1), rows(W * H, 1);
+  const long long n = LeftRightCheck(left.data(), right.data(), W, H, 1, false, whole.data());
+  long long m = 0;
+  for (int y = 0; y < H; ++y)
+    m += LeftRightCheckRow(left.data() + y * W, right.data() + y * W, W, 1, false, rows.data() + y * W);
+  EXPECT_EQ(n, m);
+  EXPECT_EQ(whole, rows);
+  EXPECT_GT(n, 0);
 }
 
 }  // namespace

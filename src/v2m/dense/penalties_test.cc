@@ -3,10 +3,15 @@
 #include "v2m/dense/penalties.h"
 
 #include "v2m/core/error.h"
+#include "v2m/dense/kernels.h"
+#include "v2m/dense/simd.h"
 
 #include <gtest/gtest.h>
 
 #include <cstdlib>
+#include <random>
+#include <string>
+#include <vector>
 
 namespace v2m::dense {
 namespace {
@@ -25,6 +30,40 @@ CostVolume V(int W, int H, int k_even, int k_odd, int edge_row = -1) {
     }
   return v;
 }
+
+class CostStatsKernel : public ::testing::TestWithParam<SimdLevel> {};
+
+// First smallest label and sum over the labels, against a plain loop, on
+// random rows with many ties and padding lanes of kMaxCost.
+TEST_P(CostStatsKernel, FirstMinimumAndSum) {
+  if (GetParam() == SimdLevel::kAvx2 && DetectedSimdLevel() != SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2";
+  ScopedSimdLevel level(GetParam());
+  std::mt19937 rng(11);
+  for (int D : {3, 16, 21, 64, 224, 300}) {
+    const int W = 9, S = PaddedLabels(D);
+    std::vector<std::uint16_t> row(static_cast<std::size_t>(W) * S);
+    for (int x = 0; x < W; ++x)
+      for (int j = 0; j < S; ++j) row[x * S + j] = j < D ? static_cast<std::uint16_t>(rng() % 40 * 50) : kMaxCost;
+    std::vector<std::int16_t> best(W, -1);
+    std::vector<std::uint32_t> total(W, 0);
+    internal::ActiveKernels().cost_stats_row(row.data(), 2, W, D, S, best.data(), total.data());
+    for (int x = 2; x < W; ++x) {
+      const std::uint16_t* c = row.data() + x * S;
+      int j = 0;
+      std::uint32_t t = 0;
+      for (int i = 0; i < D; ++i) {
+        t += c[i];
+        if (c[i] < c[j]) j = i;
+      }
+      EXPECT_EQ(best[x], j) << "D " << D << " x " << x;
+      EXPECT_EQ(total[x], t) << "D " << D << " x " << x;
+    }
+    EXPECT_EQ(best[0], -1);  // pixels before x0 untouched
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Simd, CostStatsKernel, ::testing::Values(SimdLevel::kScalar, SimdLevel::kAvx2),
+                         [](const auto& info) { return std::string(SimdLevelName(info.param)); });
 
 TEST(AutoPenalties, ClosedFormStatistics) {
   const CostVolume v = V(24, 8, 10, 10);

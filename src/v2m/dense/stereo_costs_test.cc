@@ -143,7 +143,11 @@ TEST_P(RectifiedCosts, EqualBruteForceDefinitions) {
   };
   std::uint32_t seed = 10;
   for (const CostCase& k : cases)
-    for (const auto& [W, H, D] : {std::tuple{37, 23, 13}, std::tuple{41, 12, 32}, std::tuple{20, 9, 19}}) {
+    for (const auto& [W, H, D] : {std::tuple{37, 23, 13}, std::tuple{41, 12, 32}, std::tuple{20, 9, 19},
+                                  // label strides of 2½ vectors and of more than one 256-label chunk
+                                  std::tuple{90, 9, 70}, std::tuple{301, 9, 300}}) {
+      // The wide strides test the Hamming kernel: census without box sums.
+      if (D > 32 && (k.type != CostType::kCensus || k.window != 1)) continue;
       StereoCostOptions o;
       o.type = k.type, o.window = k.window, o.truncation = k.trunc > 0 ? k.trunc : 40;
       if (k.cw > 0) o.census_width = k.cw, o.census_height = k.ch;

@@ -206,6 +206,7 @@ TEST(MatchRectified, SameResultForAnyThreadCountAndInstructionSet) {
       if (method != StereoMethod::kSgm && paths == 16) continue;
       StereoOptions o;
       o.max_disparity = p.max_disparity, o.method = method, o.paths = paths, o.uniqueness = 5;
+      o.p2_gradient = paths == 16 ? 24 : 0, o.fill = paths == 16;
       SetThreadCount(1);
       const StereoResult one = MatchRectified(p.left, p.right, o);
       SetThreadCount(2);
@@ -223,6 +224,29 @@ TEST(MatchRectified, SameResultForAnyThreadCountAndInstructionSet) {
       EXPECT_TRUE(SameBits(one.confidence, scalar.confidence));
       EXPECT_EQ(one.p1, two.p1);
       EXPECT_EQ(one.p2, scalar.p2);
+    }
+}
+
+// The confidence map is optional; leaving it out changes nothing else.
+TEST(MatchRectified, WithoutConfidenceTheDisparitiesAreTheSame) {
+  SyntheticPairOptions po;
+  po.width = 160, po.height = 90, po.noise_sigma = 2;
+  const SyntheticPair p = MakeSyntheticPair(po);
+  for (StereoMethod method : {StereoMethod::kSgm, StereoMethod::kDp, StereoMethod::kLocal})
+    for (int uniqueness : {0, 10}) {
+      StereoOptions o;
+      o.max_disparity = p.max_disparity, o.method = method, o.uniqueness = uniqueness, o.fill = uniqueness > 0;
+      const StereoResult with = MatchRectified(p.left, p.right, o);
+      o.confidence = false;
+      const StereoResult without = MatchRectified(p.left, p.right, o);
+      SCOPED_TRACE(::testing::Message() << StereoMethodName(method) << " uniqueness " << uniqueness);
+      EXPECT_TRUE(SameBits(with.disparity, without.disparity));
+      EXPECT_TRUE(without.confidence.empty());
+      EXPECT_FALSE(with.confidence.empty());
+      EXPECT_EQ(with.rejected_lr, without.rejected_lr);
+      EXPECT_EQ(with.rejected_uniqueness, without.rejected_uniqueness);
+      EXPECT_EQ(with.valid, without.valid);
+      if (method != StereoMethod::kDp && uniqueness > 0) EXPECT_GT(with.rejected_uniqueness, 0);
     }
 }
 
