@@ -38,6 +38,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -121,9 +122,9 @@ cv::Mat RunOpenCv(const Pair& p, int mode) {
   return out;
 }
 
-cv::Mat RunOurs(const Pair& p, v2m::dense::StereoOptions o) {
+cv::Mat RunOurs(const Pair& p, v2m::dense::StereoOptions o, v2m::dense::SgmWorkspace* workspace = nullptr) {
   o.max_disparity = p.labels;
-  const v2m::dense::StereoResult r = v2m::dense::MatchRectified(p.left, p.right, o);
+  const v2m::dense::StereoResult r = v2m::dense::MatchRectified(p.left, p.right, o, workspace);
   g_p1 = r.p1, g_p2 = r.p2, g_maxcost = r.max_cost, g_c1 = r.auto_penalties.c1_quantile, g_c2 = r.auto_penalties.c2_quantile;
   return v2m::eval::DisparityToFloat(r.disparity, 1, true);
 }
@@ -148,6 +149,9 @@ void SetOption(const std::string& kv) {
   else if (k == "stat") o.auto_penalty.statistic = v == "c2" ? v2m::dense::AutoPenaltyOptions::Statistic::kC2
                                                               : v2m::dense::AutoPenaltyOptions::Statistic::kC1;
   else if (k == "uniqueness") o.uniqueness = i;
+  else if (k == "sample_rows") o.auto_penalty.sample_rows = i;
+  else if (k == "sample_period") o.auto_penalty.sample_period = i;
+  else if (k == "fill") o.fill = i != 0;
   else if (k == "median") o.median = i != 0;
   else if (k == "subpixel") o.subpixel = i != 0;
   else if (k == "lr") o.lr_check = i != 0;
@@ -171,6 +175,14 @@ std::vector<Method> Methods() {
     v2m::dense::StereoOptions o = g_base;
     o.fill = true;
     m.push_back({"ours-sgm8-fill", [o](const Pair& p) { return RunOurs(p, o); }});
+  }
+  {
+    // The same as ours-sgm8, but every run reuses one SgmWorkspace (as a
+    // caller matching a video or a stream of pairs of one size would): no
+    // fresh volume, so no page faults and no kernel zeroing of its pages.
+    v2m::dense::StereoOptions o = g_base;
+    auto workspace = std::make_shared<v2m::dense::SgmWorkspace>();
+    m.push_back({"ours-sgm8-ws", [o, workspace](const Pair& p) { return RunOurs(p, o, workspace.get()); }});
   }
   for (StereoMethod method : {StereoMethod::kDp, StereoMethod::kLocal}) {
     v2m::dense::StereoOptions o = g_base;

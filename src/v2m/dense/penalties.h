@@ -41,7 +41,7 @@ struct AutoPenaltyOptions {
   double factor = 1;
   double ratio = 4;
   int sample_rows = 8;
-  int sample_period = 32;
+  int sample_period = 64;
 
   void Check() const;
 };
