@@ -29,6 +29,7 @@ struct SgmPath {
   const std::uint16_t* prev = nullptr;  // slots of row `row − ry` (nullptr: no predecessor row)
   std::uint16_t* cur = nullptr;         // slots of the current row (may equal prev when ry = 0)
   const std::uint16_t* p2 = nullptr;    // per-pixel λ2 by local i, or nullptr: the constant p2
+  bool ring = false;                    // ry = 0: two slots, pixel i in slot i mod 2
 };
 
 struct SgmRowArgs {

@@ -317,27 +317,31 @@ void SgmRowT(const SgmRowArgs& a) {
 #pragma GCC unroll 8
     for (int p = 0; p < P; ++p) {
       const SgmPath& path = a.paths[p];
-      const int j = i - path.rx;
-      pp.pred[p] = (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j) * SS : a.zero_slot;
-      pp.cur[p] = path.cur + static_cast<std::size_t>(i) * SS;
+      const int j = i - path.rx, mask = path.ring ? 1 : -1;
+      pp.pred[p] =
+          (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j & mask) * SS : a.zero_slot;
+      pp.cur[p] = path.cur + static_cast<std::size_t>(i & mask) * SS;
     }
     SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
   };
   const int lo = std::min(2, W), hi = std::max(lo, W - 2);
   for (int i = 0; i < lo; ++i) general(i);
+  // Slot k of a path is at base + (k & mask)·step (ring paths: mask 1).
   const std::uint16_t* base[P];
   std::size_t step[P];
+  int mask[P];
 #pragma GCC unroll 8
   for (int p = 0; p < P; ++p) {
     const SgmPath& path = a.paths[p];
     step[p] = path.prev ? SS : 0;
-    base[p] = path.prev ? path.prev - static_cast<std::ptrdiff_t>(path.rx) * static_cast<std::ptrdiff_t>(SS) : a.zero_slot;
+    base[p] = path.prev ? path.prev : a.zero_slot;
+    mask[p] = path.ring ? 1 : -1;
   }
   for (int i = lo; i < hi; ++i) {
 #pragma GCC unroll 8
     for (int p = 0; p < P; ++p) {
-      pp.pred[p] = base[p] + static_cast<std::size_t>(i) * step[p];
-      pp.cur[p] = a.paths[p].cur + static_cast<std::size_t>(i) * SS;
+      pp.pred[p] = base[p] + static_cast<std::size_t>((i - a.paths[p].rx) & mask[p]) * step[p];
+      pp.cur[p] = a.paths[p].cur + static_cast<std::size_t>(i & mask[p]) * SS;
     }
     SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
   }

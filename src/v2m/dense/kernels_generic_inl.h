@@ -138,11 +138,12 @@ inline void GenericSgmRow(const SgmRowArgs& a) {
     for (int p = 0; p < P; ++p) {
       const SgmPath& path = a.paths[p];
       const int j = i - path.rx;
-      pred[p] = (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j) * SS : a.zero_slot;
+      const int mask = path.ring ? 1 : -1;
+      pred[p] = (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j & mask) * SS : a.zero_slot;
       mprev[p] = pred[p][S + 1];
       const std::uint16_t p2 = path.p2 ? path.p2[i] : a.p2;
       mp2[p] = static_cast<std::uint16_t>(mprev[p] + p2);
-      cur[p] = path.cur + static_cast<std::size_t>(i) * SS;
+      cur[p] = path.cur + static_cast<std::size_t>(i & mask) * SS;
       minv[p] = 0xFFFF;
     }
     for (std::size_t d = 0; d < S; ++d) {

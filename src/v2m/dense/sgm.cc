@@ -36,13 +36,19 @@ constexpr Direction kForward16[8] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {2, 1}, {-
 
 std::size_t SlotStride(int stride) { return static_cast<std::size_t>(stride) + 16; }
 std::size_t SlotArrayElems(int width, int stride) { return 16 + static_cast<std::size_t>(width) * SlotStride(stride); }
+// A path along the row (ry = 0) only ever reads the previous pixel: two slots
+// used in turn instead of a row of them (less memory and no dirty row of
+// path costs evicted from the caches per row).
+std::size_t PathArrayElems(const Direction& d, int width, int stride) {
+  return d.ry == 0 ? SlotArrayElems(std::min(width, 2), stride) : SlotArrayElems(width, stride);
+}
 
 std::size_t SweepBytes(int width, int labels, const SgmOptions& o) {
   const int S = PaddedLabels(labels);
   const Direction* dirs = o.paths == 16 ? kForward16 : kForward8;
-  std::size_t arrays = 0;
-  for (int p = 0; p < o.paths / 2; ++p) arrays += static_cast<std::size_t>(dirs[p].ry + 1);
-  std::size_t bytes = arrays * SlotArrayElems(width, S) * 2;
+  std::size_t bytes = 0;
+  for (int p = 0; p < o.paths / 2; ++p)
+    bytes += static_cast<std::size_t>(dirs[p].ry + 1) * PathArrayElems(dirs[p], width, S) * 2;
   bytes += static_cast<std::size_t>(width) * S * 2;  // final row
   bytes += (static_cast<std::size_t>(S) + 48) * 2;   // zero slot
   if (o.p2_gradient > 0) bytes += static_cast<std::size_t>(o.paths / 2) * width * 2;
@@ -139,16 +145,19 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
   const internal::Kernels& k = internal::ActiveKernels();
   const int np = o_.paths / 2;
   const Direction* dirs = o_.paths == 16 ? kForward16 : kForward8;
-  const std::size_t SS = SlotStride(S), elems = SlotArrayElems(W, S);
+  const std::size_t SS = SlotStride(S);
 
   // Path buffers: ry + 1 slot arrays per path, guards 0xFFFF (kept when the
   // workspace already holds arrays of this size: only the guards are read
   // before being written).
-  std::size_t narrays = 0;
-  for (int p = 0; p < np; ++p) narrays += static_cast<std::size_t>(dirs[p].ry + 1);
-  if (b.arrays.size() != narrays || b.arrays[0].size() != elems) {
+  std::vector<std::size_t> elems;
+  for (int p = 0; p < np; ++p)
+    for (int k = 0; k <= dirs[p].ry; ++k) elems.push_back(PathArrayElems(dirs[p], W, S));
+  bool same = b.arrays.size() == elems.size();
+  for (std::size_t a = 0; same && a < elems.size(); ++a) same = b.arrays[a].size() == elems[a];
+  if (!same) {
     b.arrays.clear();
-    for (std::size_t a = 0; a < narrays; ++a) b.arrays.emplace_back(elems);
+    for (std::size_t e : elems) b.arrays.emplace_back(e);
   }
   for (auto& a : b.arrays) a.Fill(0xFFFF);
   std::vector<int> first_array(np);
@@ -193,6 +202,7 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
       const int ry = dirs[p].ry, n = ry + 1;
       internal::SgmPath& path = args.paths[p];
       path.rx = dirs[p].rx, path.ry = ry;
+      path.ring = ry == 0;
       path.cur = arrays[first_array[p] + r % n].data() + 16;
       path.prev = r >= ry ? arrays[first_array[p] + (r - ry) % n].data() + 16 : nullptr;
       path.p2 = nullptr;
