@@ -16,7 +16,10 @@
 // P2 = 32·25, disp12MaxDiff 0, preFilterCap 0, uniquenessRatio 5), grey
 // input, cv::setNumThreads(threads). Ours: dense::MatchRectified with the
 // defaults of `video2mesh stereo` (census 9×7 + 3×3, automatic λ, sub-pixel,
-// median, LR check) and 8 or 16 paths, v2m::SetThreadCount(threads).
+// median, LR check, no confidence map) and 8 or 16 paths,
+// v2m::SetThreadCount(threads); ours-sgm8-ws reuses one SgmWorkspace over its
+// runs (no fresh volume per call). --verbose adds λ, the split into the left
+// strip x < D and the rest, and a histogram of the signed error.
 #include "v2m/core/parallel.h"
 #include "v2m/dense/simd.h"
 #include "v2m/dense/stereo.h"
