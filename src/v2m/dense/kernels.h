@@ -99,7 +99,8 @@ struct Kernels {
                                int stride, int radius, std::uint16_t a, std::uint16_t b, std::uint16_t* scratch,
                                std::uint16_t* out);
   // The census transform of row y as nibble planes (CensusRowPlanes in stereo_costs.h).
-  // rows: the 8-bit image rows clamp(y − h/2) … clamp(y + h/2); ext: scratch of W + cw.
+  // rows: the 8-bit image rows clamp(y − h/2) … clamp(y + h/2); ext: scratch of
+  // CensusExtBytes(W, cw, ch).
   void (*census_planes)(const std::uint8_t* const* rows, int width, int cw, int ch, std::uint8_t* planes,
                         std::uint8_t* ext);
   // out[i] = m[i]·a + ((m[i]·b) >> 16), i < n.
@@ -115,6 +116,10 @@ struct Kernels {
   void (*cost_stats_row)(const std::uint16_t* row, int x0, int width, int labels, int stride, std::int16_t* best_j,
                          std::uint32_t* total);
 };
+
+inline std::size_t CensusExtBytes(int width, int cw, int ch) {
+  return static_cast<std::size_t>(ch) * (static_cast<std::size_t>(width) + cw + 32);
+}
 
 const Kernels& ScalarKernels();
 // Only valid when the CPU supports AVX2.

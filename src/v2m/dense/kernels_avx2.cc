@@ -433,6 +433,51 @@ void WinnerRow(const WinnerRowArgs& a) {
   }
 }
 
+// ------------------------------------------------------------------ census planes
+
+// GenericCensusPlanes on 32 pixels at a time: the window rows extended by
+// replicated borders (and 32 bytes of slack) once, then per block and plane
+// the up to 4 comparisons "neighbour darker than the centre" of its bits,
+// n < c ⟺ max(n, c) ≠ n.
+void CensusPlanes(const std::uint8_t* const* rows, int width, int cw, int ch, std::uint8_t* planes,
+                  std::uint8_t* ext) {
+  const int hx = cw / 2, hy = ch / 2, W = width;
+  const int nbits = cw * ch - 1, nplanes = (nbits + 3) / 4;
+  const std::size_t len = static_cast<std::size_t>(W) + cw + 32;
+  for (int v = 0; v < ch; ++v) {
+    std::uint8_t* e = ext + static_cast<std::size_t>(v) * len;
+    const std::uint8_t* row = rows[v];
+    std::memset(e, row[0], static_cast<std::size_t>(hx));
+    std::memcpy(e + hx, row, static_cast<std::size_t>(W));
+    std::memset(e + hx + W, row[W - 1], len - hx - W);
+  }
+  // Where the neighbour of each bit (raster order without the centre) starts.
+  const std::uint8_t* neighbour[64];
+  for (int v = 0, k = 0; v < ch; ++v)
+    for (int u = -hx; u <= hx; ++u)
+      if (u != 0 || v != hy) neighbour[k++] = ext + static_cast<std::size_t>(v) * len + hx + u;
+  const __m256i bit[4] = {_mm256_set1_epi8(1), _mm256_set1_epi8(2), _mm256_set1_epi8(4), _mm256_set1_epi8(8)};
+  alignas(32) std::uint8_t tail[32];
+  for (int x = 0; x < W; x += 32) {
+    const __m256i c = LoadU(ext + static_cast<std::size_t>(hy) * len + hx + x);
+    for (int p = 0; p < nplanes; ++p) {
+      __m256i acc = _mm256_setzero_si256();
+      for (int k = 4 * p; k < std::min(nbits, 4 * p + 4); ++k) {
+        const __m256i n = LoadU(neighbour[k] + x);
+        const __m256i ge = _mm256_cmpeq_epi8(_mm256_max_epu8(n, c), n);
+        acc = _mm256_or_si256(acc, _mm256_andnot_si256(ge, bit[k - 4 * p]));
+      }
+      std::uint8_t* out = planes + static_cast<std::size_t>(p) * W + x;
+      if (x + 32 <= W) {
+        StoreU(out, acc);
+      } else {
+        Store(tail, acc);
+        std::memcpy(out, tail, static_cast<std::size_t>(W - x));
+      }
+    }
+  }
+}
+
 // ------------------------------------------------------------------ median
 
 // The 19-exchange network of GenericMedian9 on 8 pixels at once.
@@ -518,7 +563,7 @@ void CostStatsRow(const std::uint16_t* row, int x0, int width, int labels, int s
 
 const Kernels& Avx2Kernels() {
   static const Kernels table{SimdLevel::kAvx2,   SadRow,               CensusRow, Accumulate,
-                             BoxScaleRow,        UpdateBoxScaleRow,    GenericCensusPlanes,
+                             BoxScaleRow,        UpdateBoxScaleRow,    CensusPlanes,
                              ScaleRow,           GenericFinishCostRow, SgmRow,    WinnerRow,
                              MedianRow,          CostStatsRow};
   return table;

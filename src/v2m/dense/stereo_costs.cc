@@ -71,7 +71,7 @@ void CensusRowPlanes(const cv::Mat& image, int y, int cw, int ch, std::uint8_t* 
   const int W = image.cols, H = image.rows;
   std::vector<const std::uint8_t*> rows(static_cast<std::size_t>(ch));
   for (int v = 0; v < ch; ++v) rows[v] = image.ptr<std::uint8_t>(std::clamp(y + v - ch / 2, 0, H - 1));
-  std::vector<std::uint8_t> ext(static_cast<std::size_t>(W + cw));
+  std::vector<std::uint8_t> ext(internal::CensusExtBytes(W, cw, ch));
   internal::ActiveKernels().census_planes(rows.data(), W, cw, ch, planes, ext.data());
 }
 
@@ -179,7 +179,7 @@ RectifiedReader::RectifiedReader(const RectifiedCostSource& s, int y0, int y1, b
     planes_rev_.resize(static_cast<std::size_t>(s.planes_) * ext);
     if (k_.level == SimdLevel::kScalar) desc_l_.resize(W), desc_rev_.resize(ext);
     census_rows_.resize(static_cast<std::size_t>(s.o_.census_height));
-    census_ext_.resize(static_cast<std::size_t>(W + s.o_.census_width));
+    census_ext_.resize(internal::CensusExtBytes(W, s.o_.census_width, s.o_.census_height));
   }
 }
 
