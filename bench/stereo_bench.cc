@@ -4,7 +4,7 @@
 //   build/bench/v2m_bench_stereo --repeat 9 --pairs cones --json out.jsonl
 //
 // For every pair and method: median wall time of the timed runs (after one
-// warm-up), throughput W·H·D / time in million disparity evaluations per
+// warm-up; the runs of the methods are interleaved, round by round), throughput W·H·D / time in million disparity evaluations per
 // second (MDE/s), the ratio to OpenCV's MODE_HH and MODE_SGBM_3WAY, quality
 // against the ground truth (eval::EvaluateDisparity: bad > 1 px over all
 // pixels with ground truth, missing output counted as bad; over the valid
@@ -317,11 +317,22 @@ int main(int argc, char** argv) {
     std::printf("  %-16s %9s %9s %8s %8s %9s %9s %8s %9s %7s\n", "method", "time_ms", "MDE/s", "vs_HH", "vs_3WAY",
                 "bad1_all", "bad1_val", "density", "peak_MB", "x_vol");
     std::map<std::string, double> times;
-    for (const Method& m : Methods()) {
-      if (!only.empty() && ("," + only + ",").find("," + m.name + ",") == std::string::npos) continue;
-      cv::Mat disparity = m.run(p);  // warm-up
-      std::vector<double> t;
-      for (int r = 0; r < repeat; ++r) t.push_back(Seconds([&] { disparity = m.run(p); }));
+    // Warm-up of every selected method, then the timed runs interleaved
+    // (round r runs each method once), so that a burst of load from other
+    // processes hits all methods alike and the same-run ratios stay fair.
+    std::vector<Method> selected;
+    for (const Method& m : Methods())
+      if (only.empty() || ("," + only + ",").find("," + m.name + ",") != std::string::npos) selected.push_back(m);
+    std::vector<cv::Mat> outputs;
+    for (const Method& m : selected) outputs.push_back(m.run(p));
+    std::vector<std::vector<double>> runs(selected.size());
+    for (int r = 0; r < repeat; ++r)
+      for (std::size_t k = 0; k < selected.size(); ++k)
+        runs[k].push_back(Seconds([&] { outputs[k] = selected[k].run(p); }));
+    for (std::size_t k = 0; k < selected.size(); ++k) {
+      const Method& m = selected[k];
+      cv::Mat disparity = outputs[k];
+      const std::vector<double>& t = runs[k];
       const double sec = Median(t);
       times[m.name] = sec;
       v2m::eval::DisparityEvalOptions eo;
@@ -334,8 +345,10 @@ int main(int argc, char** argv) {
       interior.colRange(std::min(p.labels, p.truth.cols), p.truth.cols).setTo(1);
       const auto ei = v2m::eval::EvaluateDisparity(disparity, p.truth, eo, interior);
       const auto es = v2m::eval::EvaluateDisparity(disparity, p.truth, eo, 1 - interior);
-      if (g_verbose && m.name.rfind("ours", 0) == 0)
+      if (g_verbose && m.name.rfind("ours", 0) == 0) {
+        m.run(p);  // once more: the λ globals belong to the method that ran last
         std::printf("    λ1 %d λ2 %d max cost %d (C1^q %.0f, C2^q %.0f)\n", g_p1, g_p2, g_maxcost, g_c1, g_c2);
+      }
       if (g_verbose)
         std::printf("    interior x >= %d: bad1_all %.2f%% bad1_valid %.2f%% density %.1f%%; strip: bad1_all %.2f%% bad1_valid "
                     "%.2f%% density %.1f%%; bad2_all %.2f%%\n",
