@@ -86,6 +86,7 @@ V2M_INLINE void CensusChunk(const std::uint8_t* left_planes, int width, const st
   __m256i acc[NB];
 #pragma GCC unroll 8
   for (int b = 0; b < NB; ++b) acc[b] = _mm256_setzero_si256();
+#pragma GCC unroll 4
   for (int p = 0; p < planes; ++p) {
     const __m256i key = _mm256_set1_epi8(static_cast<char>(left_planes[static_cast<std::size_t>(p) * width]));
     const std::uint8_t* rp = r + static_cast<std::size_t>(p) * plane_len;
