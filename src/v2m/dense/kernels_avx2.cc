@@ -491,6 +491,36 @@ V2M_INLINE bool NoZeroByte(std::uint64_t v) {
   return ((v - 0x0101010101010101ull) & ~v & 0x8080808080808080ull) == 0;
 }
 
+// 8 pixels x … x + 7 (all 3 rows, 1 ≤ x, x + 9 ≤ W) when some neighbours
+// are invalid: invalid values become +∞, a full 9-sorter (25 exchanges) puts
+// the n valid ones first, and each lane takes its element (n − 1) / 2 — the
+// lower median GenericLowerMedian returns. Invalid centres keep their value.
+void MedianBlockMasked(const MedianRowArgs& a, int x) {
+  const __m256 inf = _mm256_set1_ps(__builtin_inff());
+  const __m256i zero = _mm256_setzero_si256();
+  __m256 p[9];
+  __m256i count = zero;  // − number of valid values per lane
+  for (int k = 0; k < 3; ++k)
+    for (int u = 0; u < 3; ++u) {
+      const __m128i bytes = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(a.valid[k] + x - 1 + u));
+      const __m256i valid = _mm256_cmpgt_epi32(_mm256_cvtepu8_epi32(bytes), zero);
+      count = _mm256_add_epi32(count, valid);
+      p[3 * k + u] = _mm256_blendv_ps(inf, _mm256_loadu_ps(a.src[k] + x - 1 + u), _mm256_castsi256_ps(valid));
+    }
+  static constexpr int kNet[25][2] = {{0, 1}, {3, 4}, {6, 7}, {1, 2}, {4, 5}, {7, 8}, {0, 1}, {3, 4}, {6, 7},
+                                      {0, 3}, {3, 6}, {0, 3}, {1, 4}, {4, 7}, {1, 4}, {2, 5}, {5, 8}, {2, 5},
+                                      {1, 3}, {5, 7}, {2, 6}, {4, 6}, {2, 4}, {2, 3}, {5, 6}};
+#pragma GCC unroll 25
+  for (const auto& e : kNet) Sort2(p[e[0]], p[e[1]]);
+  const __m256i index = _mm256_srai_epi32(_mm256_sub_epi32(_mm256_sub_epi32(zero, count), _mm256_set1_epi32(1)), 1);
+  __m256 m = p[0];
+  for (int i = 1; i <= 4; ++i)
+    m = _mm256_blendv_ps(m, p[i], _mm256_castsi256_ps(_mm256_cmpeq_epi32(index, _mm256_set1_epi32(i))));
+  const __m128i centre_bytes = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(a.valid_centre + x));
+  const __m256i centre = _mm256_cmpgt_epi32(_mm256_cvtepu8_epi32(centre_bytes), zero);
+  _mm256_storeu_ps(a.out + x, _mm256_blendv_ps(_mm256_loadu_ps(a.out + x), m, _mm256_castsi256_ps(centre)));
+}
+
 void MedianRow(const MedianRowArgs& a) {
   const int W = a.width;
   int x = 0;
@@ -506,8 +536,7 @@ void MedianRow(const MedianRowArgs& a) {
         all = all && NoZeroByte(lo) && NoZeroByte(hi);
       }
       if (!all) {
-        for (int i = x; i < x + 8; ++i)
-          if (a.valid_centre[i]) GenericMedianPixel(a, i);
+        MedianBlockMasked(a, x);
         continue;
       }
       __m256 p[9];
