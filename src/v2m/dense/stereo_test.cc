@@ -246,7 +246,9 @@ TEST(MatchRectified, WithoutConfidenceTheDisparitiesAreTheSame) {
       EXPECT_EQ(with.rejected_lr, without.rejected_lr);
       EXPECT_EQ(with.rejected_uniqueness, without.rejected_uniqueness);
       EXPECT_EQ(with.valid, without.valid);
-      if (method != StereoMethod::kDp && uniqueness > 0) EXPECT_GT(with.rejected_uniqueness, 0);
+      if (method != StereoMethod::kDp && uniqueness > 0) {
+        EXPECT_GT(with.rejected_uniqueness, 0);
+      }
     }
 }
 
