@@ -389,17 +389,22 @@ void WinnerRow(const WinnerRowArgs& a) {
     __m256i mv = ones;
     std::uint16_t* r = rmin + (W - 1 - x);
     std::int16_t* g = rarg + (W - 1 - x);
-    for (int k = 0; k < nb; ++k) {
-      __m256i w = LoadU(v + 16 * k);
-      if (k == nb - 1) w = _mm256_or_si256(w, pad);
+    // Block k's values (the last one with its padding lanes raised), then
+    // the right image's minima of the same lanes.
+    auto block = [&](int k, __m256i w) {
       mv = _mm256_min_epu16(mv, w);
-      if (right) {
-        const __m256i old = LoadU(r + 16 * k);
-        const __m256i nm = _mm256_min_epu16(old, w);
-        const __m256i keep = _mm256_cmpeq_epi16(nm, old);  // no strict improvement: keep the earlier label
-        StoreU(r + 16 * k, nm);
-        StoreU(g + 16 * k, _mm256_blendv_epi8(Load(idx_lanes + 16 * k), LoadU(g + 16 * k), keep));
-      }
+      const __m256i old = LoadU(r + 16 * k);
+      const __m256i nm = _mm256_min_epu16(old, w);
+      const __m256i keep = _mm256_cmpeq_epi16(nm, old);  // no strict improvement: keep the earlier label
+      StoreU(r + 16 * k, nm);
+      StoreU(g + 16 * k, _mm256_blendv_epi8(Load(idx_lanes + 16 * k), LoadU(g + 16 * k), keep));
+    };
+    if (right) {
+      for (int k = 0; k < nb - 1; ++k) block(k, LoadU(v + 16 * k));
+      block(nb - 1, _mm256_or_si256(LoadU(v + 16 * (nb - 1)), pad));
+    } else {
+      for (int k = 0; k < nb - 1; ++k) mv = _mm256_min_epu16(mv, LoadU(v + 16 * k));
+      mv = _mm256_min_epu16(mv, _mm256_or_si256(LoadU(v + 16 * (nb - 1)), pad));
     }
     const std::uint16_t best = HMin16(mv);
     const __m256i bv = _mm256_set1_epi16(static_cast<short>(best));
