@@ -4,7 +4,7 @@
 //   build/bench/v2m_bench_stereo --repeat 9 --pairs cones --json out.jsonl
 //
 // For every pair and method: median wall time of the timed runs (after one
-// warm-up), throughput W·H·D / time in million disparity evaluations per
+// warm-up; the runs of the methods are interleaved, round by round), throughput W·H·D / time in million disparity evaluations per
 // second (MDE/s), the ratio to OpenCV's MODE_HH and MODE_SGBM_3WAY, quality
 // against the ground truth (eval::EvaluateDisparity: bad > 1 px over all
 // pixels with ground truth, missing output counted as bad; over the valid
@@ -16,7 +16,10 @@
 // P2 = 32·25, disp12MaxDiff 0, preFilterCap 0, uniquenessRatio 5), grey
 // input, cv::setNumThreads(threads). Ours: dense::MatchRectified with the
 // defaults of `video2mesh stereo` (census 9×7 + 3×3, automatic λ, sub-pixel,
-// median, LR check) and 8 or 16 paths, v2m::SetThreadCount(threads).
+// median, LR check, no confidence map) and 8 or 16 paths,
+// v2m::SetThreadCount(threads); ours-sgm8-ws reuses one SgmWorkspace over its
+// runs (no fresh volume per call). --verbose adds λ, the split into the left
+// strip x < D and the rest, and a histogram of the signed error.
 #include "v2m/core/parallel.h"
 #include "v2m/dense/simd.h"
 #include "v2m/dense/stereo.h"
@@ -29,6 +32,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -37,6 +41,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <sstream>
 #include <stdexcept>
 #include <string>
@@ -95,7 +100,11 @@ struct Method {
 };
 
 // Our base options: the CLI defaults, changed by --set key=value.
-v2m::dense::StereoOptions g_base;
+v2m::dense::StereoOptions g_base = [] {
+  v2m::dense::StereoOptions o;
+  o.confidence = false;  // as `video2mesh stereo` without --confidence
+  return o;
+}();
 std::vector<std::string> g_sets;
 std::string g_save;
 bool g_verbose = false;
@@ -116,9 +125,9 @@ cv::Mat RunOpenCv(const Pair& p, int mode) {
   return out;
 }
 
-cv::Mat RunOurs(const Pair& p, v2m::dense::StereoOptions o) {
+cv::Mat RunOurs(const Pair& p, v2m::dense::StereoOptions o, v2m::dense::SgmWorkspace* workspace = nullptr) {
   o.max_disparity = p.labels;
-  const v2m::dense::StereoResult r = v2m::dense::MatchRectified(p.left, p.right, o);
+  const v2m::dense::StereoResult r = v2m::dense::MatchRectified(p.left, p.right, o, workspace);
   g_p1 = r.p1, g_p2 = r.p2, g_maxcost = r.max_cost, g_c1 = r.auto_penalties.c1_quantile, g_c2 = r.auto_penalties.c2_quantile;
   return v2m::eval::DisparityToFloat(r.disparity, 1, true);
 }
@@ -143,6 +152,9 @@ void SetOption(const std::string& kv) {
   else if (k == "stat") o.auto_penalty.statistic = v == "c2" ? v2m::dense::AutoPenaltyOptions::Statistic::kC2
                                                               : v2m::dense::AutoPenaltyOptions::Statistic::kC1;
   else if (k == "uniqueness") o.uniqueness = i;
+  else if (k == "sample_rows") o.auto_penalty.sample_rows = i;
+  else if (k == "sample_period") o.auto_penalty.sample_period = i;
+  else if (k == "fill") o.fill = i != 0;
   else if (k == "median") o.median = i != 0;
   else if (k == "subpixel") o.subpixel = i != 0;
   else if (k == "lr") o.lr_check = i != 0;
@@ -166,6 +178,14 @@ std::vector<Method> Methods() {
     v2m::dense::StereoOptions o = g_base;
     o.fill = true;
     m.push_back({"ours-sgm8-fill", [o](const Pair& p) { return RunOurs(p, o); }});
+  }
+  {
+    // The same as ours-sgm8, but every run reuses one SgmWorkspace (as a
+    // caller matching a video or a stream of pairs of one size would): no
+    // fresh volume, so no page faults and no kernel zeroing of its pages.
+    v2m::dense::StereoOptions o = g_base;
+    auto workspace = std::make_shared<v2m::dense::SgmWorkspace>();
+    m.push_back({"ours-sgm8-ws", [o, workspace](const Pair& p) { return RunOurs(p, o, workspace.get()); }});
   }
   for (StereoMethod method : {StereoMethod::kDp, StereoMethod::kLocal}) {
     v2m::dense::StereoOptions o = g_base;
@@ -297,11 +317,22 @@ int main(int argc, char** argv) {
     std::printf("  %-16s %9s %9s %8s %8s %9s %9s %8s %9s %7s\n", "method", "time_ms", "MDE/s", "vs_HH", "vs_3WAY",
                 "bad1_all", "bad1_val", "density", "peak_MB", "x_vol");
     std::map<std::string, double> times;
-    for (const Method& m : Methods()) {
-      if (!only.empty() && ("," + only + ",").find("," + m.name + ",") == std::string::npos) continue;
-      cv::Mat disparity = m.run(p);  // warm-up
-      std::vector<double> t;
-      for (int r = 0; r < repeat; ++r) t.push_back(Seconds([&] { disparity = m.run(p); }));
+    // Warm-up of every selected method, then the timed runs interleaved
+    // (round r runs each method once), so that a burst of load from other
+    // processes hits all methods alike and the same-run ratios stay fair.
+    std::vector<Method> selected;
+    for (const Method& m : Methods())
+      if (only.empty() || ("," + only + ",").find("," + m.name + ",") != std::string::npos) selected.push_back(m);
+    std::vector<cv::Mat> outputs;
+    for (const Method& m : selected) outputs.push_back(m.run(p));
+    std::vector<std::vector<double>> runs(selected.size());
+    for (int r = 0; r < repeat; ++r)
+      for (std::size_t k = 0; k < selected.size(); ++k)
+        runs[k].push_back(Seconds([&] { outputs[k] = selected[k].run(p); }));
+    for (std::size_t k = 0; k < selected.size(); ++k) {
+      const Method& m = selected[k];
+      cv::Mat disparity = outputs[k];
+      const std::vector<double>& t = runs[k];
       const double sec = Median(t);
       times[m.name] = sec;
       v2m::eval::DisparityEvalOptions eo;
@@ -314,13 +345,33 @@ int main(int argc, char** argv) {
       interior.colRange(std::min(p.labels, p.truth.cols), p.truth.cols).setTo(1);
       const auto ei = v2m::eval::EvaluateDisparity(disparity, p.truth, eo, interior);
       const auto es = v2m::eval::EvaluateDisparity(disparity, p.truth, eo, 1 - interior);
-      if (g_verbose && m.name.rfind("ours", 0) == 0)
+      if (g_verbose && m.name.rfind("ours", 0) == 0) {
+        m.run(p);  // once more: the λ globals belong to the method that ran last
         std::printf("    λ1 %d λ2 %d max cost %d (C1^q %.0f, C2^q %.0f)\n", g_p1, g_p2, g_maxcost, g_c1, g_c2);
+      }
       if (g_verbose)
         std::printf("    interior x >= %d: bad1_all %.2f%% bad1_valid %.2f%% density %.1f%%; strip: bad1_all %.2f%% bad1_valid "
                     "%.2f%% density %.1f%%; bad2_all %.2f%%\n",
                     p.labels, 100 * ei.rates[1].bad_all, 100 * ei.rates[1].bad_valid, 100 * ei.density,
                     100 * es.rates[1].bad_all, 100 * es.rates[1].bad_valid, 100 * es.density, 100 * e.rates[2].bad_all);
+      if (g_verbose) {
+        // Signed error of the valid estimates: a bias shows as an off-centre histogram.
+        int hist[13] = {0};
+        double sum = 0;
+        long n = 0;
+        for (int y = 0; y < disparity.rows; ++y)
+          for (int x = 0; x < disparity.cols; ++x) {
+            const double t = p.truth.at<std::uint8_t>(y, x) / p.truth_scale;
+            const float d = disparity.at<float>(y, x);
+            if (!(t > 0) || std::isnan(d)) continue;
+            const double e = d - t;
+            sum += e, ++n;
+            ++hist[std::clamp(static_cast<int>(std::floor(e * 2)) + 6, 0, 12)];
+          }
+        std::printf("    signed error: mean %+.3f; per half pixel from -3 (permille):", n ? sum / n : 0.0);
+        for (int b = 0; b < 13; ++b) std::printf(" %ld", n ? 1000L * hist[b] / n : 0L);
+        std::printf("\n");
+      }
       if (!g_save.empty()) {
         cv::Mat vis;
         cv::Mat d = disparity.clone();

@@ -29,6 +29,7 @@ struct SgmPath {
   const std::uint16_t* prev = nullptr;  // slots of row `row − ry` (nullptr: no predecessor row)
   std::uint16_t* cur = nullptr;         // slots of the current row (may equal prev when ry = 0)
   const std::uint16_t* p2 = nullptr;    // per-pixel λ2 by local i, or nullptr: the constant p2
+  bool ring = false;                    // ry = 0: two slots, pixel i in slot i mod 2
 };
 
 struct SgmRowArgs {
@@ -52,10 +53,25 @@ struct WinnerRowArgs {
   bool subpixel = true;
   std::int16_t* left = nullptr;       // W: argmin label (smallest on ties)
   float* left_sub = nullptr;          // W: parabola-refined label
-  float* confidence = nullptr;        // W: 1 − best / second best (|j − j*| > 1), 0 … 1
-  std::uint8_t* unique = nullptr;     // W: 1 when second·(100 − u) ≥ best·100
+  float* confidence = nullptr;        // W or nullptr: 1 − best / second best (|j − j*| > 1), 0 … 1
+  std::uint8_t* unique = nullptr;     // W or nullptr: 1 when second·(100 − u) ≥ best·100
+                                      // (the second best is only searched when one of the two is asked for)
   std::int16_t* right = nullptr;      // W or nullptr: per right pixel xr, argmin_j row(xr + j, j) (smallest j on ties)
   std::uint16_t* scratch = nullptr;   // 2·(W + stride + 32) uint16
+};
+
+// One output row of the 3×3 median over valid pixels (disparity_filters.h).
+// src: the input rows y − 1, y, y + 1 that lie inside the image, in this
+// order (`rows` of them: 3, or fewer at the image border); valid: the same
+// rows' validity. Pixels with valid_centre[x] = 0 are not
+// written.
+struct MedianRowArgs {
+  const float* src[3] = {nullptr, nullptr, nullptr};
+  const std::uint8_t* valid[3] = {nullptr, nullptr, nullptr};
+  int rows = 3;
+  int width = 0;
+  const std::uint8_t* valid_centre = nullptr;
+  float* out = nullptr;
 };
 
 struct Kernels {
@@ -64,10 +80,14 @@ struct Kernels {
   void (*sad_row)(const std::uint8_t* left, const std::uint8_t* right_rev, int width, int stride, int trunc,
                   std::uint8_t* m);
   // m[x·stride + j] = popcount(left[x] ^ right_rev[W−1−x+j]) for all stride lanes.
-  // right_planes: the same descriptors as `planes` nibble planes (plane p,
-  // element i at right_planes[p·plane_len + i] = (right_rev[i] >> 4p) & 15).
-  void (*census_row)(const std::uint64_t* left, const std::uint64_t* right_rev, const std::uint8_t* right_planes,
-                     int planes, int plane_len, int width, int stride, std::uint8_t* m);
+  // left_planes, right_planes: the same descriptors as `planes` nibble planes
+  // (left plane p, pixel x at left_planes[p·width + x] = (left[x] >> 4p) & 15;
+  // right_planes[p·plane_len + i] = (right_rev[i] >> 4p) & 15). The portable
+  // kernel reads the descriptors, the AVX2 kernel the planes (the other
+  // pointers may be null).
+  void (*census_row)(const std::uint64_t* left, const std::uint8_t* left_planes, const std::uint64_t* right_rev,
+                     const std::uint8_t* right_planes, int planes, int plane_len, int width, int stride,
+                     std::uint8_t* m);
   // acc[i] += add[i] (− sub[i] when sub is not null), i < n.
   void (*accumulate)(std::uint16_t* acc, const std::uint8_t* add, const std::uint8_t* sub, std::size_t n);
   // raw(x) = Σ_{u=−r..r} colsum(clamp(x+u)) per lane; out = raw·a + ((raw·b) >> 16).
@@ -79,7 +99,8 @@ struct Kernels {
                                int stride, int radius, std::uint16_t a, std::uint16_t b, std::uint16_t* scratch,
                                std::uint16_t* out);
   // The census transform of row y as nibble planes (CensusRowPlanes in stereo_costs.h).
-  // rows: the 8-bit image rows clamp(y − h/2) … clamp(y + h/2); ext: scratch of W + cw.
+  // rows: the 8-bit image rows clamp(y − h/2) … clamp(y + h/2); ext: scratch of
+  // CensusExtBytes(W, cw, ch).
   void (*census_planes)(const std::uint8_t* const* rows, int width, int cw, int ch, std::uint8_t* planes,
                         std::uint8_t* ext);
   // out[i] = m[i]·a + ((m[i]·b) >> 16), i < n.
@@ -89,7 +110,16 @@ struct Kernels {
   void (*finish_cost_row)(std::uint16_t* row, int width, int labels, int stride);
   void (*sgm_row)(const SgmRowArgs& args);
   void (*winner_row)(const WinnerRowArgs& args);
+  void (*median_row)(const MedianRowArgs& args);
+  // Per pixel x0 ≤ x < W of a cost row: the first label of the smallest cost
+  // among 0 … labels−1 and the sum of those costs (automatic penalties).
+  void (*cost_stats_row)(const std::uint16_t* row, int x0, int width, int labels, int stride, std::int16_t* best_j,
+                         std::uint32_t* total);
 };
+
+inline std::size_t CensusExtBytes(int width, int cw, int ch) {
+  return static_cast<std::size_t>(ch) * (static_cast<std::size_t>(width) + cw + 32);
+}
 
 const Kernels& ScalarKernels();
 // Only valid when the CPU supports AVX2.

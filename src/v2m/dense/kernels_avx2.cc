@@ -76,34 +76,53 @@ void SadRow(const std::uint8_t* left, const std::uint8_t* right_rev, int width, 
 }
 
 // Hamming distances by nibble planes: popcount(a ^ b) = Σ_p pop4[(a_p ^ b_p)]
-// with pop4 a 16-entry table looked up by vpshufb, 32 labels at a time.
-void CensusRow(const std::uint64_t* left, const std::uint64_t*, const std::uint8_t* right_planes, int planes,
-               int plane_len, int width, int stride, std::uint8_t* m) {
+// with pop4 a 16-entry table looked up by vpshufb, 32 labels at a time. One
+// chunk of up to 32·NB labels keeps its NB accumulators in registers and
+// reads each plane's key once (lanes: the labels of the chunk, a multiple of
+// 16; a trailing half vector is stored as 16 bytes).
+template <int NB>
+V2M_INLINE void CensusChunk(const std::uint8_t* left_planes, int width, const std::uint8_t* r, int planes,
+                            int plane_len, int lanes, __m256i pop4, std::uint8_t* out) {
+  __m256i acc[NB];
+#pragma GCC unroll 8
+  for (int b = 0; b < NB; ++b) acc[b] = _mm256_setzero_si256();
+#pragma GCC unroll 4
+  for (int p = 0; p < planes; ++p) {
+    const __m256i key = _mm256_set1_epi8(static_cast<char>(left_planes[static_cast<std::size_t>(p) * width]));
+    const std::uint8_t* rp = r + static_cast<std::size_t>(p) * plane_len;
+#pragma GCC unroll 8
+    for (int b = 0; b < NB; ++b)
+      acc[b] = _mm256_add_epi8(acc[b], _mm256_shuffle_epi8(pop4, _mm256_xor_si256(LoadU(rp + 32 * b), key)));
+  }
+#pragma GCC unroll 8
+  for (int b = 0; b < NB; ++b) {
+    if (32 * b + 32 <= lanes) StoreU(out + 32 * b, acc[b]);
+    else Store128U(out + 32 * b, _mm256_castsi256_si128(acc[b]));
+  }
+}
+
+// Reads up to 16 bytes past the chunk in the right planes, which the layout
+// allows (reversed rows are W + stride + 32 long).
+void CensusRow(const std::uint64_t*, const std::uint8_t* left_planes, const std::uint64_t*,
+               const std::uint8_t* right_planes, int planes, int plane_len, int width, int stride, std::uint8_t* m) {
   const __m256i pop4 = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2,
                                         2, 3, 2, 3, 3, 4);
-  __m256i keys[16];
   for (int x = 0; x < width; ++x) {
-    const std::uint64_t l = left[x];
-    for (int p = 0; p < planes; ++p) keys[p] = _mm256_set1_epi8(static_cast<char>((l >> (4 * p)) & 15));
+    const std::uint8_t* lp = left_planes + x;
     const std::uint8_t* r = right_planes + (width - 1 - x);
     std::uint8_t* out = m + static_cast<std::size_t>(x) * stride;
-    int j = 0;
-    for (; j + 32 <= stride; j += 32) {
-      __m256i acc = _mm256_setzero_si256();
-      for (int p = 0; p < planes; ++p) {
-        const __m256i v = LoadU(r + static_cast<std::size_t>(p) * plane_len + j);
-        acc = _mm256_add_epi8(acc, _mm256_shuffle_epi8(pop4, _mm256_xor_si256(v, keys[p])));
+    for (int j = 0; j < stride; j += 256) {
+      const int lanes = std::min(256, stride - j);
+      switch ((lanes + 31) / 32) {
+        case 1: CensusChunk<1>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 2: CensusChunk<2>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 3: CensusChunk<3>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 4: CensusChunk<4>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 5: CensusChunk<5>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 6: CensusChunk<6>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 7: CensusChunk<7>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        default: CensusChunk<8>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
       }
-      StoreU(out + j, acc);
-    }
-    if (j < stride) {
-      __m128i acc = _mm_setzero_si128();
-      const __m128i pop4_128 = _mm256_castsi256_si128(pop4);
-      for (int p = 0; p < planes; ++p) {
-        const __m128i v = Load128U(r + static_cast<std::size_t>(p) * plane_len + j);
-        acc = _mm_add_epi8(acc, _mm_shuffle_epi8(pop4_128, _mm_xor_si128(v, _mm256_castsi256_si128(keys[p]))));
-      }
-      Store128U(out + j, acc);
     }
   }
 }
@@ -248,55 +267,101 @@ V2M_INLINE void SgmBlock(PixelPaths<P>& pp, const std::uint16_t* c, std::uint16_
 
 constexpr int kPrefetchPixels = 6;
 
-template <int P, bool kFirst>
+// One pixel of a sweep once its predecessors are known: broadcast the
+// predecessors' minima, run the label blocks, store the new minima.
+template <int P, bool kFirst, bool kAdaptive>
+V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, std::size_t S, int nb, __m256i p1,
+                         __m256i p2, __m256i pad) {
+  const int W = a.width;
+  const int x = a.reversed ? W - 1 - i : i;
+  const std::uint16_t* c = a.cost + static_cast<std::size_t>(x) * S;
+  std::uint16_t* sum = a.sum + static_cast<std::size_t>(x) * S;
+  std::uint16_t* out = kFirst ? nullptr : a.out + static_cast<std::size_t>(x) * S;
+  if (!kFirst) {
+    // The partial sums come from DRAM, in an order (descending pixels in
+    // the backward sweep) the hardware prefetchers follow badly.
+    const int ia = i + kPrefetchPixels;
+    if (ia < W) {
+      const char* ahead =
+          reinterpret_cast<const char*>(a.sum + static_cast<std::size_t>(a.reversed ? W - 1 - ia : ia) * S);
+      for (std::size_t off = 0; off < S * 2; off += 64) _mm_prefetch(ahead + off, _MM_HINT_T0);
+    }
+  }
+  const __m256i ones = _mm256_set1_epi16(-1);
+#pragma GCC unroll 8
+  for (int p = 0; p < P; ++p) {
+    // m + λ2 ≤ 4094 + 2047: no wrap, as in the portable code.
+    pp.m[p] = _mm256_set1_epi16(static_cast<short>(pp.pred[p][S + 1]));
+    const __m256i p2p = kAdaptive ? _mm256_set1_epi16(static_cast<short>(a.paths[p].p2 ? a.paths[p].p2[i] : a.p2)) : p2;
+    pp.mp2[p] = _mm256_add_epi16(pp.m[p], p2p);
+    pp.minv[p] = ones;
+  }
+  int k = 0;
+  for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+  SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+#pragma GCC unroll 8
+  for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
+}
+
+template <int P, bool kFirst, bool kAdaptive>
 void SgmRowT(const SgmRowArgs& a) {
   const int W = a.width;
   const std::size_t S = static_cast<std::size_t>(a.stride), SS = static_cast<std::size_t>(a.slot_stride);
   const int nb = a.stride / 16;
   const __m256i p1 = _mm256_set1_epi16(static_cast<short>(a.p1));
+  const __m256i p2 = _mm256_set1_epi16(static_cast<short>(a.p2));
   const __m256i pad = PadMask(a.labels, a.stride);
-  const __m256i ones = _mm256_set1_epi16(-1);
   PixelPaths<P> pp;
-  for (int i = 0; i < W; ++i) {
-    const int x = a.reversed ? W - 1 - i : i;
-    const std::uint16_t* c = a.cost + static_cast<std::size_t>(x) * S;
-    std::uint16_t* sum = a.sum + static_cast<std::size_t>(x) * S;
-    std::uint16_t* out = kFirst ? nullptr : a.out + static_cast<std::size_t>(x) * S;
-    if (!kFirst) {
-      // The partial sums come from DRAM, in an order (descending pixels in
-      // the backward sweep) the hardware prefetchers follow badly.
-      const int ia = i + kPrefetchPixels;
-      if (ia < W) {
-        const char* ahead =
-            reinterpret_cast<const char*>(a.sum + static_cast<std::size_t>(a.reversed ? W - 1 - ia : ia) * S);
-        for (std::size_t off = 0; off < S * 2; off += 64) _mm_prefetch(ahead + off, _MM_HINT_T0);
-      }
-    }
+  // Pixels whose predecessor may lie outside the row (|rx| ≤ 2): the
+  // general rule; in between, every predecessor is prev + (i − rx) slots.
+  auto general = [&](int i) {
 #pragma GCC unroll 8
     for (int p = 0; p < P; ++p) {
       const SgmPath& path = a.paths[p];
-      const int j = i - path.rx;
-      pp.pred[p] = (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j) * SS : a.zero_slot;
-      const std::uint16_t m = pp.pred[p][S + 1];
-      const std::uint16_t p2 = path.p2 ? path.p2[i] : a.p2;
-      pp.m[p] = _mm256_set1_epi16(static_cast<short>(m));
-      pp.mp2[p] = _mm256_set1_epi16(static_cast<short>(static_cast<std::uint16_t>(m + p2)));
-      pp.cur[p] = path.cur + static_cast<std::size_t>(i) * SS;
-      pp.minv[p] = ones;
+      const int j = i - path.rx, mask = path.ring ? 1 : -1;
+      pp.pred[p] =
+          (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j & mask) * SS : a.zero_slot;
+      pp.cur[p] = path.cur + static_cast<std::size_t>(i & mask) * SS;
     }
-    int k = 0;
-    for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
-    SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
+  };
+  const int lo = std::min(2, W), hi = std::max(lo, W - 2);
+  for (int i = 0; i < lo; ++i) general(i);
+  // Slot k of a path is at base + (k & mask)·step (ring paths: mask 1).
+  const std::uint16_t* base[P];
+  std::size_t step[P];
+  int mask[P];
 #pragma GCC unroll 8
-    for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
+  for (int p = 0; p < P; ++p) {
+    const SgmPath& path = a.paths[p];
+    step[p] = path.prev ? SS : 0;
+    base[p] = path.prev ? path.prev : a.zero_slot;
+    mask[p] = path.ring ? 1 : -1;
   }
+  for (int i = lo; i < hi; ++i) {
+#pragma GCC unroll 8
+    for (int p = 0; p < P; ++p) {
+      pp.pred[p] = base[p] + static_cast<std::size_t>((i - a.paths[p].rx) & mask[p]) * step[p];
+      pp.cur[p] = a.paths[p].cur + static_cast<std::size_t>(i & mask[p]) * SS;
+    }
+    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
+  }
+  for (int i = hi; i < W; ++i) general(i);
   if (kFirst) _mm_sfence();
+}
+
+template <int P>
+void SgmRowP(const SgmRowArgs& a) {
+  bool adaptive = false;
+  for (int p = 0; p < P; ++p) adaptive = adaptive || a.paths[p].p2 != nullptr;
+  if (adaptive) return a.first ? SgmRowT<P, true, true>(a) : SgmRowT<P, false, true>(a);
+  return a.first ? SgmRowT<P, true, false>(a) : SgmRowT<P, false, false>(a);
 }
 
 void SgmRow(const SgmRowArgs& a) {
   switch (a.npaths) {
-    case 4: return a.first ? SgmRowT<4, true>(a) : SgmRowT<4, false>(a);
-    case 8: return a.first ? SgmRowT<8, true>(a) : SgmRowT<8, false>(a);
+    case 4: return SgmRowP<4>(a);
+    case 8: return SgmRowP<8>(a);
     default: return GenericSgmRow(a);
   }
 }
@@ -324,17 +389,22 @@ void WinnerRow(const WinnerRowArgs& a) {
     __m256i mv = ones;
     std::uint16_t* r = rmin + (W - 1 - x);
     std::int16_t* g = rarg + (W - 1 - x);
-    for (int k = 0; k < nb; ++k) {
-      __m256i w = LoadU(v + 16 * k);
-      if (k == nb - 1) w = _mm256_or_si256(w, pad);
+    // Block k's values (the last one with its padding lanes raised), then
+    // the right image's minima of the same lanes.
+    auto block = [&](int k, __m256i w) {
       mv = _mm256_min_epu16(mv, w);
-      if (right) {
-        const __m256i old = LoadU(r + 16 * k);
-        const __m256i nm = _mm256_min_epu16(old, w);
-        const __m256i keep = _mm256_cmpeq_epi16(nm, old);  // no strict improvement: keep the earlier label
-        StoreU(r + 16 * k, nm);
-        StoreU(g + 16 * k, _mm256_blendv_epi8(Load(idx_lanes + 16 * k), LoadU(g + 16 * k), keep));
-      }
+      const __m256i old = LoadU(r + 16 * k);
+      const __m256i nm = _mm256_min_epu16(old, w);
+      const __m256i keep = _mm256_cmpeq_epi16(nm, old);  // no strict improvement: keep the earlier label
+      StoreU(r + 16 * k, nm);
+      StoreU(g + 16 * k, _mm256_blendv_epi8(Load(idx_lanes + 16 * k), LoadU(g + 16 * k), keep));
+    };
+    if (right) {
+      for (int k = 0; k < nb - 1; ++k) block(k, LoadU(v + 16 * k));
+      block(nb - 1, _mm256_or_si256(LoadU(v + 16 * (nb - 1)), pad));
+    } else {
+      for (int k = 0; k < nb - 1; ++k) mv = _mm256_min_epu16(mv, LoadU(v + 16 * k));
+      mv = _mm256_min_epu16(mv, _mm256_or_si256(LoadU(v + 16 * (nb - 1)), pad));
     }
     const std::uint16_t best = HMin16(mv);
     const __m256i bv = _mm256_set1_epi16(static_cast<short>(best));
@@ -352,7 +422,7 @@ void WinnerRow(const WinnerRowArgs& a) {
     const __m256i lo = _mm256_set1_epi16(static_cast<short>(best_j - 2));
     const __m256i hi = _mm256_set1_epi16(static_cast<short>(best_j + 2));
     __m256i sv = ones;
-    for (int k = 0; k < nb; ++k) {
+    for (int k = 0; k < (a.confidence || a.unique ? nb : 0); ++k) {
       __m256i w = LoadU(v + 16 * k);
       if (k >= k0 && k <= k1) {
         const __m256i idx = Load(idx_lanes + 16 * k);
@@ -369,12 +439,168 @@ void WinnerRow(const WinnerRowArgs& a) {
   }
 }
 
+// ------------------------------------------------------------------ census planes
+
+// GenericCensusPlanes on 32 pixels at a time: the window rows extended by
+// replicated borders (and 32 bytes of slack) once, then per block and plane
+// the up to 4 comparisons "neighbour darker than the centre" of its bits,
+// n < c ⟺ max(n, c) ≠ n.
+void CensusPlanes(const std::uint8_t* const* rows, int width, int cw, int ch, std::uint8_t* planes,
+                  std::uint8_t* ext) {
+  const int hx = cw / 2, hy = ch / 2, W = width;
+  const int nbits = cw * ch - 1, nplanes = (nbits + 3) / 4;
+  const std::size_t len = static_cast<std::size_t>(W) + cw + 32;
+  for (int v = 0; v < ch; ++v) {
+    std::uint8_t* e = ext + static_cast<std::size_t>(v) * len;
+    const std::uint8_t* row = rows[v];
+    std::memset(e, row[0], static_cast<std::size_t>(hx));
+    std::memcpy(e + hx, row, static_cast<std::size_t>(W));
+    std::memset(e + hx + W, row[W - 1], len - hx - W);
+  }
+  // Where the neighbour of each bit (raster order without the centre) starts.
+  const std::uint8_t* neighbour[64];
+  for (int v = 0, k = 0; v < ch; ++v)
+    for (int u = -hx; u <= hx; ++u)
+      if (u != 0 || v != hy) neighbour[k++] = ext + static_cast<std::size_t>(v) * len + hx + u;
+  const __m256i bit[4] = {_mm256_set1_epi8(1), _mm256_set1_epi8(2), _mm256_set1_epi8(4), _mm256_set1_epi8(8)};
+  alignas(32) std::uint8_t tail[32];
+  for (int x = 0; x < W; x += 32) {
+    const __m256i c = LoadU(ext + static_cast<std::size_t>(hy) * len + hx + x);
+    for (int p = 0; p < nplanes; ++p) {
+      __m256i acc = _mm256_setzero_si256();
+      for (int k = 4 * p; k < std::min(nbits, 4 * p + 4); ++k) {
+        const __m256i n = LoadU(neighbour[k] + x);
+        const __m256i ge = _mm256_cmpeq_epi8(_mm256_max_epu8(n, c), n);
+        acc = _mm256_or_si256(acc, _mm256_andnot_si256(ge, bit[k - 4 * p]));
+      }
+      std::uint8_t* out = planes + static_cast<std::size_t>(p) * W + x;
+      if (x + 32 <= W) {
+        StoreU(out, acc);
+      } else {
+        Store(tail, acc);
+        std::memcpy(out, tail, static_cast<std::size_t>(W - x));
+      }
+    }
+  }
+}
+
+// ------------------------------------------------------------------ median
+
+// The 19-exchange network of GenericMedian9 on 8 pixels at once.
+V2M_INLINE void Sort2(__m256& a, __m256& b) {
+  const __m256 lo = _mm256_min_ps(b, a), hi = _mm256_max_ps(b, a);
+  a = lo, b = hi;
+}
+
+V2M_INLINE bool NoZeroByte(std::uint64_t v) {
+  return ((v - 0x0101010101010101ull) & ~v & 0x8080808080808080ull) == 0;
+}
+
+// 8 pixels x … x + 7 (all 3 rows, 1 ≤ x, x + 9 ≤ W) when some neighbours
+// are invalid: invalid values become +∞, a full 9-sorter (25 exchanges) puts
+// the n valid ones first, and each lane takes its element (n − 1) / 2 — the
+// lower median GenericLowerMedian returns. Invalid centres keep their value.
+void MedianBlockMasked(const MedianRowArgs& a, int x) {
+  const __m256 inf = _mm256_set1_ps(__builtin_inff());
+  const __m256i zero = _mm256_setzero_si256();
+  __m256 p[9];
+  __m256i count = zero;  // − number of valid values per lane
+  for (int k = 0; k < 3; ++k)
+    for (int u = 0; u < 3; ++u) {
+      const __m128i bytes = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(a.valid[k] + x - 1 + u));
+      const __m256i valid = _mm256_cmpgt_epi32(_mm256_cvtepu8_epi32(bytes), zero);
+      count = _mm256_add_epi32(count, valid);
+      p[3 * k + u] = _mm256_blendv_ps(inf, _mm256_loadu_ps(a.src[k] + x - 1 + u), _mm256_castsi256_ps(valid));
+    }
+  static constexpr int kNet[25][2] = {{0, 1}, {3, 4}, {6, 7}, {1, 2}, {4, 5}, {7, 8}, {0, 1}, {3, 4}, {6, 7},
+                                      {0, 3}, {3, 6}, {0, 3}, {1, 4}, {4, 7}, {1, 4}, {2, 5}, {5, 8}, {2, 5},
+                                      {1, 3}, {5, 7}, {2, 6}, {4, 6}, {2, 4}, {2, 3}, {5, 6}};
+#pragma GCC unroll 25
+  for (const auto& e : kNet) Sort2(p[e[0]], p[e[1]]);
+  const __m256i index = _mm256_srai_epi32(_mm256_sub_epi32(_mm256_sub_epi32(zero, count), _mm256_set1_epi32(1)), 1);
+  __m256 m = p[0];
+  for (int i = 1; i <= 4; ++i)
+    m = _mm256_blendv_ps(m, p[i], _mm256_castsi256_ps(_mm256_cmpeq_epi32(index, _mm256_set1_epi32(i))));
+  const __m128i centre_bytes = _mm_loadl_epi64(reinterpret_cast<const __m128i*>(a.valid_centre + x));
+  const __m256i centre = _mm256_cmpgt_epi32(_mm256_cvtepu8_epi32(centre_bytes), zero);
+  _mm256_storeu_ps(a.out + x, _mm256_blendv_ps(_mm256_loadu_ps(a.out + x), m, _mm256_castsi256_ps(centre)));
+}
+
+void MedianRow(const MedianRowArgs& a) {
+  const int W = a.width;
+  int x = 0;
+  if (a.rows == 3 && W >= 10) {
+    if (a.valid_centre[0]) GenericMedianPixel(a, 0);
+    for (x = 1; x + 9 <= W; x += 8) {
+      // All ten columns x − 1 … x + 8 of the three rows valid: the full network.
+      bool all = true;
+      for (int k = 0; k < 3; ++k) {
+        std::uint64_t lo, hi;
+        std::memcpy(&lo, a.valid[k] + x - 1, 8);
+        std::memcpy(&hi, a.valid[k] + x + 1, 8);
+        all = all && NoZeroByte(lo) && NoZeroByte(hi);
+      }
+      if (!all) {
+        MedianBlockMasked(a, x);
+        continue;
+      }
+      __m256 p[9];
+      for (int k = 0; k < 3; ++k)
+        for (int u = 0; u < 3; ++u) p[3 * k + u] = _mm256_loadu_ps(a.src[k] + x - 1 + u);
+      Sort2(p[1], p[2]), Sort2(p[4], p[5]), Sort2(p[7], p[8]);
+      Sort2(p[0], p[1]), Sort2(p[3], p[4]), Sort2(p[6], p[7]);
+      Sort2(p[1], p[2]), Sort2(p[4], p[5]), Sort2(p[7], p[8]);
+      Sort2(p[0], p[3]), Sort2(p[5], p[8]), Sort2(p[4], p[7]);
+      Sort2(p[3], p[6]), Sort2(p[1], p[4]), Sort2(p[2], p[5]);
+      Sort2(p[4], p[7]), Sort2(p[4], p[2]), Sort2(p[6], p[4]);
+      Sort2(p[4], p[2]);
+      _mm256_storeu_ps(a.out + x, p[4]);
+    }
+  }
+  for (; x < W; ++x)
+    if (a.valid_centre[x]) GenericMedianPixel(a, x);
+}
+
+// ------------------------------------------------------------------ penalty statistics
+
+void CostStatsRow(const std::uint16_t* row, int x0, int width, int labels, int stride, std::int16_t* best_j,
+                  std::uint32_t* total) {
+  const int nb = stride / 16;
+  const __m256i pad = PadMask(labels, stride);
+  const __m256i zero = _mm256_setzero_si256();
+  for (int x = x0; x < width; ++x) {
+    const std::uint16_t* c = row + static_cast<std::size_t>(x) * stride;
+    __m256i mv = _mm256_set1_epi16(-1), sum = zero;
+    for (int k = 0; k < nb; ++k) {
+      __m256i v = LoadU(c + 16 * k);
+      if (k == nb - 1) v = _mm256_andnot_si256(pad, v);  // padding lanes add 0 …
+      sum = _mm256_add_epi32(sum, _mm256_add_epi32(_mm256_unpacklo_epi16(v, zero), _mm256_unpackhi_epi16(v, zero)));
+      if (k == nb - 1) v = _mm256_or_si256(pad, v);  // … and never win
+      mv = _mm256_min_epu16(mv, v);
+    }
+    const __m128i s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256(sum, 1));
+    const __m128i s2 = _mm_add_epi32(s4, _mm_unpackhi_epi64(s4, s4));
+    total[x] = static_cast<std::uint32_t>(_mm_cvtsi128_si32(s2) + _mm_extract_epi32(s2, 1));
+    const __m256i bv = _mm256_set1_epi16(static_cast<short>(HMin16(mv)));
+    int j = 0;
+    for (int k = 0; k < nb; ++k) {
+      const unsigned mask = static_cast<unsigned>(_mm256_movemask_epi8(_mm256_cmpeq_epi16(LoadU(c + 16 * k), bv)));
+      if (mask) {
+        j = 16 * k + __builtin_ctz(mask) / 2;
+        break;
+      }
+    }
+    best_j[x] = static_cast<std::int16_t>(j);
+  }
+}
+
 }  // namespace
 
 const Kernels& Avx2Kernels() {
   static const Kernels table{SimdLevel::kAvx2,   SadRow,               CensusRow, Accumulate,
-                             BoxScaleRow,        UpdateBoxScaleRow,    GenericCensusPlanes,
-                             ScaleRow,           GenericFinishCostRow, SgmRow,    WinnerRow};
+                             BoxScaleRow,        UpdateBoxScaleRow,    CensusPlanes,
+                             ScaleRow,           GenericFinishCostRow, SgmRow,    WinnerRow,
+                             MedianRow,          CostStatsRow};
   return table;
 }
 

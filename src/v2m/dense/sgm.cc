@@ -36,13 +36,19 @@ constexpr Direction kForward16[8] = {{1, 0}, {1, 1}, {0, 1}, {-1, 1}, {2, 1}, {-
 
 std::size_t SlotStride(int stride) { return static_cast<std::size_t>(stride) + 16; }
 std::size_t SlotArrayElems(int width, int stride) { return 16 + static_cast<std::size_t>(width) * SlotStride(stride); }
+// A path along the row (ry = 0) only ever reads the previous pixel: two slots
+// used in turn instead of a row of them (less memory and no dirty row of
+// path costs evicted from the caches per row).
+std::size_t PathArrayElems(const Direction& d, int width, int stride) {
+  return d.ry == 0 ? SlotArrayElems(std::min(width, 2), stride) : SlotArrayElems(width, stride);
+}
 
 std::size_t SweepBytes(int width, int labels, const SgmOptions& o) {
   const int S = PaddedLabels(labels);
   const Direction* dirs = o.paths == 16 ? kForward16 : kForward8;
-  std::size_t arrays = 0;
-  for (int p = 0; p < o.paths / 2; ++p) arrays += static_cast<std::size_t>(dirs[p].ry + 1);
-  std::size_t bytes = arrays * SlotArrayElems(width, S) * 2;
+  std::size_t bytes = 0;
+  for (int p = 0; p < o.paths / 2; ++p)
+    bytes += static_cast<std::size_t>(dirs[p].ry + 1) * PathArrayElems(dirs[p], width, S) * 2;
   bytes += static_cast<std::size_t>(width) * S * 2;  // final row
   bytes += (static_cast<std::size_t>(S) + 48) * 2;   // zero slot
   if (o.p2_gradient > 0) bytes += static_cast<std::size_t>(o.paths / 2) * width * 2;
@@ -139,16 +145,19 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
   const internal::Kernels& k = internal::ActiveKernels();
   const int np = o_.paths / 2;
   const Direction* dirs = o_.paths == 16 ? kForward16 : kForward8;
-  const std::size_t SS = SlotStride(S), elems = SlotArrayElems(W, S);
+  const std::size_t SS = SlotStride(S);
 
   // Path buffers: ry + 1 slot arrays per path, guards 0xFFFF (kept when the
   // workspace already holds arrays of this size: only the guards are read
   // before being written).
-  std::size_t narrays = 0;
-  for (int p = 0; p < np; ++p) narrays += static_cast<std::size_t>(dirs[p].ry + 1);
-  if (b.arrays.size() != narrays || b.arrays[0].size() != elems) {
+  std::vector<std::size_t> elems;
+  for (int p = 0; p < np; ++p)
+    for (int k = 0; k <= dirs[p].ry; ++k) elems.push_back(PathArrayElems(dirs[p], W, S));
+  bool same = b.arrays.size() == elems.size();
+  for (std::size_t a = 0; same && a < elems.size(); ++a) same = b.arrays[a].size() == elems[a];
+  if (!same) {
     b.arrays.clear();
-    for (std::size_t a = 0; a < narrays; ++a) b.arrays.emplace_back(elems);
+    for (std::size_t e : elems) b.arrays.emplace_back(e);
   }
   for (auto& a : b.arrays) a.Fill(0xFFFF);
   std::vector<int> first_array(np);
@@ -170,6 +179,12 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
   args.reversed = !top_down;
   args.zero_slot = zero.data() + 16;
 
+  std::uint16_t p2_table[256];
+  for (int step = 0; step < 256; ++step) {
+    const int g = std::max(1, o_.p2_gradient);
+    p2_table[step] = static_cast<std::uint16_t>(std::max(o_.p1, o_.p2 * g / std::max(g, step)));
+  }
+
   auto reader = costs_.Rows(0, H, top_down);
   for (int r = 0; r < H; ++r) {
     const int y = top_down ? r : H - 1 - r;
@@ -187,24 +202,30 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
       const int ry = dirs[p].ry, n = ry + 1;
       internal::SgmPath& path = args.paths[p];
       path.rx = dirs[p].rx, path.ry = ry;
+      path.ring = ry == 0;
       path.cur = arrays[first_array[p] + r % n].data() + 16;
       path.prev = r >= ry ? arrays[first_array[p] + (r - ry) % n].data() + 16 : nullptr;
       path.p2 = nullptr;
       if (o_.p2_gradient > 0 && r >= ry) {
-        const int g = o_.p2_gradient;
+        // λ2' by the intensity step to the predecessor, through the table of
+        // the 256 possible steps (no division per pixel).
+        const int rx = dirs[p].rx;
         const int yp = top_down ? y - ry : y + ry;
         const std::uint8_t* row = guide_.ptr<std::uint8_t>(y);
         const std::uint8_t* prow = guide_.ptr<std::uint8_t>(yp);
         std::uint16_t* q = p2[p].data();
-        for (int i = 0; i < W; ++i) {
-          const int ip = i - dirs[p].rx;
-          if (ip < 0 || ip >= W) {
-            q[i] = static_cast<std::uint16_t>(o_.p2);
-            continue;
-          }
-          const int x = top_down ? i : W - 1 - i, xp = top_down ? ip : W - 1 - ip;
-          const int step = std::abs(static_cast<int>(row[x]) - static_cast<int>(prow[xp]));
-          q[i] = static_cast<std::uint16_t>(std::max(o_.p1, o_.p2 * g / std::max(g, step)));
+        // In image x: the predecessor is x − rx (top-down) or x + rx, and the
+        // local index i = x or W − 1 − x.
+        const int dx = top_down ? -rx : rx;
+        const int x0 = std::clamp(-dx, 0, W), x1 = std::clamp(W - dx, x0, W);
+        for (int x = 0; x < x0; ++x) q[top_down ? x : W - 1 - x] = static_cast<std::uint16_t>(o_.p2);
+        for (int x = x1; x < W; ++x) q[top_down ? x : W - 1 - x] = static_cast<std::uint16_t>(o_.p2);
+        const std::uint8_t* pr = prow + dx;
+        if (top_down) {
+          for (int x = x0; x < x1; ++x) q[x] = p2_table[row[x] > pr[x] ? row[x] - pr[x] : pr[x] - row[x]];
+        } else {
+          std::uint16_t* qr = q + (W - 1);
+          for (int x = x0; x < x1; ++x) qr[-x] = p2_table[row[x] > pr[x] ? row[x] - pr[x] : pr[x] - row[x]];
         }
         path.p2 = q;
       }
