@@ -97,7 +97,7 @@ TEST(CliRun, AMissingFrameIsRefused) {
   ScratchDir dir;
   WriteDataset(dir.path());
   fs::remove(dir / "images/v3.png");
-  ExpectRefused(dir, "", "v3.png");
+  ExpectRefused(dir, "", "no image for: v3.png");
 }
 
 TEST(CliRun, AnUnreadableImageIsRefused) {

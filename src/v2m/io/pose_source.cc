@@ -128,9 +128,13 @@ std::vector<std::size_t> PairPosesWithImages(const std::vector<std::string>& pos
     for (std::size_t i = 0; i < pairing.size(); ++i) pairing[i] = i;
     return pairing;
   }
+  std::vector<std::string> without_image;
+  for (const std::string& name : pose_names)
+    if (!image_by_stem.count(StemOf(name))) without_image.push_back(name);
   throw InvalidArgument(source + ": cannot pair " + std::to_string(pose_names.size()) + " poses with " +
                         std::to_string(image_names.size()) + " images (names differ and counts differ).\n  poses:  " +
-                        JoinNames(pose_names) + "\n  images: " + JoinNames(image_names));
+                        JoinNames(pose_names) + "\n  images: " + JoinNames(image_names) +
+                        "\n  no image for: " + JoinNames(without_image));
 }
 
 SparseModel LoadPoses(const PoseSource& source, const fs::path& image_dir) {
