@@ -27,8 +27,8 @@ enum class ProgressMode { kAuto, kBar, kJson, kNone };
 ProgressMode ParseProgressMode(const std::string& text);
 void SetProgressMode(ProgressMode mode);
 
-// Where in a larger job the bars are, e.g. "3/5 depth" while the pipeline
-// runs its third of five stages: bars start with "[3/5 depth]" and JSON
+// Where in a larger job the bars are, e.g. "3/6 depth" while the pipeline
+// runs its third of six stages: bars start with "[3/6 depth]" and JSON
 // updates carry "context". Empty (the default): none.
 void SetProgressContext(const std::string& context);
 ProgressMode GetProgressMode();  // never kAuto: resolved against the terminal
