@@ -4,9 +4,9 @@
 #include "v2m/core/progress.h"
 #include "v2m/eval/depth_metrics.h"
 #include "v2m/eval/error_image.h"
+#include "v2m/eval/ground_truth_dataset.h"
 #include "v2m/io/depth_io.h"
 #include "v2m/io/image_io.h"
-#include "v2m/eval/ground_truth_dataset.h"
 
 #include <algorithm>
 #include <map>

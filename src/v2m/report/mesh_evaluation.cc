@@ -1,9 +1,9 @@
 #include "v2m/report/mesh_evaluation.h"
 
 #include "v2m/core/error.h"
+#include "v2m/eval/ground_truth_dataset.h"
 #include "v2m/eval/surface_metrics.h"
 #include "v2m/io/ply.h"
-#include "v2m/eval/ground_truth_dataset.h"
 
 #include <algorithm>
 #include <optional>
