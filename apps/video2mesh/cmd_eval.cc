@@ -9,6 +9,7 @@
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
 #include "v2m/core/progress.h"
+#include "v2m/eval/depth_aggregate.h"
 #include "v2m/eval/depth_metrics.h"
 #include "v2m/eval/disparity_metrics.h"
 #include "v2m/eval/error_image.h"
@@ -63,9 +64,8 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
     if (entry.path().string().ends_with(".depth.bin")) truths.push_back(entry.path());
   if (truths.empty()) throw IoError((gt / "depth").string() + ": no ground-truth <stem>.depth.bin");
   std::sort(truths.begin(), truths.end(), [](const fs::path& a, const fs::path& b) { return io::NaturalLess(a.string(), b.string()); });
-  DepthMap all_estimates, all_truths;
-  std::vector<std::uint8_t> all_weak;
-  std::int64_t bad = 0, bad_tolerant = 0, label_valid = 0, label_truth = 0, missing_frames = 0;
+  eval::DepthAggregate aggregate;
+  std::int64_t missing_frames = 0;
   json frames = json::array();
   Progress progress("eval depth", static_cast<std::int64_t>(truths.size()));
   for (const fs::path& truth_path : truths) {
@@ -83,33 +83,15 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
     frame["frame"] = stem;
     frame["estimate"] = estimate_path.empty() ? json(nullptr) : json(estimate_path.string());
     frames.push_back(frame);
-    if (e.all.has_label_metrics) {
-      bad += e.all.bad;
-      bad_tolerant += e.all.bad_tolerant;
-      label_valid += e.all.valid_pixels;
-      label_truth += e.all.truth_pixels;
-    }
     if (!o.error_images.empty())
       io::WriteImage(fs::path(o.error_images) / (stem + ".error.png"), eval::DepthErrorImage(estimate, truth));
-    eval::StackBelow(estimate, &all_estimates);
-    eval::StackBelow(truth, &all_truths);
-    all_weak.resize(all_truths.depth().size(), 0);
-    if (!regions.empty())
-      std::copy(regions[0].mask.begin(), regions[0].mask.end(), all_weak.end() - static_cast<std::ptrdiff_t>(regions[0].mask.size()));
+    aggregate.Add(estimate, truth, e, regions);
     progress.Advance();
   }
   progress.Finish();
   if (missing_frames) V2M_LOG_WARN("{} of {} frames have no estimate in {} (counted as missing)", missing_frames, truths.size(), o.depth);
-  std::vector<eval::DepthRegion> regions;
-  if (std::any_of(all_weak.begin(), all_weak.end(), [](std::uint8_t v) { return v != 0; }))
-    regions.push_back({"weak texture", all_weak});
-  const eval::DepthEvaluation total = eval::EvaluateDepth(all_estimates, all_truths, {}, regions);
-  json summary = eval::ToJson(total);
-  summary["label_metrics"] = {
-      {"labels", o.labels}, {"bad", bad}, {"bad_tolerant", bad_tolerant},
-      {"bad_permille", label_valid ? 1000.0 * bad / label_valid : 0.0},
-      {"bad_tolerant_permille", label_valid ? 1000.0 * bad_tolerant / label_valid : 0.0},
-      {"bad_permille_of_truth", label_truth ? 1000.0 * (bad + label_truth - label_valid) / label_truth : 0.0}};
+  eval::DepthEvaluation total;
+  const json summary = aggregate.Summary(o.labels, &total);
   std::printf("depth maps (%zu frames, %s vs %s)\n", truths.size(), o.depth.c_str(), (gt / "depth").string().c_str());
   PrintRow("density (valid / ground truth)", Percent(total.all.density));
   PrintRow("relative error median / mean", fmt::format("{:.4g} / {:.4g}", total.all.relative_error.median, total.all.relative_error.mean));
@@ -127,30 +109,19 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
 // ---------------------------------------------------------------- surface
 
 json EvaluateShape(const EvalOptions& o, const fs::path& gt) {
-  const fs::path truth_path = gt / "gt" / "mesh.ply";
-  TriangleMesh truth = io::ReadPly(truth_path);
-  eval::DropHiddenFaces(gt, &truth);
-  if (truth.faces.empty()) throw GeometryError(truth_path.string() + ": the ground-truth mesh has no faces");
-  const double diagonal = eval::SceneDiagonal(gt, truth);
+  const eval::SurfaceTruth truth = eval::LoadSurfaceTruth(gt);
+  const double diagonal = truth.scene_diagonal;
   eval::SurfaceEvalOptions options;
   options.tolerances.clear();
   for (double t : o.tolerances) options.tolerances.push_back(o.absolute_tolerances ? t : t * diagonal);
   const std::string source = o.mesh.empty() ? o.points : o.mesh;
-  // The scene mesh extends beyond what the frames saw (the ground runs to the
-  // horizon): completeness is measured from gt/points.ply, the samples the
-  // frames see, when the dataset has it; accuracy against the exact mesh.
-  const fs::path seen_path = gt / "gt" / "points.ply";
-  std::optional<PointCloud> seen;
-  if (fs::exists(seen_path)) seen = io::ReadPlyPointCloud(seen_path);
-  const eval::ShapeView truth_target = eval::ShapeView::Mesh(truth);
-  const eval::ShapeView truth_measured = seen ? eval::ShapeView::Points(*seen) : truth_target;
   TriangleMesh mesh;
   PointCloud cloud;
   if (!o.mesh.empty()) mesh = io::ReadPly(o.mesh);
   else cloud = io::ReadPlyPointCloud(o.points);
   const eval::ShapeView recon = o.mesh.empty() ? eval::ShapeView::Points(cloud) : eval::ShapeView::Mesh(mesh);
-  const eval::SurfaceEvaluation e = eval::EvaluateSurface(recon, truth_target, truth_measured, options);
-  std::printf("surface (%s vs %s, scene diagonal %.4g)\n", source.c_str(), truth_path.string().c_str(), diagonal);
+  const eval::SurfaceEvaluation e = eval::EvaluateSurface(recon, truth.Target(), truth.Measured(), options);
+  std::printf("surface (%s vs %s, scene diagonal %.4g)\n", source.c_str(), truth.mesh_path.string().c_str(), diagonal);
   PrintRow("accuracy mean / median / p90", fmt::format("{:.4g} / {:.4g} / {:.4g}", e.accuracy.distances.mean, e.accuracy.distances.median, e.accuracy.distances.p90));
   PrintRow("completeness mean / median / p90", fmt::format("{:.4g} / {:.4g} / {:.4g}", e.completeness.distances.mean, e.completeness.distances.median, e.completeness.distances.p90));
   PrintRow("Hausdorff d1 / d2", fmt::format("{:.4g} / {:.4g}", e.accuracy.distances.max, e.completeness.distances.max));
@@ -161,7 +132,7 @@ json EvaluateShape(const EvalOptions& o, const fs::path& gt) {
   }
   json j = eval::ToJson(e);
   j["reconstruction"] = source;
-  j["completeness_from"] = seen ? seen_path.string() : truth_path.string();
+  j["completeness_from"] = truth.CompletenessFrom().string();
   j["scene_diagonal"] = diagonal;
   return j;
 }

@@ -3,6 +3,7 @@
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
 #include "v2m/io/image_io.h"
+#include "v2m/io/ply.h"
 #include "v2m/io/read_file.h"
 
 #include <nlohmann/json.hpp>
@@ -82,12 +83,20 @@ void DropHiddenFaces(const fs::path& gt, TriangleMesh* mesh) {
   mesh->face_texture.clear();
 }
 
-void StackBelow(const DepthMap& map, DepthMap* stack) {
-  DepthMap out(map.width(), stack->height() + map.height() + 1);
-  if (!stack->empty()) std::copy(stack->depth().begin(), stack->depth().end(), out.depth().begin());
-  std::copy(map.depth().begin(), map.depth().end(),
-            out.depth().end() - static_cast<std::ptrdiff_t>(map.depth().size()));
-  *stack = std::move(out);
+SurfaceTruth LoadSurfaceTruth(const fs::path& gt) {
+  SurfaceTruth truth;
+  truth.mesh_path = gt / "gt" / "mesh.ply";
+  truth.mesh = io::ReadPly(truth.mesh_path);
+  DropHiddenFaces(gt, &truth.mesh);
+  if (truth.mesh.faces.empty())
+    throw GeometryError(truth.mesh_path.string() + ": the ground-truth mesh has no faces");
+  truth.scene_diagonal = SceneDiagonal(gt, truth.mesh);
+  const fs::path points_path = gt / "gt" / "points.ply";
+  if (fs::exists(points_path)) {
+    truth.points_path = points_path;
+    truth.points = io::ReadPlyPointCloud(points_path);
+  }
+  return truth;
 }
 
 }  // namespace v2m::eval

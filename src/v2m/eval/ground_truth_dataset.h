@@ -8,9 +8,11 @@
 #pragma once
 
 #include "v2m/core/depth_map.h"
+#include "v2m/core/point_cloud.h"
 #include "v2m/core/projection.h"
 #include "v2m/core/triangle_mesh.h"
 #include "v2m/eval/depth_metrics.h"
+#include "v2m/eval/surface_metrics.h"
 
 #include <filesystem>
 #include <optional>
@@ -37,8 +39,22 @@ double SceneDiagonal(const std::filesystem::path& gt, const TriangleMesh& truth)
 // naming labels.txt when its count differs from the mesh's faces.
 void DropHiddenFaces(const std::filesystem::path& gt, TriangleMesh* mesh);
 
-// Appends `map` below `stack` after a separator row without ground truth, so
-// that the 3×3 tolerance of N_B never looks across frames (eval's aggregate).
-void StackBelow(const DepthMap& map, DepthMap* stack);
+// The surface to score a reconstruction against: G/gt/mesh.ply without its
+// hidden faces (accuracy is measured against it) and, when the dataset has
+// it, G/gt/points.ply — the samples the frames see, since the scene mesh
+// extends beyond them (the ground runs to the horizon) — for completeness.
+struct SurfaceTruth {
+  std::filesystem::path mesh_path, points_path;  // points_path empty: no gt/points.ply
+  TriangleMesh mesh;
+  std::optional<PointCloud> points;
+  double scene_diagonal = 0;
+
+  ShapeView Target() const { return ShapeView::Mesh(mesh); }
+  ShapeView Measured() const { return points ? ShapeView::Points(*points) : Target(); }
+  const std::filesystem::path& CompletenessFrom() const { return points ? points_path : mesh_path; }
+};
+
+// GeometryError naming the mesh when no face is left.
+SurfaceTruth LoadSurfaceTruth(const std::filesystem::path& gt);
 
 }  // namespace v2m::eval

@@ -2,6 +2,7 @@
 
 #include "v2m/core/interrupt.h"
 #include "v2m/core/progress.h"
+#include "v2m/eval/depth_aggregate.h"
 #include "v2m/eval/depth_metrics.h"
 #include "v2m/eval/error_image.h"
 #include "v2m/eval/ground_truth_dataset.h"
@@ -43,46 +44,14 @@ json Headline(const eval::DepthEvaluation& e) {
           {"weak", weak}};
 }
 
-// The frames over which the aggregate is taken, stacked as eval stacks them.
-struct Aggregate {
-  DepthMap estimates, truths;
-  std::vector<std::uint8_t> weak;
-  std::int64_t bad = 0, bad_tolerant = 0, label_valid = 0, label_truth = 0;
-
-  void Add(const DepthMap& estimate, const DepthMap& truth, const eval::DepthEvaluation& e,
-           const std::vector<eval::DepthRegion>& regions) {
-    if (e.all.has_label_metrics) {
-      bad += e.all.bad;
-      bad_tolerant += e.all.bad_tolerant;
-      label_valid += e.all.valid_pixels;
-      label_truth += e.all.truth_pixels;
-    }
-    eval::StackBelow(estimate, &estimates);
-    eval::StackBelow(truth, &truths);
-    weak.resize(truths.depth().size(), 0);
-    if (!regions.empty())
-      std::copy(regions[0].mask.begin(), regions[0].mask.end(),
-                weak.end() - static_cast<std::ptrdiff_t>(regions[0].mask.size()));
-  }
-
-  json Summary(int labels) const {
-    std::vector<eval::DepthRegion> regions;
-    if (std::any_of(weak.begin(), weak.end(), [](std::uint8_t v) { return v != 0; }))
-      regions.push_back({"weak texture", weak});
-    const eval::DepthEvaluation total = eval::EvaluateDepth(estimates, truths, {}, regions);
-    json summary = eval::ToJson(total);
-    // N_B needs labels per frame (each frame's own depth range), so it is the
-    // sum of the frames' counts, not a figure of the stacked maps.
-    summary["label_metrics"] = {
-        {"labels", labels}, {"bad", bad}, {"bad_tolerant", bad_tolerant},
-        {"bad_permille", label_valid ? 1000.0 * bad / label_valid : 0.0},
-        {"bad_tolerant_permille", label_valid ? 1000.0 * bad_tolerant / label_valid : 0.0},
-        {"bad_permille_of_truth", label_truth ? 1000.0 * (bad + label_truth - label_valid) / label_truth : 0.0}};
-    summary["headline"] = Headline(total);
-    summary["headline"]["n_b_permille"] = summary["label_metrics"]["bad_permille"];
-    return summary;
-  }
-};
+// eval's aggregate over the frames with the report's headline figures.
+json Summary(const eval::DepthAggregate& aggregate, int labels) {
+  eval::DepthEvaluation total;
+  json summary = aggregate.Summary(labels, &total);
+  summary["headline"] = Headline(total);
+  summary["headline"]["n_b_permille"] = summary["label_metrics"]["bad_permille"];
+  return summary;
+}
 
 }  // namespace
 
@@ -97,7 +66,7 @@ json EvaluateDepthFrames(const std::vector<fs::path>& estimates, const fs::path&
             [](const fs::path& a, const fs::path& b) { return io::NaturalLess(a.string(), b.string()); });
 
   json frames = json::array(), without_truth = json::array(), without_estimate = json::array();
-  Aggregate aggregate;
+  eval::DepthAggregate aggregate;
   Progress progress("report depth", static_cast<std::int64_t>(sorted.size()));
   for (const fs::path& estimate_path : sorted) {
     ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between frames
@@ -132,7 +101,7 @@ json EvaluateDepthFrames(const std::vector<fs::path>& estimates, const fs::path&
     return io::NaturalLess(a.get<std::string>(), b.get<std::string>());
   });
   return {{"frames", frames},
-          {"summary", frames.empty() ? json(nullptr) : aggregate.Summary(options.labels)},
+          {"summary", aggregate.empty() ? json(nullptr) : Summary(aggregate, options.labels)},
           {"frames_without_truth", without_truth},
           {"truths_without_estimate", without_estimate}};
 }
