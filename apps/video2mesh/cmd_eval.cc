@@ -52,12 +52,6 @@ std::string Percent(double fraction) { return fmt::format("{:.3f} %", 100 * frac
 
 // ------------------------------------------------------------------ depth
 
-fs::path EstimateFor(const fs::path& dir, const std::string& stem) {
-  for (const char* ext : {".depth.bin", ".pfm", ".bin"})
-    if (fs::exists(dir / (stem + ext))) return dir / (stem + ext);
-  return {};
-}
-
 json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
   std::vector<fs::path> truths;
   for (const auto& entry : fs::directory_iterator(gt / "depth"))
@@ -71,7 +65,7 @@ json EvaluateDepthMaps(const EvalOptions& o, const fs::path& gt) {
   for (const fs::path& truth_path : truths) {
     const std::string stem = truth_path.filename().string().substr(0, truth_path.filename().string().size() - 10);
     const DepthMap truth = io::ReadDepthMap(truth_path);
-    const fs::path estimate_path = EstimateFor(o.depth, stem);
+    const fs::path estimate_path = io::FindDepthMap(o.depth, stem);
     DepthMap estimate(truth.width(), truth.height());
     if (estimate_path.empty()) ++missing_frames;
     else estimate = io::ReadDepthMap(estimate_path);

@@ -253,6 +253,12 @@ void WriteFloatImage(const fs::path& path, const cv::Mat& image) {
   WriteFileAtomically(path, [&](std::ostream& out) { out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())); });
 }
 
+fs::path FindDepthMap(const fs::path& dir, const std::string& stem) {
+  for (const char* ext : {".depth.bin", ".pfm", ".bin"})
+    if (fs::exists(dir / (stem + ext))) return dir / (stem + ext);
+  return {};
+}
+
 DepthMap ReadDepthMap(const fs::path& path) {
   const cv::Mat image = ReadOneChannel(path, "depth");
   DepthMap depth(image.cols, image.rows);

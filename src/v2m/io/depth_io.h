@@ -20,11 +20,16 @@
 #include <opencv2/core.hpp>
 
 #include <filesystem>
+#include <string>
 
 namespace v2m::io {
 
 // Non-finite depths (PFM producers often mark holes with inf) read as 0 = unknown.
 DepthMap ReadDepthMap(const std::filesystem::path& path);
+
+// The depth map of frame `stem` in `dir`: <stem>.depth.bin, else <stem>.pfm,
+// else <stem>.bin; empty when there is none.
+std::filesystem::path FindDepthMap(const std::filesystem::path& dir, const std::string& stem);
 void WriteDepthMap(const std::filesystem::path& path, const DepthMap& depth);
 
 // The confidence channel of `depth` in the same formats; InvalidArgument when

@@ -235,5 +235,17 @@ TEST(DepthIo, PreviewColoursInverseDepth) {
   EXPECT_EQ(cv::countNonZero(ReadImage(dir / "f.png", cv::IMREAD_GRAYSCALE)), 16);
 }
 
+TEST(DepthIo, FindDepthMapPrefersDepthBinThenPfmThenBin) {
+  ScratchDir dir;
+  EXPECT_TRUE(FindDepthMap(dir.path(), "f").empty());
+  WriteFileBytes(dir / "f.bin", "x");
+  EXPECT_EQ(FindDepthMap(dir.path(), "f"), dir / "f.bin");
+  WriteFileBytes(dir / "f.pfm", "x");
+  EXPECT_EQ(FindDepthMap(dir.path(), "f"), dir / "f.pfm");
+  WriteFileBytes(dir / "f.depth.bin", "x");
+  EXPECT_EQ(FindDepthMap(dir.path(), "f"), dir / "f.depth.bin");
+  EXPECT_TRUE(FindDepthMap(dir.path(), "g").empty());
+}
+
 }  // namespace
 }  // namespace v2m::io

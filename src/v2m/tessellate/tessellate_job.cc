@@ -24,13 +24,6 @@ using nlohmann::json;
 
 namespace {
 
-// <stem>.depth.bin, else <stem>.pfm, else <stem>.bin in `dir`; empty when none.
-fs::path DepthFileFor(const fs::path& dir, const std::string& stem) {
-  for (const char* ext : {".depth.bin", ".pfm", ".bin"})
-    if (fs::exists(dir / (stem + ext))) return dir / (stem + ext);
-  return {};
-}
-
 fs::path ConfidenceFileFor(const fs::path& dir, const std::string& stem) {
   for (const char* ext : {".conf.bin", ".conf.pfm"})
     if (fs::exists(dir / (stem + ext))) return dir / (stem + ext);
@@ -94,7 +87,7 @@ std::vector<int> ReferenceFrames(const TessellateJobOptions& o, const PosedSeque
   std::vector<int> with_depth;
   for (int i : reference) {
     const std::string stem = Stem(seq.images[i]);
-    if (!DepthFileFor(o.depth, stem).empty()) {
+    if (!io::FindDepthMap(o.depth, stem).empty()) {
       with_depth.push_back(i);
     } else if (o.skip_missing_depth) {
       V2M_LOG_WARN("tessellate: frame {} has no depth map (skipped)", seq.images[i].name);
@@ -123,7 +116,7 @@ ReferenceFrame LoadReferenceFrame(const TessellateJobOptions& o, const PosedSequ
   frame.name = Stem(image);
   frame.index = i;
   frame.camera = seq.cameras[i];
-  const fs::path depth_path = DepthFileFor(o.depth, frame.name);
+  const fs::path depth_path = io::FindDepthMap(o.depth, frame.name);
   frame.depth = io::ReadDepthMap(depth_path);
   const fs::path conf_path = ConfidenceFileFor(o.depth, frame.name);
   if (!conf_path.empty()) io::ReadConfidenceInto(conf_path, frame.depth);

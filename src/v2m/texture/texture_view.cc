@@ -53,16 +53,9 @@ std::vector<TextureView> LoadViews(const fs::path& image_dir, const std::string&
       v.image = io::ReadImage(paths[static_cast<std::size_t>(i)], cv::IMREAD_COLOR);
       if (depth_dir.empty()) continue;
       const std::string stem = fs::path(v.name).stem().string();
-      bool found = false;
-      for (const char* ext : {".depth.bin", ".pfm", ".bin"}) {
-        const fs::path d = depth_dir / (stem + ext);
-        if (fs::exists(d)) {
-          v.depth = io::ReadDepthMap(d);
-          found = true;
-          break;
-        }
-      }
-      if (!found) missing_depth[static_cast<std::size_t>(i)] = v.name;
+      const fs::path d = io::FindDepthMap(depth_dir, stem);
+      if (d.empty()) missing_depth[static_cast<std::size_t>(i)] = v.name;
+      else v.depth = io::ReadDepthMap(d);
     }
   });
   const auto n_missing = std::count_if(missing_depth.begin(), missing_depth.end(), [](auto& s) { return !s.empty(); });
