@@ -333,7 +333,7 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   depth = std::move(d.depth);
   if (options.min_contrast > 0) {
     cv::Mat grey, mean, sq;
-    Grey(in.images[reference]).convertTo(grey, CV_32F);
+    ref_grey.convertTo(grey, CV_32F);
     cv::boxFilter(grey, mean, CV_32F, cv::Size(5, 5));
     cv::boxFilter(grey.mul(grey), sq, CV_32F, cv::Size(5, 5));
     const float limit = static_cast<float>(options.min_contrast * options.min_contrast);
