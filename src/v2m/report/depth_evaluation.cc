@@ -8,6 +8,7 @@
 #include "v2m/eval/ground_truth_dataset.h"
 #include "v2m/io/depth_io.h"
 #include "v2m/io/image_io.h"
+#include "v2m/report/thumbnail.h"
 
 #include <algorithm>
 #include <map>
@@ -85,7 +86,7 @@ json EvaluateDepthFrames(const std::vector<fs::path>& estimates, const fs::path&
     const auto regions = eval::WeakTextureRegion(gt, stem, truth);
     const eval::DepthEvaluation e = eval::EvaluateDepth(estimate, truth, eval_options, regions);
     const std::string error_image = "error_" + stem + ".png";
-    io::WriteImage(error_dir / error_image, eval::DepthErrorImage(estimate, truth));
+    WriteThumbnail(eval::DepthErrorImage(estimate, truth), options.thumbnail_width, error_dir / error_image);
     json frame = eval::ToJson(e);
     frame["frame"] = stem;
     frame["estimate"] = estimate_path.string();

@@ -7,12 +7,10 @@
 #include "v2m/io/read_file.h"
 #include "v2m/report/depth_evaluation.h"
 #include "v2m/report/mesh_evaluation.h"
+#include "v2m/report/thumbnail.h"
 #include "v2m/report/viewer_bundle.h"
 
-#include <opencv2/imgproc.hpp>
-
 #include <algorithm>
-#include <cmath>
 #include <map>
 
 namespace v2m::report {
@@ -92,15 +90,6 @@ DepthFiles DepthFilesOf(const pipeline::StageContext& ctx) {
   return files;
 }
 
-// Writes `image` as `out`, scaled down to `width` when wider.
-void WriteThumbnail(const cv::Mat& image, int width, const fs::path& out) {
-  if (image.cols <= width) return io::WriteImage(out, image);
-  cv::Mat small;
-  const int height = std::max(1, static_cast<int>(std::lround(double(image.rows) * width / image.cols)));
-  cv::resize(image, small, cv::Size(width, height), 0, 0, cv::INTER_AREA);
-  io::WriteImage(out, small);
-}
-
 json DepthPreviews(const DepthFiles& files, const ReportOptions& options, const fs::path& out_dir) {
   json previews = json::array();
   for (const fs::path& map : files.maps) {
@@ -127,6 +116,7 @@ json GroundTruthSection(const pipeline::StageContext& ctx, const ReportOptions& 
   if (depth) {
     DepthEvaluationOptions depth_options;
     depth_options.labels = options.depth_labels;
+    depth_options.thumbnail_width = options.thumbnail_width;
     evaluation["depth"] = EvaluateDepthFrames(DepthFilesOf(ctx).maps, options.gt, ctx.output_dir, depth_options);
   }
   const fs::path ply = model ? RecordedOutput(ctx, "model", "model/model.ply") : fs::path();
@@ -139,16 +129,6 @@ json GroundTruthSection(const pipeline::StageContext& ctx, const ReportOptions& 
     evaluation["mesh"]["reconstruction"] = "model/model.ply";
   }
   return evaluation;
-}
-
-// Heat maps are written at full size by the evaluation; thumbnails keep the page light.
-void ShrinkErrorImages(const json& depth, int width, const fs::path& out_dir) {
-  if (depth.is_null()) return;
-  for (const auto& frame : depth["frames"]) {
-    const fs::path path = out_dir / frame["error_image"].get<std::string>();
-    const cv::Mat image = io::ReadImage(path, cv::IMREAD_COLOR);
-    if (image.cols > width) WriteThumbnail(image, width, path);
-  }
 }
 
 }  // namespace
@@ -186,7 +166,6 @@ json BuildReportJson(const pipeline::StageContext& ctx, const ReportOptions& opt
   report["headline"] = {{"f_score", nullptr}, {"depth_within_1pct", nullptr}, {"total_wall_s", total_s}};
   if (!options.gt.empty()) {
     report["evaluation"] = GroundTruthSection(ctx, options, depth, model);
-    ShrinkErrorImages(report["evaluation"]["depth"], options.thumbnail_width, ctx.output_dir);
     const json& e = report["evaluation"];
     if (!e["mesh"].is_null()) {
       report["headline"]["f_score"] = e["mesh"]["headline"]["f_score"];
