@@ -239,7 +239,7 @@ void Sweeper::Sweep(bool top_down, SweepBuffers& b) {
       states_[y].store(kDone, std::memory_order_release);
       states_[y].notify_all();
     } else {
-      sink_(y, out.data());
+      sink_(y, out.data(), args.cost);
     }
   }
 }
@@ -273,7 +273,7 @@ void AggregateSgm(const CostSource& costs, const SgmOptions& options, const cv::
 
 CostVolume AggregateSgm(const CostSource& costs, const SgmOptions& options, const cv::Mat& guide) {
   CostVolume volume;
-  AggregateSgm(costs, options, guide, [](int, const std::uint16_t*) {}, &volume);
+  AggregateSgm(costs, options, guide, [](int, const std::uint16_t*, const std::uint16_t*) {}, &volume);
   return volume;
 }
 

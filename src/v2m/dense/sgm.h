@@ -76,10 +76,12 @@ class SgmWorkspace {
 };
 
 // Receives each finished row of aggregated costs: W × stride uint16, image x
-// order, padding lanes 0xFFFF. Called exactly once per row, from either
-// sweep's thread, rows in no particular order; the pointer is valid during
-// the call only.
-using SgmRowSink = std::function<void(int y, const std::uint16_t* sums)>;
+// order, padding lanes 0xFFFF, and the same row's data costs as the cost
+// source returned them (so that a source which recomputes its rows need not
+// be read a third time for a sub-pixel step on the data costs). Called
+// exactly once per row, from either sweep's thread, rows in no particular
+// order; the pointers are valid during the call only.
+using SgmRowSink = std::function<void(int y, const std::uint16_t* sums, const std::uint16_t* data)>;
 
 // Runs SGM over `costs`. guide: CV_8UC1 of the cost size, needed only when
 // p2_gradient > 0. If `aggregated` is not null it receives the whole

@@ -132,7 +132,7 @@ TEST(Sgm, SinkSeesEveryRowOnceWithTheFinalSums) {
   std::vector<std::uint16_t> rows(static_cast<std::size_t>(30) * 25 * c.stride());
   AggregateSgm(
       VolumeCostSource(c), o, {},
-      [&](int y, const std::uint16_t* s) {
+      [&](int y, const std::uint16_t* s, const std::uint16_t*) {
         ++seen[y];
         std::copy(s, s + 30 * c.stride(), rows.begin() + static_cast<std::ptrdiff_t>(y) * 30 * c.stride());
       },

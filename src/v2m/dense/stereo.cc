@@ -211,7 +211,7 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
     case StereoMethod::kSgm: {
       SgmOptions s;
       s.paths = o.paths, s.p1 = result.p1, s.p2 = result.p2, s.p2_gradient = o.p2_gradient;
-      AggregateSgm(*costs, s, left, [&](int y, const std::uint16_t* sums) {
+      AggregateSgm(*costs, s, left, [&](int y, const std::uint16_t* sums, const std::uint16_t*) {
         thread_local WinnerScratch scratch;
         scratch.Resize(W, S);
         WinnersOfRow(maps, y, sums, W, D, S, o, k, scratch);

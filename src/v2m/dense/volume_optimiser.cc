@@ -165,30 +165,30 @@ LabelMap OptimiseSgm(const CostVolume& volume, int paths, int p1, int p2, bool s
   return OptimiseSgm(FullVolumeCosts(volume), paths, p1, p2, subpixel);
 }
 
-LabelMap OptimiseSgm(const StoredCosts& volume, int paths, int p1, int p2, bool subpixel, bool subpixel_from_data) {
-  const CostSource& source = volume;
+LabelMap OptimiseSgm(const CostSource& source, int paths, int p1, int p2, bool subpixel, bool subpixel_from_data) {
   SgmOptions options;
   options.paths = paths;
   options.p1 = p1;
   options.p2 = p2;
   options.Check();
-  LabelMap m = Empty(volume.width(), volume.height());
-  const int stride = volume.stride();
-  // Rows arrive once each, from either sweep's thread: disjoint writes.
-  AggregateSgm(source, options, cv::Mat(), [&](int y, const std::uint16_t* sums) {
-    for (int x = 0; x < volume.width(); ++x) {
+  const int W = source.width(), D = source.labels(), stride = source.stride();
+  LabelMap m = Empty(W, source.height());
+  // Rows arrive once each, from either sweep's thread: disjoint writes. The
+  // data costs come with the row, so a recomputing source is not read again.
+  AggregateSgm(source, options, cv::Mat(), [&](int y, const std::uint16_t* sums, const std::uint16_t* data) {
+    for (int x = 0; x < W; ++x) {
       const std::uint16_t* c = sums + static_cast<std::size_t>(x) * stride;
+      const std::uint16_t* d = data + static_cast<std::size_t>(x) * stride;
       int b;
       double best, second;
-      BestTwo(c, volume.labels(), &b, &best, &second);
-      Finish(volume, x, y, b, c, second, subpixel, m);
-      if (subpixel_from_data && subpixel && b > 0 && b < volume.labels() - 1) {
-        const std::uint16_t d[3] = {volume.at(x, y, b - 1), volume.at(x, y, b), volume.at(x, y, b + 1)};
-        if (d[0] < kMaxCost && d[2] < kMaxCost && d[1] < kMaxCost) {
-          const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
-          if (m.label[i] >= 0) m.fractional[i] = b + EquiangularOffset(d);
-        }
-      }
+      BestTwo(c, D, &b, &best, &second);
+      if (d[b] >= kMaxCost) continue;  // no view agrees at the chosen label
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      m.label[i] = static_cast<std::int16_t>(b);
+      m.fractional[i] = b + (subpixel ? ParabolaOffset(c, b, D) : 0.f);
+      m.confidence[i] = Confidence(c[b], second);
+      if (subpixel_from_data && subpixel && b > 0 && b < D - 1 && d[b - 1] < kMaxCost && d[b + 1] < kMaxCost)
+        m.fractional[i] = b + EquiangularOffset(d + (b - 1));
     }
   });
   return m;

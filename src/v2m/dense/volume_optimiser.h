@@ -52,7 +52,9 @@ LabelMap OptimiseDp(const StoredCosts& costs, int p1, int p2, bool subpixel);
 // L1-like costs (truncated SAD, census). On the synthetic flight, frames 10,
 // 30, 50: textured pixels within 1 % 90.86 → 91.31 % (parabola on the data
 // costs) → 91.66 % (V fit), N_B 111 → 102 ‰ (docs/dense_multiview.md).
-LabelMap OptimiseSgm(const StoredCosts& costs, int paths, int p1, int p2, bool subpixel,
+// SGM needs only a CostSource: its sink receives each row's data costs, so
+// the source may recompute its rows instead of storing them.
+LabelMap OptimiseSgm(const CostSource& costs, int paths, int p1, int p2, bool subpixel,
                      bool subpixel_from_data = false);
 
 }  // namespace v2m::dense
