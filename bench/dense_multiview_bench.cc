@@ -123,6 +123,65 @@ void AnalyseFailures(const dense::LoadedSequence& seq, const fs::path& gt, int f
     }
 }
 
+// Sub-label error of the textured pixels that have a depth (token `hist`), in
+// units of the run's labels: est − true label in ¼-label bins over ±3, the
+// fractional part of the estimated label (pixel locking: a uniform histogram
+// when the sub-pixel step is unbiased) and of the true label, and the mean
+// relative depth step of one label.
+struct LabelHistogram {
+  std::vector<double> error = std::vector<double>(26, 0), frac = std::vector<double>(8, 0),
+                      true_frac = std::vector<double>(8, 0);
+  double count = 0, step = 0;
+};
+
+void AddLabelHistogram(const dense::MultiViewResult& r, const DepthMap& truth, const std::vector<std::uint8_t>& weak,
+                       LabelHistogram& h) {
+  const InverseDepthLabels labels(r.range.d_min, r.range.d_max, r.S);
+  for (std::size_t i = 0; i < truth.depth().size(); ++i) {
+    const float t = truth.depth()[i], e = r.depth.depth()[i];
+    if (!(t > 0) || !(e > 0) || (!weak.empty() && weak[i])) continue;
+    const double le = labels.Label(e), lt = labels.Label(t), err = le - lt;
+    const int bin = err < -3 ? 0 : err >= 3 ? 25 : 1 + static_cast<int>(std::floor((err + 3) * 4));
+    h.error[bin] += 1;
+    h.frac[std::clamp(static_cast<int>((le - std::floor(le)) * 8), 0, 7)] += 1;
+    h.true_frac[std::clamp(static_cast<int>((lt - std::floor(lt)) * 8), 0, 7)] += 1;
+    h.step += std::abs(labels.Depth(lt + 0.5) - labels.Depth(lt - 0.5)) / t;
+    h.count += 1;
+  }
+}
+
+// Error classes of one frame as a colour image (token `imgDIR`): grey = within
+// 1 % (weak roofs darker), red = too near by > 1 %, blue = too far, yellow
+// = no depth, black = no ground truth.
+void WriteErrorImage(const fs::path& path, const dense::MultiViewResult& r, const DepthMap& truth,
+                     const std::vector<std::uint8_t>& weak) {
+  cv::Mat img(truth.height(), truth.width(), CV_8UC3, cv::Scalar(0, 0, 0));
+  for (int y = 0; y < truth.height(); ++y)
+    for (int x = 0; x < truth.width(); ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * truth.width() + x;
+      const float t = truth.at(x, y), e = r.depth.at(x, y);
+      if (!(t > 0)) continue;
+      cv::Vec3b& c = img.at<cv::Vec3b>(y, x);
+      const bool w = !weak.empty() && weak[i];
+      if (!(e > 0)) c = {0, 220, 220};
+      else if (e < 0.99f * t) c = {40, 40, 230};
+      else if (e > 1.01f * t) c = {230, 80, 40};
+      else c = w ? cv::Vec3b(90, 90, 90) : cv::Vec3b(170, 170, 170);
+    }
+  io::WriteImage(path, img);
+}
+
+void PrintLabelHistogram(const LabelHistogram& h) {
+  if (h.count == 0) return;
+  std::printf("  label error (est - true, textured, %%; bins of 1/4 label, <-3 … >=3):");
+  for (double v : h.error) std::printf(" %.2f", 100 * v / h.count);
+  std::printf("\n  fractional part of the estimated label (8 bins, %%):");
+  for (double v : h.frac) std::printf(" %.1f", 100 * v / h.count);
+  std::printf("\n  fractional part of the true label (8 bins, %%):");
+  for (double v : h.true_frac) std::printf(" %.1f", 100 * v / h.count);
+  std::printf("\n  mean relative depth step of one label: %.3f %%\n", 100 * h.step / h.count);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -141,7 +200,8 @@ int main(int argc, char** argv) {
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
-    bool analyse = false;
+    bool analyse = false, histogram = false;
+    std::string image_dir;
     o.method = dense::ParseMultiViewMethod(parts.at(0));
     o.sweep.cost = dense::ParseSweepCost(parts.at(1));
     o.prior = parts.at(2) == "on";
@@ -151,7 +211,7 @@ int main(int argc, char** argv) {
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
-    // even with a label window), an (where the textured pixels fail),
+    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), nomed (no 3 × 3 median), imgDIR (error images into DIR), K0N (K0 of (4.20)), snap (consistent triangles take d_T),
     // subagg (SGM sub-pixel from the aggregated sums, the former default).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
@@ -159,6 +219,11 @@ int main(int argc, char** argv) {
       else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
       else if (p == "full") o.store_ranges_only = false;
       else if (p == "an") analyse = true;
+      else if (p == "hist") histogram = true;
+      else if (p == "nomed") o.median = false;
+      else if (p == "snap") o.prior_options.snap = true;
+      else if (p.rfind("img", 0) == 0) image_dir = p.substr(3);
+      else if (p.rfind("K0", 0) == 0) o.sweep.aggregation.k0 = std::stoi(p.substr(2));
       else if (p == "subagg") o.subpixel_from_data = false;
       else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));
       else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
@@ -178,6 +243,7 @@ int main(int argc, char** argv) {
     }
     Totals t;
     Failures fail;
+    LabelHistogram hist;
     for (int f : frames) {
       const double cpu0 = CpuSeconds();
       const dense::MultiViewResult r = dense::ComputeDepthMap(seq.input, f, o);
@@ -206,6 +272,10 @@ int main(int argc, char** argv) {
         regions = {weak, tex};
       }
       if (analyse) AnalyseFailures(seq, gt, f, r, truth, regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask, fail);
+      if (!image_dir.empty())
+        WriteErrorImage(fs::path(image_dir) / (seq.stems[f] + ".err.png"), r, truth,
+                        regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask);
+      if (histogram) AddLabelHistogram(r, truth, regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask, hist);
       const eval::DepthEvaluation e = eval::EvaluateDepth(r.depth, truth, eo, regions);
       Add(e.all, &t.truth, &t.within, &t.valid, &t.bad);
       for (const auto& [name, s] : e.regions) {
@@ -225,6 +295,7 @@ int main(int argc, char** argv) {
                   ">2 %% seen by < 2 neighbours %.2f%%, >2 %% elsewhere %.2f%% (of the textured pixels)\n",
                   100 * fail.missing / fail.textured, 100 * fail.sub / fail.textured, 100 * fail.edge / fail.textured,
                   100 * fail.occluded / fail.textured, 100 * fail.other / fail.textured);
+    if (histogram) PrintLabelHistogram(hist);
     std::fflush(stdout);
   }
   return 0;

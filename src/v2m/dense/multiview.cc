@@ -66,6 +66,13 @@ void MultiViewOptions::Check() const {
     throw InvalidArgument("the sweep offset must be ≥ the prior amplitude A");
 }
 
+PlaneSweepOptions DefaultMultiViewSweep() {
+  PlaneSweepOptions o;
+  o.sad_truncation = 10;
+  o.aggregation.k0 = 0;
+  return o;
+}
+
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -142,9 +149,8 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
                           const MultiViewOptions& options, MultiViewResult& res) {
   Stopwatch t;
   PlaneSweepOptions sweep = options.sweep;
-  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
-  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
-  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
+  // (4.20) with K0 = 1 (an option) needs two agreeing views; with a single
+  // neighbour one view must do.
   if (views.size() <= 1) sweep.aggregation.k0 = 0;
   if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
   // With label ranges the global optimisers get a banded volume (only the

@@ -5,7 +5,7 @@
 //   1. visible sparse points → depth range [d_min, d_max] (depth_range.h),
 //      subsequence (subsequence.h), S labels, inverse-linear depths d_j
 //   2. plane-sweep data costs aggregated over the K views (plane_sweep.h;
-//      K0 of (4.20) is lowered to 0 when K = 1)
+//      K0 of (4.20) = 0 by default, DefaultMultiViewSweep)
 //   3. + the triangulation term E_T of the Delaunay triangulation of the
 //      points in I_0 (triangulation_prior.h)
 //   4. optimiser: local winner-takes-all, dynamic programming along rows
@@ -13,8 +13,8 @@
 //      penalties λ1 = factor · C1^q, λ2 = ratio · λ1 (Sec. 4.5.4)
 //   5. sub-pixel step (parabola on the cost curve for WTA / DP; for SGM the
 //      equiangular fit on the data costs at the label ± 1), 3 × 3 median (on
-//      fractional labels), triangle consistency with γ (snaps consistent
-//      triangles to d_T), confidence
+//      fractional labels), triangle consistency with γ (counts consistent
+//      triangles; snaps them to d_T only with prior_options.snap), confidence
 //
 // Option label_window: per-pixel label ranges around the triangulation
 // (label_ranges.h), evaluated by the sweep and stored banded (banded_volume.h).
@@ -53,6 +53,14 @@ enum class MultiViewMode { kVolume, kPairwiseMedian };
 MultiViewMode ParseMultiViewMode(const std::string& name);  // volume | median (also pairwise_median)
 const char* MultiViewModeName(MultiViewMode mode);
 
+// The plane sweep's settings of the multi-view method (they differ from
+// PlaneSweepOptions' own defaults): ε_max = 10 and K0 = 0 of (4.20) — a label
+// seen by a single neighbour is not ∞ (occlusions, frame borders). Synthetic
+// flight, frames 10–50, SGM SAD with the prior and without snapping: textured
+// pixels within 1 % 93.69 % (ε_max 15, K0 1) → 94.16 % (ε_max 10) → 94.89 %
+// (and K0 0); docs/dense_multiview.md.
+PlaneSweepOptions DefaultMultiViewSweep();
+
 struct MultiViewOptions {
   SubsequenceOptions subsequence;
   DepthRangeOptions range;
@@ -60,7 +68,7 @@ struct MultiViewOptions {
   int labels = 0;                  // S; 0 = longest epipolar segment
   double label_oversampling = 1;
   int max_labels = 256;            // S is clamped to this (with a warning)
-  PlaneSweepOptions sweep;
+  PlaneSweepOptions sweep = DefaultMultiViewSweep();
   bool prior = true;
   // Per-pixel label ranges around the triangulation (label_ranges.h): the
   // band of a triangle's vertex labels ± label_window; full range outside the

@@ -284,7 +284,9 @@ ConsistencyResult ApplyTriangleConsistency(const Triangulation& tri, const Prior
       const std::size_t i = static_cast<std::size_t>(y) * tri.width + x;
       const int t = tri.label[i];
       if (t < 0) continue;
-      if (result.consistent[t]) depth[i] = tri.depth[i], ++result.snapped_pixels;
+      if (result.consistent[t]) {
+        if (options.snap) depth[i] = tri.depth[i], ++result.snapped_pixels;
+      }
       else if (plane_of[t] >= 0) {
         const double d = tri.PlaneDepth(plane_of[t], Vec2d(x, y), options.inverse_depth);
         if (d >= depth_labels.d_min() && d <= depth_labels.d_max()) depth[i] = static_cast<float>(d);

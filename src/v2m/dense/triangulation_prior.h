@@ -20,7 +20,11 @@
 // ⌊j_T⌋ or ⌊j_T⌋ + 1 (global optimisers; spec item 14) or when
 // r(x) = c(x, j*) / min(c(x, ⌊j_T⌋), c(x, ⌊j_T⌋ + 1)) > 0.8 on the data costs
 // (local optimiser); a triangle whose share of consistent pixels exceeds γ
-// is consistent, and all its pixels take d_T.
+// is consistent, and all its pixels take d_T when `snap` is on. Off by
+// default: on the synthetic flight (0.5 px noise on the sparse points)
+// snapping lowers the textured pixels within 1 % from 94.9 to 94.0 %, and
+// snapping only the inconsistent pixels of consistent triangles still
+// costs 0.2 points (docs/dense_multiview.md).
 //
 // Colour correction (§8.1.2): an inconsistent triangle T1 takes the plane of
 // the consistent neighbour T2 (sharing a vertex) of smallest RGB-histogram
@@ -44,6 +48,7 @@ struct PriorOptions {
   double sigma = 50;      // σ in pixels; ∞ (inf) = A everywhere in the hull
   double j0 = 2;          // saturation distance in labels
   double gamma = 0.75;    // γ
+  bool snap = false;      // consistent triangles take d_T (else they are only counted)
   double r_local = 0.8;   // pixel consistency threshold of the local decision
   bool inverse_depth = false;  // interpolate 1/d (planar) instead of d (4.9)
   // Colour correction of inconsistent triangles (§8.1.2).
@@ -91,7 +96,7 @@ void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const I
 // (W × H); data: the volume (for the local ratio test; may be null for the
 // global label test; when it includes E_T, E_T is subtracted again for r(x)).
 // colour: CV_8UC3 of I_0 for the colour correction (may be empty). depth: the depth map (0 = none) to overwrite
-// with d_T in consistent triangles. Returns the per-triangle flags.
+// with d_T in consistent triangles (options.snap). Returns the per-triangle flags.
 struct ConsistencyResult {
   std::vector<std::uint8_t> consistent;  // per triangle
   long long snapped_pixels = 0;

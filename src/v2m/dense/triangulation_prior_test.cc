@@ -109,7 +109,15 @@ TEST(TriangulationPrior, ConsistentTrianglesSnapToTheInterpolatedDepth) {
     }
   PriorOptions o;
   o.gamma = 0.75;
+  o.snap = false;  // counted, not snapped
+  std::vector<float> unchanged = depth;
+  const ConsistencyResult counted = ApplyTriangleConsistency(tri, o, chosen, nullptr, labels, cv::Mat(), unchanged);
+  EXPECT_GT(counted.consistent_triangles, 0);
+  EXPECT_EQ(counted.snapped_pixels, 0);
+  EXPECT_EQ(unchanged, depth);
+  o.snap = true;
   const ConsistencyResult r = ApplyTriangleConsistency(tri, o, chosen, nullptr, labels, cv::Mat(), depth);
+  EXPECT_EQ(r.consistent, counted.consistent);
   EXPECT_GT(r.consistent_triangles, 0);
   EXPECT_LT(r.consistent_triangles, static_cast<int>(tri.triangles.size()));
   for (std::size_t t = 0; t < tri.triangles.size(); ++t) {
@@ -120,8 +128,11 @@ TEST(TriangulationPrior, ConsistentTrianglesSnapToTheInterpolatedDepth) {
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       const int t = tri.Triangle(x, y);
-      if (r.consistent[t]) EXPECT_FLOAT_EQ(depth[y * kW + x], tri.depth[y * kW + x]);
-      else EXPECT_FLOAT_EQ(depth[y * kW + x], 1.f);
+      if (r.consistent[t]) {
+        EXPECT_FLOAT_EQ(depth[y * kW + x], tri.depth[y * kW + x]);
+      } else {
+        EXPECT_FLOAT_EQ(depth[y * kW + x], 1.f);
+      }
     }
 }
 
