@@ -211,7 +211,7 @@ int main(int argc, char** argv) {
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
-    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), nomed (no 3 × 3 median), imgDIR (error images into DIR), K0N (K0 of (4.20)), snap (consistent triangles take d_T),
+    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), nomed (no 3 × 3 median), imgDIR (error images into DIR), K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3 neighbours; 0 = off), snap (consistent triangles take d_T),
     // subagg (SGM sub-pixel from the aggregated sums, the former default).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
@@ -223,7 +223,8 @@ int main(int argc, char** argv) {
       else if (p == "nomed") o.median = false;
       else if (p == "snap") o.prior_options.snap = true;
       else if (p.rfind("img", 0) == 0) image_dir = p.substr(3);
-      else if (p.rfind("K0", 0) == 0) o.sweep.aggregation.k0 = std::stoi(p.substr(2));
+      else if (p.rfind("K0", 0) == 0) o.sweep.aggregation.k0 = std::stoi(p.substr(2)), o.single_view_neighbours = 0;
+      else if (p.rfind("sv", 0) == 0) o.single_view_neighbours = std::stoi(p.substr(2));
       else if (p == "subagg") o.subpixel_from_data = false;
       else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));
       else if (p.rfind("mp", 0) == 0) o.fusion.min_inliers = std::stoi(p.substr(2));
@@ -235,6 +236,7 @@ int main(int argc, char** argv) {
       else if (p[0] == 'a') o.prior_options.amplitude = std::stod(p.substr(1));
       else if (p[0] == 'o') o.label_oversampling = std::stod(p.substr(1));
       else if (p[0] == 't') o.sweep.sad_truncation = std::stod(p.substr(1));
+      else if (p.rfind("fv", 0) == 0) o.few_views_lambda_factor = std::stod(p.substr(2));
       else if (p[0] == 'f') o.lambda_factor = std::stod(p.substr(1));
       else if (p[0] == 'w') o.sweep.window = std::stoi(p.substr(1));
       else if (p[0] == 'l') o.labels = std::stoi(p.substr(1));

@@ -59,6 +59,9 @@ void MultiViewOptions::Check() const {
   if (label_window < 0 || label_window > 4095) throw InvalidArgument("label_window must be in 0 … 4095 (0 = off)");
   if (!(label_window_max_share > 0 && label_window_max_share <= 1))
     throw InvalidArgument("label_window_max_share must be in (0, 1]");
+  if (few_views < 0 || !(few_views_lambda_factor >= 0))
+    throw InvalidArgument("few_views must be ≥ 0 and few_views_lambda_factor ≥ 0 (0 = lambda_factor)");
+  if (single_view_neighbours < 0) throw InvalidArgument("single_view_neighbours must be ≥ 0 (0 = never)");
   if (!(min_contrast >= 0)) throw InvalidArgument("min_contrast must be ≥ 0");
   if (!(lambda_factor > 0 && lambda_quantile > 0 && lambda_quantile <= 1 && lambda_ratio >= 1))
     throw InvalidArgument("automatic penalties: need factor > 0, 0 < quantile ≤ 1, ratio ≥ 1");
@@ -69,7 +72,6 @@ void MultiViewOptions::Check() const {
 PlaneSweepOptions DefaultMultiViewSweep() {
   PlaneSweepOptions o;
   o.sad_truncation = 10;
-  o.aggregation.k0 = 0;
   return o;
 }
 
@@ -136,6 +138,12 @@ void CheckInput(const MultiViewInput& in, int reference) {
 }
 
 
+// λ1's factor for a volume aggregated over K views (MultiViewOptions::few_views).
+double PenaltyFactor(const MultiViewOptions& o, int K) {
+  const bool few = o.mode == MultiViewMode::kVolume && o.few_views_lambda_factor > 0 && K <= o.few_views;
+  return few ? o.few_views_lambda_factor : o.lambda_factor;
+}
+
 // Depth and confidence of the reference from the data costs of `views` (all
 // K neighbours, or one in the pairwise mode): steps 2–5 of the file comment
 // of multiview.h. Adds its times, bytes and prior counts to `res`.
@@ -149,9 +157,10 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
                           const MultiViewOptions& options, MultiViewResult& res) {
   Stopwatch t;
   PlaneSweepOptions sweep = options.sweep;
-  // (4.20) with K0 = 1 (an option) needs two agreeing views; with a single
-  // neighbour one view must do.
-  if (views.size() <= 1) sweep.aggregation.k0 = 0;
+  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour one
+  // view must do, and with many (options.single_view_neighbours) one may.
+  const int K = static_cast<int>(views.size());
+  if (K <= 1 || (options.single_view_neighbours > 0 && K >= options.single_view_neighbours)) sweep.aggregation.k0 = 0;
   if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
   // With label ranges the global optimisers get a banded volume (only the
   // ranges stored: the memory option); the local method keeps a full one
@@ -186,8 +195,9 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   } else {
     int p1 = options.p1, p2 = options.p2;
     if (p1 == 0) {
-      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false), options.lambda_factor,
-                                                         options.lambda_quantile, options.lambda_ratio);
+      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false),
+                                                         PenaltyFactor(options, K), options.lambda_quantile,
+                                                         options.lambda_ratio);
       p1 = auto_p.p1;
       if (p2 == 0) p2 = auto_p.p2;
     }

@@ -5,7 +5,7 @@
 //   1. visible sparse points → depth range [d_min, d_max] (depth_range.h),
 //      subsequence (subsequence.h), S labels, inverse-linear depths d_j
 //   2. plane-sweep data costs aggregated over the K views (plane_sweep.h;
-//      K0 of (4.20) = 0 by default, DefaultMultiViewSweep)
+//      K0 of (4.20) is lowered to 0 when K = 1 or K ≥ single_view_neighbours)
 //   3. + the triangulation term E_T of the Delaunay triangulation of the
 //      points in I_0 (triangulation_prior.h)
 //   4. optimiser: local winner-takes-all, dynamic programming along rows
@@ -54,11 +54,9 @@ MultiViewMode ParseMultiViewMode(const std::string& name);  // volume | median (
 const char* MultiViewModeName(MultiViewMode mode);
 
 // The plane sweep's settings of the multi-view method (they differ from
-// PlaneSweepOptions' own defaults): ε_max = 10 and K0 = 0 of (4.20) — a label
-// seen by a single neighbour is not ∞ (occlusions, frame borders). Synthetic
-// flight, frames 10–50, SGM SAD with the prior and without snapping: textured
-// pixels within 1 % 93.69 % (ε_max 15, K0 1) → 94.16 % (ε_max 10) → 94.89 %
-// (and K0 0); docs/dense_multiview.md.
+// PlaneSweepOptions' own defaults): ε_max = 10. Synthetic flight, frames
+// 10–50, SGM SAD with the prior and without snapping: textured pixels within
+// 1 % 93.69 % (ε_max 15) → 94.16 % (ε_max 10); docs/dense_multiview.md.
 PlaneSweepOptions DefaultMultiViewSweep();
 
 struct MultiViewOptions {
@@ -69,6 +67,13 @@ struct MultiViewOptions {
   double label_oversampling = 1;
   int max_labels = 256;            // S is clamped to this (with a warning)
   PlaneSweepOptions sweep = DefaultMultiViewSweep();
+  // With at least this many neighbours K0 of (4.20) is lowered to 0 (a label
+  // seen by a single neighbour is not ∞: occlusions, frame borders); 0 =
+  // never (K0 = 1 is still lowered for K = 1). With K0 = 0 fewer agreeing
+  // views give a lower cost, which pays with many neighbours and fails with
+  // few: flight (K = 6) textured within 1 % 94.16 → 94.89 %; templeSparseRing
+  // (K = 1–3) neighbour agreement 66 → 49 % if applied there.
+  int single_view_neighbours = 4;
   bool prior = true;
   // Per-pixel label ranges around the triangulation (label_ranges.h): the
   // band of a triangle's vertex labels ± label_window; full range outside the
@@ -91,6 +96,13 @@ struct MultiViewOptions {
   // frames 10–50 of the synthetic flight, SAD, 92.3 % within 1 % vs 90.9 %
   // (0.6: 92.0 %, 0.3: 91.3 %; docs/dense_multiview.md).
   double lambda_factor = 1, lambda_quantile = 0.9, lambda_ratio = 2;
+  // Volume mode with at most few_views neighbours: λ1 uses this factor
+  // instead (0 = lambda_factor always). The costs aggregated over 1–3 views
+  // are noisier and more smoothing pays: templeSparseRing (K = 1–3)
+  // neighbour agreement 65.1 % with factor 1, 67.8 % with 2.5; the flight
+  // (K = 6) keeps factor 1 (docs/dense_multiview.md).
+  int few_views = 3;
+  double few_views_lambda_factor = 2.5;
   bool subpixel = true;
   // SGM: sub-pixel by the equiangular fit through the data costs at the
   // chosen label ± 1 (false: the parabola through the aggregated sums).
