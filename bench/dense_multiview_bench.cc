@@ -24,6 +24,7 @@
 
 #include <sys/resource.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <sstream>
@@ -171,6 +172,28 @@ void WriteErrorImage(const fs::path& path, const dense::MultiViewResult& r, cons
   io::WriteImage(path, img);
 }
 
+// How well the confidence ranks the depths (token `conf`): share within 1 %
+// of the 50 % / 80 % / 100 % most confident ground-truth pixels with a depth.
+void AddConfidence(const dense::MultiViewResult& r, const DepthMap& truth, std::vector<std::pair<float, bool>>& out) {
+  for (std::size_t i = 0; i < truth.depth().size(); ++i) {
+    const float t = truth.depth()[i], e = r.depth.depth()[i];
+    if (t > 0 && e > 0) out.emplace_back(r.depth.confidence()[i], std::abs(e - t) <= 0.01f * t);
+  }
+}
+
+void PrintConfidence(std::vector<std::pair<float, bool>> v) {
+  if (v.empty()) return;
+  std::stable_sort(v.begin(), v.end(), [](const auto& a, const auto& b) { return a.first > b.first; });
+  std::printf("  within 1 %% of the most confident pixels with a depth:");
+  for (double share : {0.5, 0.8, 1.0}) {
+    const std::size_t n = std::max<std::size_t>(1, static_cast<std::size_t>(share * v.size()));
+    std::size_t ok = 0;
+    for (std::size_t i = 0; i < n; ++i) ok += v[i].second;
+    std::printf(" top %.0f%% %.2f%%", 100 * share, 100.0 * ok / n);
+  }
+  std::printf("\n");
+}
+
 void PrintLabelHistogram(const LabelHistogram& h) {
   if (h.count == 0) return;
   std::printf("  label error (est - true, textured, %%; bins of 1/4 label, <-3 … >=3):");
@@ -200,7 +223,8 @@ int main(int argc, char** argv) {
   for (const std::string& config : Split(configs, ',')) {
     const auto parts = Split(config, ':');
     dense::MultiViewOptions o;
-    bool analyse = false, histogram = false;
+    bool analyse = false, histogram = false, confidence = false;
+    std::vector<std::pair<float, bool>> ranked;
     std::string image_dir;
     o.method = dense::ParseMultiViewMethod(parts.at(0));
     o.sweep.cost = dense::ParseSweepCost(parts.at(1));
@@ -211,7 +235,7 @@ int main(int argc, char** argv) {
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
-    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), nomed (no 3 × 3 median), imgDIR (error images into DIR), K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3 neighbours; 0 = off), snap (consistent triangles take d_T),
+    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence), csN (σ of C_0), nomed (no 3 × 3 median), imgDIR (error images into DIR), K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3 neighbours; 0 = off), snap (consistent triangles take d_T),
     // subagg (SGM sub-pixel from the aggregated sums, the former default).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
@@ -220,6 +244,9 @@ int main(int argc, char** argv) {
       else if (p == "full") o.store_ranges_only = false;
       else if (p == "an") analyse = true;
       else if (p == "hist") histogram = true;
+      else if (p == "conf") confidence = true;
+      else if (p == "pc") o.fusion.peak_confidence = true;
+      else if (p.rfind("cs", 0) == 0) o.fusion.confidence_sigma = std::stod(p.substr(2));
       else if (p == "nomed") o.median = false;
       else if (p == "snap") o.prior_options.snap = true;
       else if (p.rfind("img", 0) == 0) image_dir = p.substr(3);
@@ -277,6 +304,7 @@ int main(int argc, char** argv) {
       if (!image_dir.empty())
         WriteErrorImage(fs::path(image_dir) / (seq.stems[f] + ".err.png"), r, truth,
                         regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask);
+      if (confidence) AddConfidence(r, truth, ranked);
       if (histogram) AddLabelHistogram(r, truth, regions.empty() ? std::vector<std::uint8_t>{} : regions[0].mask, hist);
       const eval::DepthEvaluation e = eval::EvaluateDepth(r.depth, truth, eo, regions);
       Add(e.all, &t.truth, &t.within, &t.valid, &t.bad);
@@ -298,6 +326,7 @@ int main(int argc, char** argv) {
                   100 * fail.missing / fail.textured, 100 * fail.sub / fail.textured, 100 * fail.edge / fail.textured,
                   100 * fail.occluded / fail.textured, 100 * fail.other / fail.textured);
     if (histogram) PrintLabelHistogram(hist);
+    if (confidence) PrintConfidence(std::move(ranked));
     std::fflush(stdout);
   }
   return 0;

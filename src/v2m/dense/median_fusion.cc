@@ -16,6 +16,8 @@ void MedianFusionOptions::Check() const {
   if (min_inliers < 0) throw InvalidArgument("median fusion: min_inliers must be ≥ 0 (0 = max(2, ⌈K/3⌉))");
   if (!(prior_weight >= 0 && std::isfinite(prior_weight)))
     throw InvalidArgument("median fusion: prior_weight must be ≥ 0");
+  if (!(confidence_sigma > 0 && std::isfinite(confidence_sigma)))
+    throw InvalidArgument("median fusion: confidence_sigma must be > 0");
 }
 
 int MedianFusionOptions::MinInliers(int K) const {

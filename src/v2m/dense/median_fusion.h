@@ -17,7 +17,9 @@
 // counts towards that: the prior alone cannot confirm a depth). Otherwise
 // the pixel stays undefined — the "self-control" of the median method.
 // Confidence: the mean pairwise confidence of the inliers times the share of
-// the K pairs that are inliers.
+// the K pairs that are inliers. (The pairwise confidence multiview.cc
+// passes: the optimiser's 1 − best / second best, or with peak_confidence
+// C_0 (4.19) of the pairwise costs, peak_confidence.h.)
 #pragma once
 
 #include <cstddef>
@@ -32,6 +34,13 @@ struct MedianFusionOptions {
   double beta = 2;         // β of (4.18)
   int min_inliers = 0;     // 0 = max(2, ⌈K/3⌉) (the thesis' "max(K/3)"), capped at K
   double prior_weight = 2; // initial weight of d_T (> 1: the triangle is probably right)
+  // Pairwise confidence: true = C_0 (4.19) with σ = confidence_sigma on
+  // [0, 1] costs (spec §8.2: 0.1); false = the optimiser's 1 − best / second
+  // best (default: on the flight the 50 % most confident fused pixels are
+  // 99.7 % within 1 % with it vs 98.3 % with C_0, which also costs 1.35 s
+  // CPU a frame with 6 pairs; docs/dense_multiview.md).
+  bool peak_confidence = false;
+  double confidence_sigma = 0.1;
 
   void Check() const;  // InvalidArgument naming the field
   // The acceptance threshold for K pairwise maps.

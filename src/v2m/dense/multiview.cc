@@ -3,6 +3,7 @@
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
 #include "v2m/dense/disparity_filters.h"
+#include "v2m/dense/peak_confidence.h"
 #include "v2m/dense/sgm.h"
 #include "v2m/dense/volume_optimiser.h"
 
@@ -144,6 +145,13 @@ double PenaltyFactor(const MultiViewOptions& o, int K) {
   return few ? o.few_views_lambda_factor : o.lambda_factor;
 }
 
+// The confidence of a pairwise map of the median mode: C_0 (4.19) of the
+// costs (with E_T) at the chosen label (peak_confidence.h).
+std::vector<float> PairConfidence(const StoredCosts& costs, const std::vector<std::int16_t>& label,
+                                  const PlaneSweepOptions& sweep, const MultiViewOptions& options) {
+  return PeakConfidenceMap(costs, label, options.fusion.confidence_sigma * sweep.cost_scale);
+}
+
 // Depth and confidence of the reference from the data costs of `views` (all
 // K neighbours, or one in the pairwise mode): steps 2–5 of the file comment
 // of multiview.h. Adds its times, bytes and prior counts to `res`.
@@ -207,6 +215,7 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
                                                : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel,
                                                              options.subpixel_from_data);
   }
+  if (options.mode == MultiViewMode::kPairwiseMedian && options.fusion.peak_confidence) m.confidence = PairConfidence(volume, m.label, sweep, options);
   const int W = volume.width(), H = volume.height(), S = labels.count() - 1;
   if (options.median) {
     std::vector<std::uint8_t> valid(m.label.size());
