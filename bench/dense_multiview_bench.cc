@@ -235,7 +235,7 @@ int main(int argc, char** argv) {
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
-    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence), csN (σ of C_0), nomed (no 3 × 3 median), imgDIR (error images into DIR), K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3 neighbours; 0 = off), snap (consistent triangles take d_T),
+    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence), csN (σ of C_0), nomed (no 3 × 3 median), nofill (no border fill), imgDIR (error images into DIR), K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3 neighbours; 0 = off), snap (consistent triangles take d_T),
     // subagg (SGM sub-pixel from the aggregated sums, the former default).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
@@ -248,6 +248,7 @@ int main(int argc, char** argv) {
       else if (p == "pc") o.fusion.peak_confidence = true;
       else if (p.rfind("cs", 0) == 0) o.fusion.confidence_sigma = std::stod(p.substr(2));
       else if (p == "nomed") o.median = false;
+      else if (p == "nofill") o.fill_border = false;
       else if (p == "snap") o.prior_options.snap = true;
       else if (p.rfind("img", 0) == 0) image_dir = p.substr(3);
       else if (p.rfind("K0", 0) == 0) o.sweep.aggregation.k0 = std::stoi(p.substr(2)), o.single_view_neighbours = 0;

@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
+#include "v2m/dense/border_fill.h"
 #include "v2m/dense/disparity_filters.h"
 #include "v2m/dense/peak_confidence.h"
 #include "v2m/dense/sgm.h"
@@ -353,6 +354,7 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
     d = PairwiseMedianDepth(ref_grey, colour, views, labels, use_prior ? &tri : nullptr, rp, options, res);
   }
   t = Stopwatch();
+  if (options.fill_border) FillWindowBorder(d.depth, d.confidence, W, H, options.sweep.window / 2);
   res.depth = DepthMap(W, H);
   std::vector<float>& depth = res.depth.depth();
   depth = std::move(d.depth);

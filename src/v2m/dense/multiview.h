@@ -108,6 +108,9 @@ struct MultiViewOptions {
   // chosen label ± 1 (false: the parabola through the aggregated sums).
   bool subpixel_from_data = true;
   bool median = true;
+  // The frame of win/2 pixels without a full window takes the depth of the
+  // nearest pixel that has one (border_fill.h).
+  bool fill_border = true;
   // Pixels whose 5 × 5 reference window has a grey-level standard deviation
   // below this get no depth (0 = off). For scenes on a featureless
   // background (Middlebury's black cloth), where any depth matches.
