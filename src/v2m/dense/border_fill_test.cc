@@ -28,7 +28,9 @@ TEST(BorderFill, CopiesTheNearestInteriorPixel) {
       } else {
         EXPECT_EQ(d, 10.f + sx + 100.f * sy) << x << "," << y;
       }
-      if (d > 0 && !(x == 3 && y == H - 1)) EXPECT_EQ(conf[y * W + x], 0.5f);
+      if (d > 0 && !(x == 3 && y == H - 1)) {
+        EXPECT_EQ(conf[y * W + x], 0.5f);
+      }
     }
 }
 
