@@ -141,6 +141,51 @@ TEST(MultiView, MedianLeavesPixelsUndefinedWhereThePairsDisagree) {
   EXPECT_LT(disagree.density, 0.2);  // measured 11 % (100 % with two good views)
 }
 
+// Share of the strip 2 ≤ x ≤ 10 (rows 20 … H − 20) with a depth / within 1 %.
+Score EvaluateLeftStrip(const DepthMap& d) {
+  long long n = 0, good = 0, valid = 0;
+  for (int y = 20; y < kH - 20; ++y)
+    for (int x = 2; x <= 10; ++x, ++n) {
+      const double e = d.at(x, y), t = RayDepth(Vec3d::Zero(), x, y);
+      valid += e > 0;
+      good += e > 0 && std::abs(e - t) <= 0.01 * t;
+    }
+  return {static_cast<double>(good) / n, static_cast<double>(valid) / n};
+}
+
+TEST(MultiView, WithManyNeighboursAStripSeenByOneOfThemGetsItsDepth) {
+  // Three neighbours 1.5 to the right (they see the reference's left 13–16
+  // pixels nowhere) and one to the left: the left strip is seen by that one
+  // alone. K0 = 0 from 4 neighbours on (single_view_neighbours) gives it its
+  // depth; K0 = 1 (never lowered) leaves it empty (∞ at every label).
+  const MultiViewInput in = Scene({{-1.5, 0, 0}, {1.5, 0, 0}, {1.5, 0.3, 0}, {1.5, -0.3, 0}}, {false, false, false, false});
+  MultiViewOptions o = Options(MultiViewMode::kVolume);
+  const MultiViewResult r = ComputeDepthMap(in, 0, o);
+  ASSERT_EQ(r.subsequence.neighbours.size(), 4u);
+  const Score single = EvaluateLeftStrip(r.depth);
+  EXPECT_GT(single.within, 0.9);
+  EXPECT_GT(Evaluate(r.depth).within, 0.95);
+  o.single_view_neighbours = 0;
+  const Score k0_one = EvaluateLeftStrip(ComputeDepthMap(in, 0, o).depth);
+  EXPECT_LT(k0_one.density, 0.1);
+}
+
+TEST(MultiView, TheWindowBorderTakesTheNearestDepth) {
+  const MultiViewInput in = Scene(kGood, {false, false, false, false});
+  MultiViewOptions o = Options(MultiViewMode::kVolume);
+  o.fill_border = false;
+  const DepthMap open = ComputeDepthMap(in, 0, o).depth;
+  o.fill_border = true;
+  const DepthMap filled = ComputeDepthMap(in, 0, o).depth;
+  // The middle of the top row: no full 3 × 3 window, seen by the neighbours.
+  for (int x = 40; x < kW - 40; ++x) {
+    EXPECT_EQ(open.at(x, 0), 0.f) << x;
+    EXPECT_EQ(filled.at(x, 0), filled.at(x, 1)) << x;
+    EXPECT_NEAR(filled.at(x, 0), RayDepth(Vec3d::Zero(), x, 0), 0.01 * RayDepth(Vec3d::Zero(), x, 0)) << x;
+    EXPECT_EQ(filled.at(x, 5), open.at(x, 5)) << x;  // the interior is unchanged
+  }
+}
+
 TEST(MultiView, ParseMode) {
   EXPECT_EQ(ParseMultiViewMode("volume"), MultiViewMode::kVolume);
   EXPECT_EQ(ParseMultiViewMode("median"), MultiViewMode::kPairwiseMedian);
