@@ -152,12 +152,14 @@ int main(int argc, char** argv) {
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
     // even with a label window), an (where the textured pixels fail),
-    // subagg (SGM sub-pixel from the aggregated sums, the former default).
+    // subagg (SGM sub-pixel from the aggregated sums, the former default),
+    // rc (costs recomputed band by band instead of stored: the low-memory mode).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
       if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
       else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
       else if (p == "full") o.store_ranges_only = false;
+      else if (p == "rc") o.cost_storage = dense::CostStorage::kRecomputed;
       else if (p == "an") analyse = true;
       else if (p == "subagg") o.subpixel_from_data = false;
       else if (p.rfind("ls", 0) == 0) o.label_window_max_share = std::stod(p.substr(2));

@@ -102,6 +102,16 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--label-window", c->o.label_window,
                  "Evaluate each pixel only within the labels of its prior triangle +- this many (0 = all labels)")
       ->capture_default_str();
+  app.add_option("--cost-storage", c->o.cost_storage,
+                 "SGM data costs: stored (one volume, fastest), recomputed (band by band in each SGM sweep: about "
+                 "half the memory, the sweep twice) or auto (recomputed above --recompute-above-mib) [auto]")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, dense::CostStorage>{
+          {"stored", dense::CostStorage::kStored},
+          {"recomputed", dense::CostStorage::kRecomputed},
+          {"auto", dense::CostStorage::kAuto}}));
+  app.add_option("--recompute-above-mib", c->o.recompute_above_mib,
+                 "With --cost-storage auto: recompute when the cost volume would exceed this many MiB")
+      ->capture_default_str();
   app.add_option("--mode", c->o.mode,
                  "volume (one cost volume over all views, Sec. 4.5.3) or median (median of the K pairwise depth maps, "
                  "Sec. 4.5.2) [volume]")

@@ -89,6 +89,7 @@ json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vec
           {"mode", MultiViewModeName(mode)},
           {"pairwise_maps", r.pairwise_maps},
           {"evaluated_share", r.evaluated_share},
+          {"costs", r.recomputed_costs ? "recomputed" : "stored"},
           {"volume_bytes", r.volume_bytes},
           {"peak_bytes", r.peak_bytes},
           {"seconds", {{"sweep", r.seconds_sweep}, {"prior", r.seconds_prior}, {"optimise", r.seconds_optimise},

@@ -4,6 +4,7 @@
 #include "v2m/core/logging.h"
 #include "v2m/dense/disparity_filters.h"
 #include "v2m/dense/sgm.h"
+#include "v2m/dense/sweep_cost_source.h"
 #include "v2m/dense/volume_optimiser.h"
 
 #include <opencv2/imgproc.hpp>
@@ -41,6 +42,29 @@ const char* MultiViewModeName(MultiViewMode mode) {
   return mode == MultiViewMode::kVolume ? "volume" : "median";
 }
 
+CostStorage ParseCostStorage(const std::string& name) {
+  if (name == "stored") return CostStorage::kStored;
+  if (name == "recomputed") return CostStorage::kRecomputed;
+  if (name == "auto") return CostStorage::kAuto;
+  throw InvalidArgument("unknown cost storage '" + name + "' (expected stored, recomputed or auto)");
+}
+
+const char* CostStorageName(CostStorage storage) {
+  switch (storage) {
+    case CostStorage::kStored: return "stored";
+    case CostStorage::kRecomputed: return "recomputed";
+    case CostStorage::kAuto: return "auto";
+  }
+  return "?";
+}
+
+bool RecomputesCosts(const MultiViewOptions& o, int width, int height, int labels) {
+  if (o.method != MultiViewMethod::kSgm) return false;
+  if (o.cost_storage != CostStorage::kAuto) return o.cost_storage == CostStorage::kRecomputed;
+  const double mib = static_cast<double>(width) * height * PaddedLabels(labels) * 2 / (1024.0 * 1024.0);
+  return mib > o.recompute_above_mib;
+}
+
 void MultiViewOptions::Check() const {
   subsequence.Check();
   range.Check();
@@ -60,6 +84,7 @@ void MultiViewOptions::Check() const {
   if (!(label_window_max_share > 0 && label_window_max_share <= 1))
     throw InvalidArgument("label_window_max_share must be in (0, 1]");
   if (!(min_contrast >= 0)) throw InvalidArgument("min_contrast must be ≥ 0");
+  if (!(recompute_above_mib >= 0)) throw InvalidArgument("recompute_above_mib must be ≥ 0");
   if (!(lambda_factor > 0 && lambda_quantile > 0 && lambda_quantile <= 1 && lambda_ratio >= 1))
     throw InvalidArgument("automatic penalties: need factor > 0, 0 < quantile ≤ 1, ratio ≥ 1");
   if (prior && prior_options.amplitude > sweep.offset && sweep.offset != 0)
@@ -137,21 +162,36 @@ struct ViewsDepth {
   int p1 = 0, p2 = 0;
 };
 
-ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
-                          const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
-                          const MultiViewOptions& options, MultiViewResult& res) {
+// The automatic penalties come from every kPenaltySampleEvery-th band of rows,
+// whichever the cost storage (sweep_cost_source.h): a full pass would cost
+// the recomputing storage a third sweep.
+constexpr int kPenaltySampleEvery = 4;
+
+// λ1, λ2 of the options, or automatic (Sec. 4.5.4) from the winner-takes-all
+// labels of `costs` when the options leave them 0.
+std::pair<int, int> Penalties(const StoredCosts& costs, const MultiViewOptions& options) {
+  int p1 = options.p1, p2 = options.p2;
+  if (p1 == 0) {
+    const VolumePenalties auto_p = AutoVolumePenalties(costs, WinnerTakesAll(costs, false), options.lambda_factor,
+                                                       options.lambda_quantile, options.lambda_ratio);
+    p1 = auto_p.p1;
+    if (p2 == 0) p2 = auto_p.p2;
+  }
+  if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
+  return {p1, p2};
+}
+
+// Steps 2–4 on a stored volume (full, or banded with label ranges). `full`
+// keeps the full volume for the caller (the local method's ratio test).
+LabelMap StoredCostsLabels(const cv::Mat& ref_grey, const std::vector<SweepView>& views,
+                           const InverseDepthLabels& labels, const PlaneSweepOptions& sweep, const Triangulation* tri,
+                           const LabelRanges* ranges, const MultiViewOptions& options, MultiViewResult& res,
+                           ViewsDepth& out, std::optional<CostVolume>& full) {
   Stopwatch t;
-  PlaneSweepOptions sweep = options.sweep;
-  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
-  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
-  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
-  if (views.size() <= 1) sweep.aggregation.k0 = 0;
-  if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
   // With label ranges the global optimisers get a banded volume (only the
   // ranges stored: the memory option); the local method keeps a full one
   // for the triangle ratio test.
   const bool banded = ranges && options.store_ranges_only && options.method != MultiViewMethod::kLocal;
-  std::optional<CostVolume> full;
   std::optional<BandedCostVolume> band;
   if (banded) {
     band.emplace(PlaneSweepBanded(ref_grey, views, labels, sweep, *ranges));
@@ -173,25 +213,64 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   std::optional<FullVolumeCosts> full_costs;
   if (full) full_costs.emplace(*full);
   const StoredCosts& volume = band ? static_cast<const StoredCosts&>(*band) : *full_costs;
-  ViewsDepth out;
   LabelMap m;
   if (options.method == MultiViewMethod::kLocal) {
     m = WinnerTakesAll(volume, options.subpixel);
   } else {
-    int p1 = options.p1, p2 = options.p2;
-    if (p1 == 0) {
-      const VolumePenalties auto_p = AutoVolumePenalties(volume, WinnerTakesAll(volume, false), options.lambda_factor,
-                                                         options.lambda_quantile, options.lambda_ratio);
-      p1 = auto_p.p1;
-      if (p2 == 0) p2 = auto_p.p2;
-    }
-    if (p2 == 0) p2 = std::min(kMaxPenalty, static_cast<int>(std::lround(options.lambda_ratio * p1)));
+    const auto [p1, p2] = Penalties(SampledBands(volume, kPenaltySampleEvery), options);
     res.p1 = out.p1 = p1, res.p2 = out.p2 = p2;
     m = options.method == MultiViewMethod::kDp ? OptimiseDp(volume, p1, p2, options.subpixel)
                                                : OptimiseSgm(volume, options.paths, p1, p2, options.subpixel,
                                                              options.subpixel_from_data);
   }
-  const int W = volume.width(), H = volume.height(), S = labels.count() - 1;
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+  return m;
+}
+
+// Steps 2–4 with SGM on costs recomputed band by band (CostStorage::kRecomputed).
+LabelMap RecomputedSgm(const cv::Mat& ref_grey, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
+                       const PlaneSweepOptions& sweep, const Triangulation* tri, const LabelRanges* ranges,
+                       const MultiViewOptions& options, MultiViewResult& res, ViewsDepth& out) {
+  Stopwatch t;
+  const PlaneSweepBands bands(ref_grey, views, labels, sweep, ranges);
+  const SweepCostSource source(bands, labels, tri, options.prior_options);
+  int p1 = options.p1, p2 = options.p2;
+  if (p1 == 0 || p2 == 0) {
+    const CostVolume sample = SampleBands(source, kPenaltySampleEvery);
+    std::tie(p1, p2) = Penalties(FullVolumeCosts(sample), options);
+    res.volume_bytes = sample.bytes();
+  }
+  res.volume_bytes = std::max(res.volume_bytes, 2 * source.ReaderBytes());
+  t.AddTo(&res.seconds_sweep, &res.cpu_seconds_sweep);
+  t = Stopwatch();
+  res.p1 = out.p1 = p1, res.p2 = out.p2 = p2;
+  LabelMap m = OptimiseSgm(source, options.paths, p1, p2, options.subpixel, options.subpixel_from_data);
+  // The sweeps recompute the costs inside SGM: their time is the optimiser's.
+  t.AddTo(&res.seconds_optimise, &res.cpu_seconds_optimise);
+  return m;
+}
+
+ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
+                          const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
+                          const MultiViewOptions& options, MultiViewResult& res) {
+  Stopwatch t;
+  PlaneSweepOptions sweep = options.sweep;
+  // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour
+  // one view must do. (The spec proposes K0 = 0 already for K = 2; on
+  // templeSparseRing that lowered the neighbour agreement from 68 % to 60 %.)
+  if (views.size() <= 1) sweep.aggregation.k0 = 0;
+  if (tri) sweep.offset = std::max(sweep.offset, static_cast<int>(std::ceil(options.prior_options.amplitude)));
+  ViewsDepth out;
+  LabelMap m;
+  std::optional<CostVolume> full;  // kept for the local method's triangle ratio test
+  if (RecomputesCosts(options, ref_grey.cols, ref_grey.rows, labels.count())) {
+    res.recomputed_costs = true;
+    m = RecomputedSgm(ref_grey, views, labels, sweep, tri, ranges, options, res, out);
+  } else {
+    m = StoredCostsLabels(ref_grey, views, labels, sweep, tri, ranges, options, res, out, full);
+  }
+  t = Stopwatch();
+  const int W = ref_grey.cols, H = ref_grey.rows, S = labels.count() - 1;
   if (options.median) {
     std::vector<std::uint8_t> valid(m.label.size());
     for (std::size_t i = 0; i < valid.size(); ++i) valid[i] = m.label[i] >= 0;
@@ -356,7 +435,12 @@ std::size_t MultiViewPeakBytes(int width, int height, int S, int K, const MultiV
                                double stored_share) {
   const std::size_t n = static_cast<std::size_t>(width) * height;
   std::size_t volume = n * PaddedLabels(S + 1) * 2;
-  if (options.label_window > 0) {
+  if (RecomputesCosts(options, width, height, S + 1)) {
+    // No stored volume: one band buffer per SGM sweep. (The penalties' band
+    // sample, a quarter of a volume, is freed before SGM allocates its own.)
+    volume = 2 * static_cast<std::size_t>(std::min(kRowBand, height)) * width * PaddedLabels(S + 1) * 2;
+    if (options.label_window > 0) volume += n * 4;  // the ranges
+  } else if (options.label_window > 0) {
     volume += n * 4;  // the ranges
     if (options.store_ranges_only && options.method != MultiViewMethod::kLocal)
       // Stored costs, per-pixel offsets and the volume's copy of the ranges.

@@ -53,6 +53,17 @@ enum class MultiViewMode { kVolume, kPairwiseMedian };
 MultiViewMode ParseMultiViewMode(const std::string& name);  // volume | median (also pairwise_median)
 const char* MultiViewModeName(MultiViewMode mode);
 
+// Where SGM's data costs come from. kStored: one plane sweep into a cost
+// volume (fast; peak ≈ 2 volumes). kRecomputed: the sweep is rerun band by
+// band by each of SGM's two sweeps (sweep_cost_source.h; peak ≈ 1 volume,
+// the sweep's CPU time twice). kAuto: kRecomputed when the stored volume
+// would exceed MultiViewOptions::recompute_above_mib. The depth map is the
+// same whichever is used. Only SGM can recompute; the local and DP methods
+// always store.
+enum class CostStorage { kStored, kRecomputed, kAuto };
+CostStorage ParseCostStorage(const std::string& name);  // stored | recomputed | auto
+const char* CostStorageName(CostStorage storage);
+
 struct MultiViewOptions {
   SubsequenceOptions subsequence;
   DepthRangeOptions range;
@@ -72,6 +83,8 @@ struct MultiViewOptions {
   // ranges (banded_volume.h; same depth maps, less memory). false = a full
   // volume with kMaxCost outside the ranges.
   bool store_ranges_only = true;
+  CostStorage cost_storage = CostStorage::kAuto;
+  double recompute_above_mib = 1024;  // kAuto's threshold on the stored cost volume
   PriorOptions prior_options;
   MultiViewMethod method = MultiViewMethod::kSgm;
   MultiViewMode mode = MultiViewMode::kVolume;
@@ -96,6 +109,10 @@ struct MultiViewOptions {
   void Check() const;  // InvalidArgument naming the field
 };
 
+// Whether ComputeDepthMap recomputes the costs (CostStorage) for a
+// width × height reference with `labels` labels (S + 1).
+bool RecomputesCosts(const MultiViewOptions& options, int width, int height, int labels);
+
 // Every frame of the sequence; images are loaded by the caller.
 struct MultiViewInput {
   std::vector<FrameView> frames;
@@ -113,6 +130,7 @@ struct MultiViewResult {
   int p1 = 0, p2 = 0;
   int sparse_points = 0;  // points of I_0 used for range and prior
   int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;  // summed over the pairs in kPairwiseMedian
+  bool recomputed_costs = false;  // CostStorage: the costs were recomputed, not stored
   double evaluated_share = 1;  // share of the pixel-label pairs the sweep evaluated (label_window)
   int pairwise_maps = 0;                  // kPairwiseMedian: depth maps fused (= K)
   long long snapped_pixels = 0;

@@ -141,6 +141,43 @@ TEST(MultiView, MedianLeavesPixelsUndefinedWhereThePairsDisagree) {
   EXPECT_LT(disagree.density, 0.2);  // measured 11 % (100 % with two good views)
 }
 
+// CostStorage: the recomputed costs equal the stored ones row for row and
+// the penalties come from the same band sample, so the depth map must be
+// bit-identical — with the prior, a label window and in the median mode.
+TEST(MultiView, RecomputedCostsGiveTheStoredDepthMap) {
+  const MultiViewInput in = Scene(kGood, {false, false, false, false});
+  for (const int variant : {0, 1, 2}) {
+    MultiViewOptions o = Options(variant == 2 ? MultiViewMode::kPairwiseMedian : MultiViewMode::kVolume);
+    o.prior = variant != 2;
+    o.label_window = variant == 1 ? 4 : 0;
+    o.cost_storage = CostStorage::kStored;
+    const MultiViewResult stored = ComputeDepthMap(in, 0, o);
+    o.cost_storage = CostStorage::kRecomputed;
+    const MultiViewResult recomputed = ComputeDepthMap(in, 0, o);
+    o.cost_storage = CostStorage::kAuto;
+    o.recompute_above_mib = 0;  // any volume is "too large"
+    const MultiViewResult automatic = ComputeDepthMap(in, 0, o);
+    EXPECT_FALSE(stored.recomputed_costs);
+    EXPECT_TRUE(recomputed.recomputed_costs);
+    EXPECT_TRUE(automatic.recomputed_costs);
+    EXPECT_GT(Evaluate(stored.depth).within, 0.9) << variant;
+    EXPECT_EQ(stored.p1, recomputed.p1) << variant;
+    EXPECT_EQ(stored.p2, recomputed.p2) << variant;
+    EXPECT_EQ(stored.depth.depth(), recomputed.depth.depth()) << variant;
+    EXPECT_EQ(stored.depth.confidence(), recomputed.depth.confidence()) << variant;
+    EXPECT_EQ(automatic.depth.depth(), recomputed.depth.depth()) << variant;
+  }
+  // The peak formula: one volume less.
+  MultiViewOptions o;
+  o.cost_storage = CostStorage::kStored;
+  const std::size_t stored = MultiViewPeakBytes(640, 480, 127, 6, o);
+  o.cost_storage = CostStorage::kRecomputed;
+  const std::size_t recomputed = MultiViewPeakBytes(640, 480, 127, 6, o);
+  EXPECT_NEAR(static_cast<double>(stored - recomputed), 640.0 * 480 * 128 * 2 * (1 - 2.0 * 16 / 480), 1e3);
+  EXPECT_EQ(ParseCostStorage("recomputed"), CostStorage::kRecomputed);
+  EXPECT_THROW(ParseCostStorage("disk"), InvalidArgument);
+}
+
 TEST(MultiView, ParseMode) {
   EXPECT_EQ(ParseMultiViewMode("volume"), MultiViewMode::kVolume);
   EXPECT_EQ(ParseMultiViewMode("median"), MultiViewMode::kPairwiseMedian);

@@ -282,8 +282,10 @@ class Sweeper {
     if (o.cost == SweepCost::kCensus) ref_census_ = Census5x5(reference);
   }
 
-  // Output: the full `volume`, or `banded` (then `ranges` are its ranges).
-  void Band(int y0, int y1, const LabelRanges* ranges, CostVolume* volume, BandedCostVolume* banded) const {
+  // Output: the full `volume` (whose row 0 is image row volume_y0: a whole
+  // volume, or the rows of one band), or `banded` (then `ranges` are its ranges).
+  void Band(int y0, int y1, const LabelRanges* ranges, CostVolume* volume, BandedCostVolume* banded,
+            int volume_y0 = 0) const {
     const int r = o_.window / 2, win = o_.window;
     const int ya = y0 - r, rows_in = (y1 + r) - ya;  // rows needed, may leave the image
     const int rows = y1 - y0;
@@ -313,7 +315,7 @@ class Sweeper {
           Accumulate(rows, sp, box, ref_s, ref_ss, w, sum, count);
         }
       }
-      Store(y0, rows, j, sum, count, spans, ranges, volume, banded);
+      Store(y0, rows, j, sum, count, spans, ranges, volume, banded, volume_y0);
     }
   }
 
@@ -478,7 +480,7 @@ class Sweeper {
   // elsewhere: without ranges the one span is the whole row).
   void Store(int y0, int rows, int j, const std::vector<float>& sum, const std::vector<float>& count,
              const std::vector<Span>& spans, const LabelRanges* ranges, CostVolume* volume,
-             BandedCostVolume* banded) const {
+             BandedCostVolume* banded, int volume_y0) const {
     const int r = o_.window / 2;
     std::vector<std::uint16_t> v(W_);
     const float b1 = static_cast<float>(1 + o_.aggregation.b), k0 = static_cast<float>(o_.aggregation.k0);
@@ -487,7 +489,7 @@ class Sweeper {
       if (y < r || y >= H_ - r) {
         if (volume)
           for (const Span sp : spans)
-            for (int x = sp.xa; x < sp.xb; ++x) volume->pixel(x, y)[j] = kMaxCost;
+            for (int x = sp.xa; x < sp.xb; ++x) volume->pixel(x, y - volume_y0)[j] = kMaxCost;
         continue;  // (a banded volume starts as kMaxCost)
       }
       const std::size_t row = static_cast<std::size_t>(i) * W_;
@@ -505,7 +507,7 @@ class Sweeper {
             if (banded->stored(x, y, j)) banded->cost(x, y, j) = v[x];
         continue;
       }
-      std::uint16_t* out = volume->row(y) + j;
+      std::uint16_t* out = volume->row(y - volume_y0) + j;
       const std::size_t stride = static_cast<std::size_t>(volume->stride());
       for (const Span sp : spans)
         for (int x = sp.xa; x < sp.xb; ++x) out[static_cast<std::size_t>(x) * stride] = v[x];
@@ -553,6 +555,45 @@ void RunBands(const cv::Mat& reference, const std::vector<SweepView>& views, con
 }
 
 }  // namespace
+
+struct PlaneSweepBands::Impl {
+  Impl(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
+       const PlaneSweepOptions& options, const LabelRanges* ranges)
+      : options(options), ranges(ranges), sweeper(reference, views, labels, this->options) {}
+  const PlaneSweepOptions options;  // a copy: the sweeper keeps a reference
+  const LabelRanges* ranges;
+  const Sweeper sweeper;
+};
+
+PlaneSweepBands::PlaneSweepBands(const cv::Mat& reference, const std::vector<SweepView>& views,
+                                 const InverseDepthLabels& labels, const PlaneSweepOptions& options,
+                                 const LabelRanges* ranges)
+    : width_(reference.cols), height_(reference.rows), labels_(labels.count()) {
+  CheckSweepInput(reference, views, options, ranges);
+  impl_ = std::make_unique<Impl>(reference, views, labels, options, ranges);
+}
+
+PlaneSweepBands::~PlaneSweepBands() = default;
+
+void PlaneSweepBands::Compute(int band, CostVolume& rows) const {
+  const int y0 = band * kRowBand, y1 = std::min(height_, y0 + kRowBand);
+  if (band < 0 || y0 >= height_) throw InvalidArgument("plane sweep: band out of range");
+  if (rows.width() != width_ || rows.height() < y1 - y0 || rows.labels() != labels_)
+    throw InvalidArgument("plane sweep: band buffer of the wrong size");
+  // Labels a range excludes, and the padding lanes, read as kMaxCost (as in
+  // PlaneSweep); without ranges the sweep overwrites every label.
+  for (int i = 0; i < y1 - y0; ++i) {
+    std::uint16_t* row = rows.row(i);
+    const std::size_t stride = static_cast<std::size_t>(rows.stride());
+    if (impl_->ranges) {
+      std::fill(row, row + static_cast<std::size_t>(width_) * stride, static_cast<std::uint16_t>(kMaxCost));
+      continue;
+    }
+    for (int x = 0; x < width_; ++x)
+      std::fill(row + x * stride + labels_, row + (x + 1) * stride, static_cast<std::uint16_t>(kMaxCost));
+  }
+  impl_->sweeper.Band(y0, y1, impl_->ranges, &rows, nullptr, y0);
+}
 
 CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
                       const PlaneSweepOptions& options, const LabelRanges* ranges) {

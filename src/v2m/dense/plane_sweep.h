@@ -39,6 +39,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -83,6 +84,34 @@ CostVolume PlaneSweep(const cv::Mat& reference, const std::vector<SweepView>& vi
 BandedCostVolume PlaneSweepBanded(const cv::Mat& reference, const std::vector<SweepView>& views,
                                   const InverseDepthLabels& labels, const PlaneSweepOptions& options,
                                   const LabelRanges& ranges);
+
+// The same sweep one band of kRowBand rows at a time (band b holds rows
+// b·kRowBand … min(H, (b + 1)·kRowBand) − 1), for cost sources that recompute
+// their rows instead of storing the volume (sweep_cost_source.h). Each band
+// equals the same rows of PlaneSweep(…, ranges). Compute() is const and may
+// run concurrently on different buffers. The inputs must outlive the object.
+class PlaneSweepBands {
+ public:
+  // Throws InvalidArgument as PlaneSweep does.
+  PlaneSweepBands(const cv::Mat& reference, const std::vector<SweepView>& views, const InverseDepthLabels& labels,
+                  const PlaneSweepOptions& options, const LabelRanges* ranges = nullptr);
+  ~PlaneSweepBands();
+  PlaneSweepBands(const PlaneSweepBands&) = delete;
+  PlaneSweepBands& operator=(const PlaneSweepBands&) = delete;
+
+  int width() const { return width_; }
+  int height() const { return height_; }
+  int labels() const { return labels_; }
+  int bands() const { return (height_ + kRowBand - 1) / kRowBand; }
+  // rows: a W × (≥ kRowBand) × labels volume; its row i receives image row
+  // b·kRowBand + i.
+  void Compute(int band, CostVolume& rows) const;
+
+ private:
+  struct Impl;
+  int width_, height_, labels_;
+  std::unique_ptr<Impl> impl_;
+};
 
 // G_kj of the file comment (row-major 3 × 3).
 Mat3d SweepHomography(const ViewTransfer& transfer, double depth);

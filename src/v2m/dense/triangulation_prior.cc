@@ -157,9 +157,11 @@ double PriorTerm(const PriorOptions& o, double vertex_distance, double label, do
 namespace {
 
 // cost(x, y, j): the stored cost of label j, or nullptr when not stored.
+// Rows y0 … y1 − 1.
 template <typename Cost>
-void AddPrior(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels, Cost cost) {
-  for (int y = 0; y < tri.height; ++y)
+void AddPrior(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels, int y0, int y1,
+              Cost cost) {
+  for (int y = y0; y < y1; ++y)
     for (int x = 0; x < tri.width; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * tri.width + x;
       if (tri.label[i] < 0 || !(tri.depth[i] > 0)) continue;
@@ -183,7 +185,16 @@ void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const I
   if (tri.triangles.empty() || options.amplitude == 0) return;
   if (volume.width() != tri.width || volume.height() != tri.height)
     throw InvalidArgument("prior: volume and triangulation differ in size");
-  AddPrior(tri, options, labels, [&](int x, int y, int j) { return volume.pixel(x, y) + j; });
+  AddPrior(tri, options, labels, 0, tri.height, [&](int x, int y, int j) { return volume.pixel(x, y) + j; });
+}
+
+void AddPriorTermRows(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels, int y0,
+                      int y1, CostVolume& rows) {
+  options.Check();
+  if (tri.triangles.empty() || options.amplitude == 0) return;
+  if (rows.width() != tri.width || y0 < 0 || y1 > tri.height || rows.height() < y1 - y0)
+    throw InvalidArgument("prior: band and triangulation differ in size");
+  AddPrior(tri, options, labels, y0, y1, [&](int x, int y, int j) { return rows.pixel(x, y - y0) + j; });
 }
 
 void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
@@ -192,7 +203,7 @@ void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const I
   if (tri.triangles.empty() || options.amplitude == 0) return;
   if (volume.width() != tri.width || volume.height() != tri.height)
     throw InvalidArgument("prior: volume and triangulation differ in size");
-  AddPrior(tri, options, labels,
+  AddPrior(tri, options, labels, 0, tri.height,
            [&](int x, int y, int j) { return volume.stored(x, y, j) ? &volume.cost(x, y, j) : nullptr; });
 }
 

@@ -82,6 +82,10 @@ Triangulation TriangulateInImage(const std::vector<Vec2d>& points, const std::ve
 // cost is clipped.
 void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,
                   CostVolume& volume);
+// The same on image rows y0 … y1 − 1 held by `rows` (its row 0 is image row
+// y0): one band of a source that recomputes its costs.
+void AddPriorTermRows(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels, int y0,
+                      int y1, CostVolume& rows);
 // The same on the stored labels of a banded volume (banded_volume.h).
 class BandedCostVolume;
 void AddPriorTerm(const Triangulation& tri, const PriorOptions& options, const InverseDepthLabels& labels,

@@ -25,6 +25,8 @@ json DefaultDepth() {
           {"prior", o.prior},         {"min_contrast", o.min_contrast},
           {"mode", dense::MultiViewModeName(o.mode)},
           {"label_window", o.label_window},
+          {"cost_storage", dense::CostStorageName(o.cost_storage)},
+          {"recompute_above_mib", o.recompute_above_mib},
           {"lambda_factor", o.lambda_factor},
           {"consistency", dense::ToString(d.consistency)},
           {"tolerance", d.tolerance}, {"every", 1}};
@@ -161,6 +163,8 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   o.min_contrast = s.at("min_contrast");
   o.mode = dense::ParseMultiViewMode(s.at("mode"));
   o.label_window = s.at("label_window");
+  o.cost_storage = dense::ParseCostStorage(s.at("cost_storage"));
+  o.recompute_above_mib = s.at("recompute_above_mib");
   o.lambda_factor = s.at("lambda_factor");
   d.consistency = dense::ParseConsistencyMode(s.at("consistency"));
   d.tolerance = s.at("tolerance");
