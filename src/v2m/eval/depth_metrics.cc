@@ -13,8 +13,6 @@ namespace v2m::eval {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 bool Known(float d) { return std::isfinite(d) && d > 0; }
 
 void CheckThreshold(double value, const char* name) {
@@ -23,33 +21,39 @@ void CheckThreshold(double value, const char* name) {
                           " must be finite and >= 0");
 }
 
-// Per-pixel quantities, NaN where not defined.
-struct PixelErrors {
-  std::vector<double> relative, absolute, label, label3;
+// Per-pixel errors are computed where they are used instead of stored: a
+// sequence's stacked frames (DepthAggregate) hold tens of millions of pixels,
+// and four doubles per pixel plus three copies for the quantiles were most of
+// the peak of `video2mesh eval` and of the report (1.1 GB at demo size).
+struct PixelError {
+  double absolute = 0, relative = 0, label = 0;
 };
 
-PixelErrors ComputePixelErrors(const DepthMap& est, const DepthMap& gt, const DepthEvalOptions& o) {
+PixelError ErrorAt(float d, float g, const DepthEvalOptions& o) {
+  PixelError e;
+  e.absolute = std::abs(static_cast<double>(d) - g);
+  e.relative = e.absolute / g;
+  if (o.labels) e.label = std::abs(o.labels->Label(d) - o.labels->Label(g));
+  return e;
+}
+
+bool IsBad(double e, const DepthEvalOptions& o) {
+  return o.threshold_inclusive ? e >= o.label_threshold : e > o.label_threshold;
+}
+
+// Per pixel: 1 where the label error is bad even against the best of the 3×3
+// ground-truth neighbours (N_B with tolerance), else 0. Empty without labels.
+std::vector<std::uint8_t> TolerantBad(const DepthMap& est, const DepthMap& gt, const DepthEvalOptions& o) {
+  if (!o.labels) return {};
   const int w = gt.width(), h = gt.height();
-  const std::size_t n = static_cast<std::size_t>(w) * h;
-  PixelErrors p;
-  p.relative.assign(n, kNaN);
-  p.absolute.assign(n, kNaN);
-  if (o.labels) {
-    p.label.assign(n, kNaN);
-    p.label3.assign(n, kNaN);
-  }
+  std::vector<std::uint8_t> bad(static_cast<std::size_t>(w) * h, 0);
   ParallelFor(0, h, [&](std::int64_t y0, std::int64_t y1) {
     for (int y = static_cast<int>(y0); y < y1; ++y) {
       for (int x = 0; x < w; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * w + x;
         const float d = est.at(x, y), g = gt.at(x, y);
         if (!Known(d) || !Known(g)) continue;
-        p.absolute[i] = std::abs(static_cast<double>(d) - g);
-        p.relative[i] = p.absolute[i] / g;
-        if (!o.labels) continue;
         const double j = o.labels->Label(d);
-        p.label[i] = std::abs(j - o.labels->Label(g));
-        double best = p.label[i];
+        double best = std::abs(j - o.labels->Label(g));
         for (int dy = -1; dy <= 1; ++dy) {
           for (int dx = -1; dx <= 1; ++dx) {
             const int xx = x + dx, yy = y + dy;
@@ -58,23 +62,35 @@ PixelErrors ComputePixelErrors(const DepthMap& est, const DepthMap& gt, const De
             if (Known(gn)) best = std::min(best, std::abs(j - o.labels->Label(gn)));
           }
         }
-        p.label3[i] = best;
+        bad[static_cast<std::size_t>(y) * w + x] = IsBad(best, o);
       }
     }
   });
-  return p;
+  return bad;
 }
 
-DepthStats Accumulate(const DepthMap& est, const DepthMap& gt, const PixelErrors& p,
+// Summary of one error of the valid pixels in the region, gathered in pixel
+// order (one error at a time, so only one copy is alive).
+template <typename Pick>
+Summary SummarizeValid(const DepthMap& est, const DepthMap& gt, const DepthEvalOptions& o,
+                            const std::vector<std::uint8_t>* mask, std::int64_t valid, Pick pick) {
+  std::vector<double> values;
+  values.reserve(static_cast<std::size_t>(valid));
+  const std::size_t n = gt.depth().size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mask && (*mask)[i] == 0) continue;
+    const float d = est.depth()[i], g = gt.depth()[i];
+    if (Known(d) && Known(g)) values.push_back(pick(ErrorAt(d, g, o)));
+  }
+  return Summarize(values);
+}
+
+DepthStats Accumulate(const DepthMap& est, const DepthMap& gt, const std::vector<std::uint8_t>& tolerant_bad,
                       const DepthEvalOptions& o, const std::vector<std::uint8_t>* mask) {
   DepthStats s;
   const std::size_t n = gt.depth().size();
-  std::vector<double> rel, abs_err, lab;
   std::vector<std::int64_t> within(o.relative_tolerances.size(), 0);
   double eps_b = 0, label_eps_b = 0;
-  const auto is_bad = [&](double e) {
-    return o.threshold_inclusive ? e >= o.label_threshold : e > o.label_threshold;
-  };
   for (std::size_t i = 0; i < n; ++i) {
     if (mask && (*mask)[i] == 0) continue;
     ++s.region_pixels;
@@ -84,28 +100,26 @@ DepthStats Accumulate(const DepthMap& est, const DepthMap& gt, const PixelErrors
     s.estimated_pixels += has_est;
     if (!has_gt || !has_est) continue;
     ++s.valid_pixels;
-    const double e = p.relative[i];
-    rel.push_back(e);
-    abs_err.push_back(p.absolute[i]);
+    const PixelError p = ErrorAt(est.depth()[i], gt.depth()[i], o);
+    const double e = p.relative;
     for (std::size_t k = 0; k < within.size(); ++k) within[k] += e <= o.relative_tolerances[k];
     if (e > o.relative_bad_threshold) {
       ++s.relative_bad;
       eps_b += e;
     }
     if (o.labels) {
-      lab.push_back(p.label[i]);
-      if (is_bad(p.label[i])) {
+      if (IsBad(p.label, o)) {
         ++s.bad;
-        label_eps_b += p.label[i];
+        label_eps_b += p.label;
       }
-      s.bad_tolerant += is_bad(p.label3[i]);
+      s.bad_tolerant += tolerant_bad[i];
     }
   }
   const auto ratio = [](double a, std::int64_t b) { return b > 0 ? a / static_cast<double>(b) : 0.0; };
   s.density = ratio(static_cast<double>(s.valid_pixels), s.truth_pixels);
   s.coverage = ratio(static_cast<double>(s.estimated_pixels), s.region_pixels);
-  s.relative_error = Summarize(rel);
-  s.absolute_error = Summarize(abs_err);
+  s.relative_error = SummarizeValid(est, gt, o, mask, s.valid_pixels, [](const PixelError& p) { return p.relative; });
+  s.absolute_error = SummarizeValid(est, gt, o, mask, s.valid_pixels, [](const PixelError& p) { return p.absolute; });
   for (std::size_t k = 0; k < within.size(); ++k) {
     s.within.push_back({o.relative_tolerances[k], ratio(static_cast<double>(within[k]), s.valid_pixels),
                         ratio(static_cast<double>(within[k]), s.truth_pixels)});
@@ -114,7 +128,7 @@ DepthStats Accumulate(const DepthMap& est, const DepthMap& gt, const PixelErrors
   s.eps_b = ratio(eps_b, s.valid_pixels);
   if (o.labels) {
     s.has_label_metrics = true;
-    s.label_error = Summarize(lab);
+    s.label_error = SummarizeValid(est, gt, o, mask, s.valid_pixels, [](const PixelError& p) { return p.label; });
     const std::int64_t missing = s.truth_pixels - s.valid_pixels;
     s.bad_permille = 1000 * ratio(static_cast<double>(s.bad), s.valid_pixels);
     s.bad_tolerant_permille = 1000 * ratio(static_cast<double>(s.bad_tolerant), s.valid_pixels);
@@ -148,10 +162,11 @@ DepthEvaluation EvaluateDepth(const DepthMap& estimate, const DepthMap& truth, c
                             " mask entries, expected " + std::to_string(truth.depth().size()) + " (width x height)");
     }
   }
-  const PixelErrors p = ComputePixelErrors(estimate, truth, options);
+  const std::vector<std::uint8_t> tolerant_bad = TolerantBad(estimate, truth, options);
   DepthEvaluation out;
-  out.all = Accumulate(estimate, truth, p, options, nullptr);
-  for (const auto& r : regions) out.regions.emplace_back(r.name, Accumulate(estimate, truth, p, options, &r.mask));
+  out.all = Accumulate(estimate, truth, tolerant_bad, options, nullptr);
+  for (const auto& r : regions)
+    out.regions.emplace_back(r.name, Accumulate(estimate, truth, tolerant_bad, options, &r.mask));
   return out;
 }
 
