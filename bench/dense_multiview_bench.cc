@@ -235,13 +235,19 @@ int main(int argc, char** argv) {
     // med (median fusion of the pairwise maps, Sec. 4.5.2), mpN (its minimum
     // of agreeing pairs), meN (its relative tolerance ε), lwN (label window
     // N around the prior), lsN (its largest band share), full (a full volume
-    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms), conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence), csN (σ of C_0), nomed (no 3 × 3 median), nofill (no border fill), imgDIR (error images into DIR), K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3 neighbours; 0 = off), snap (consistent triangles take d_T),
-    // subagg (SGM sub-pixel from the aggregated sums, the former default).
+    // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms),
+    // conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence),
+    // csN (σ of C_0), nomed (no 3 × 3 median), nofill (no border fill), imgDIR (error images into DIR),
+    // K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3
+    // neighbours; 0 = off), snap (consistent triangles take d_T),
+    // subagg (SGM sub-pixel from the aggregated sums, the former default),
+    // rc (costs recomputed band by band instead of stored: the low-memory mode).
     for (std::size_t i = 4; i < parts.size(); ++i) {
       const std::string& p = parts[i];
       if (p == "med") o.mode = dense::MultiViewMode::kPairwiseMedian;
       else if (p.rfind("lw", 0) == 0) o.label_window = std::stoi(p.substr(2));
       else if (p == "full") o.store_ranges_only = false;
+      else if (p == "rc") o.cost_storage = dense::CostStorage::kRecomputed;
       else if (p == "an") analyse = true;
       else if (p == "hist") histogram = true;
       else if (p == "conf") confidence = true;

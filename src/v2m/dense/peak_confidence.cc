@@ -22,7 +22,7 @@ float PeakConfidence(const std::uint16_t* costs, int labels, int j, double sigma
   return static_cast<float>(1 / sum);  // sum ≥ 1: the chosen label's own term
 }
 
-std::vector<float> PeakConfidenceMap(const StoredCosts& costs, const std::vector<std::int16_t>& label, double sigma) {
+std::vector<float> PeakConfidenceMap(const CostSource& costs, const std::vector<std::int16_t>& label, double sigma) {
   const int W = costs.width(), H = costs.height(), D = costs.labels(), stride = costs.stride();
   if (label.size() != static_cast<std::size_t>(W) * H)
     throw InvalidArgument("peak confidence: the label map's size differs from the cost volume's");

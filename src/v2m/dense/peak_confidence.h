@@ -24,6 +24,6 @@ float PeakConfidence(const std::uint16_t* costs, int labels, int j, double sigma
 
 // Per pixel of `costs` at label[i] (−1 = none → 0). Throws InvalidArgument
 // when the label map has another size or σ ≤ 0.
-std::vector<float> PeakConfidenceMap(const StoredCosts& costs, const std::vector<std::int16_t>& label, double sigma);
+std::vector<float> PeakConfidenceMap(const CostSource& costs, const std::vector<std::int16_t>& label, double sigma);
 
 }  // namespace v2m::dense

@@ -123,7 +123,9 @@ TEST(TriangulationPrior, ConsistentTrianglesSnapToTheInterpolatedDepth) {
   for (std::size_t t = 0; t < tri.triangles.size(); ++t) {
     double xmin = kW;
     for (int v : tri.triangles[t]) xmin = std::min(xmin, tri.vertices[v].x());
-    if (xmin >= kW / 2) EXPECT_TRUE(r.consistent[t]) << t;  // wholly in the right half
+    if (xmin >= kW / 2) {
+      EXPECT_TRUE(r.consistent[t]) << t;  // wholly in the right half
+    }
   }
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
