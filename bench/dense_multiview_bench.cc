@@ -239,7 +239,7 @@ int main(int argc, char** argv) {
     // conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence),
     // csN (σ of C_0), nomed (no 3 × 3 median), nofill (no border fill), imgDIR (error images into DIR),
     // K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3
-    // neighbours; 0 = off), snap (consistent triangles take d_T),
+    // neighbours; 0 = off), snap (consistent triangles take d_T), lrN / lqN (λ2/λ1 ratio, C1 quantile of λ1),
     // subagg (SGM sub-pixel from the aggregated sums, the former default),
     // rc (costs recomputed band by band instead of stored: the low-memory mode).
     for (std::size_t i = 4; i < parts.size(); ++i) {
@@ -256,6 +256,8 @@ int main(int argc, char** argv) {
       else if (p == "nomed") o.median = false;
       else if (p == "nofill") o.fill_border = false;
       else if (p == "snap") o.prior_options.snap = true;
+      else if (p.rfind("lr", 0) == 0) o.lambda_ratio = std::stod(p.substr(2));
+      else if (p.rfind("lq", 0) == 0) o.lambda_quantile = std::stod(p.substr(2));
       else if (p.rfind("img", 0) == 0) image_dir = p.substr(3);
       else if (p.rfind("K0", 0) == 0) o.sweep.aggregation.k0 = std::stoi(p.substr(2)), o.single_view_neighbours = 0;
       else if (p.rfind("sv", 0) == 0) o.single_view_neighbours = std::stoi(p.substr(2));
