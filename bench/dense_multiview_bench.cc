@@ -237,7 +237,7 @@ int main(int argc, char** argv) {
     // N around the prior), lsN (its largest band share), full (a full volume
     // even with a label window), an (where the textured pixels fail), hist (sub-label error histograms),
     // conf (accuracy of the most confident pixels), pc (median mode: C_0 (4.19) as the pairwise confidence),
-    // csN (σ of C_0), nomed (no 3 × 3 median), nofill (no border fill), imgDIR (error images into DIR),
+    // csN (σ of C_0), mcN (median mode: most confident depth for K ≤ N), nomed (no 3 × 3 median), nofill (no border fill), imgDIR (error images into DIR),
     // K0N (K0 of (4.20) for every K), svN (K0 = 0 from N neighbours on), fvN (λ factor N for ≤ 3
     // neighbours; 0 = off), snap (consistent triangles take d_T), lrN / lqN (λ2/λ1 ratio, C1 quantile of λ1),
     // subagg (SGM sub-pixel from the aggregated sums, the former default),
@@ -252,6 +252,7 @@ int main(int argc, char** argv) {
       else if (p == "hist") histogram = true;
       else if (p == "conf") confidence = true;
       else if (p == "pc") o.fusion.peak_confidence = true;
+      else if (p.rfind("mc", 0) == 0) o.fusion.most_confident_up_to = std::stoi(p.substr(2));
       else if (p.rfind("cs", 0) == 0) o.fusion.confidence_sigma = std::stod(p.substr(2));
       else if (p == "nomed") o.median = false;
       else if (p == "nofill") o.fill_border = false;

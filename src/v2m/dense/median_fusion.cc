@@ -16,6 +16,7 @@ void MedianFusionOptions::Check() const {
   if (min_inliers < 0) throw InvalidArgument("median fusion: min_inliers must be ≥ 0 (0 = max(2, ⌈K/3⌉))");
   if (!(prior_weight >= 0 && std::isfinite(prior_weight)))
     throw InvalidArgument("median fusion: prior_weight must be ≥ 0");
+  if (most_confident_up_to < 0) throw InvalidArgument("median fusion: most_confident_up_to must be ≥ 0 (0 = off)");
   if (!(confidence_sigma > 0 && std::isfinite(confidence_sigma)))
     throw InvalidArgument("median fusion: confidence_sigma must be > 0");
 }
@@ -64,6 +65,14 @@ double FusePixel(const double* obs, int K, const MedianFusionOptions& o, int min
   return m % 2 ? scratch[m / 2] : 0.5 * (scratch[m / 2 - 1] + scratch[m / 2]);
 }
 
+// The valid observation of the highest confidence (ties: the first), or −1.
+int MostConfident(const double* obs, const std::vector<std::vector<float>>& confidences, std::size_t i) {
+  int best = -1;
+  for (int k = 0; k < static_cast<int>(confidences.size()); ++k)
+    if (obs[k] > 0 && (best < 0 || confidences[k][i] > confidences[best][i])) best = k;
+  return best;
+}
+
 }  // namespace
 
 FusedDepth FuseMedian(const std::vector<std::vector<float>>& depths, const std::vector<std::vector<float>>& confidences,
@@ -91,6 +100,16 @@ FusedDepth FuseMedian(const std::vector<std::vector<float>>& depths, const std::
          ++i) {
       for (int k = 0; k < K; ++k) obs[k] = depths[k][i] > 0 ? depths[k][i] : 0.0;
       obs[K] = !prior.empty() && prior[i] > 0 ? prior[i] : 0.0;
+      if (K <= options.most_confident_up_to) {
+        const int b = MostConfident(obs.data(), confidences, i);
+        if (b < 0) continue;
+        int agree = 0;
+        for (int k = 0; k < K; ++k) agree += obs[k] > 0 && std::abs(obs[k] - obs[b]) < options.epsilon * obs[b];
+        out.depth[i] = static_cast<float>(obs[b]);
+        out.confidence[i] = static_cast<float>(std::clamp(static_cast<double>(confidences[b][i]) * agree / K, 0.0, 1.0));
+        out.inliers[i] = static_cast<std::uint8_t>(agree);
+        continue;
+      }
       const double d = FusePixel(obs.data(), K, options, min_inliers, weight.data(), inlier.get(), scratch.data());
       if (!(d > 0)) continue;
       double conf = 0;

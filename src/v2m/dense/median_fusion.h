@@ -40,6 +40,13 @@ struct MedianFusionOptions {
   // 99.7 % within 1 % with it vs 98.3 % with C_0, which also costs 1.35 s
   // CPU a frame with 6 pairs; docs/dense_multiview.md).
   bool peak_confidence = false;
+  // With at most this many pairwise maps, a pixel takes the valid pairwise
+  // depth of the highest confidence instead of the median (spec §8.2 item 6:
+  // "for K ≤ 2 select the match of highest confidence"); its confidence is
+  // that one's times the share of the K pairs within ε of it. 0 = off.
+  // templeSparseRing (K = 1–3), --mode median: neighbour agreement 58.8 % of
+  // 1.71 M checks (density 22.8 %) → 64.4 % of 2.11 M (25.5 %).
+  int most_confident_up_to = 2;
   double confidence_sigma = 0.1;
 
   void Check() const;  // InvalidArgument naming the field

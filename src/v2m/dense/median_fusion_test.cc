@@ -54,6 +54,30 @@ TEST(MedianFusion, PriorPullsTheClusterButCannotConfirmAlone) {
   EXPECT_EQ(FuseOne({4.f, 8.f, 16.f}, 8.1f).depth[0], 0.f);
 }
 
+TEST(MedianFusion, FewPairsTakeTheMostConfidentDepth) {
+  // Two pairwise maps that disagree: the median leaves the pixel undefined,
+  // the most-confident rule takes the depth of the confidence 0.8 pair.
+  const std::vector<std::vector<float>> d = {{10.f, 6.f, 0.f}, {14.f, 6.1f, 7.f}};
+  const std::vector<std::vector<float>> c = {{0.3f, 0.5f, 0.f}, {0.8f, 0.4f, 0.9f}};
+  MedianFusionOptions o;
+  EXPECT_EQ(o.most_confident_up_to, 2);  // the spec's K ≤ 2
+  o.most_confident_up_to = 0;
+  const FusedDepth median = FuseMedian(d, c, {}, o);
+  EXPECT_EQ(median.depth[0], 0.f);
+  EXPECT_NEAR(median.depth[1], 6.05f, 1e-5);
+  o.most_confident_up_to = 2;
+  const FusedDepth f = FuseMedian(d, c, {}, o);
+  EXPECT_EQ(f.depth[0], 14.f);
+  EXPECT_NEAR(f.confidence[0], 0.8 * 1 / 2, 1e-6);  // only itself within ε
+  EXPECT_EQ(f.depth[1], 6.f);                        // 0.5 > 0.4; both within ε
+  EXPECT_NEAR(f.confidence[1], 0.5 * 2 / 2, 1e-6);
+  EXPECT_EQ(f.depth[2], 7.f);                        // the only valid one
+  // More pairs than the limit: the median again.
+  const std::vector<std::vector<float>> d3 = {{10.f}, {14.f}, {10.1f}};
+  const std::vector<std::vector<float>> c3 = {{0.1f}, {0.9f}, {0.1f}};
+  EXPECT_NEAR(FuseMedian(d3, c3, {}, o).depth[0], 10.05f, 1e-5);
+}
+
 TEST(MedianFusion, BadInput) {
   MedianFusionOptions o;
   o.epsilon = 0;

@@ -134,11 +134,15 @@ TEST(MultiView, MedianLeavesPixelsUndefinedWhereThePairsDisagree) {
   o.depth_range = std::make_pair(6.5, 15.0);
   o.labels = 96;
   o.fusion.epsilon = 0.02;
+  o.fusion.most_confident_up_to = 0;  // the median's own control (K = 2 would otherwise take the most confident pair)
   const Score agree = Evaluate(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, false}), 0, o).depth);
   const Score disagree = Evaluate(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, true}), 0, o).depth);
   EXPECT_GT(agree.density, 0.9);
   EXPECT_GT(agree.within, 0.9);
   EXPECT_LT(disagree.density, 0.2);  // measured 11 % (100 % with two good views)
+  // With the most-confident rule for K ≤ 2 every pixel gets one of the two depths.
+  o.fusion.most_confident_up_to = 2;
+  EXPECT_GT(Evaluate(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, true}), 0, o).depth).density, 0.9);
 }
 
 // Share of the strip 2 ≤ x ≤ 10 (rows 20 … H − 20) with a depth / within 1 %.
