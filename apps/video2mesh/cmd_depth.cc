@@ -87,6 +87,9 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--sigma", c->o.prior_options.sigma, "Prior decay sigma (pixels)")->capture_default_str();
   app.add_option("--gamma", c->o.prior_options.gamma, "Share of consistent pixels that makes a triangle consistent")
       ->capture_default_str();
+  app.add_flag("--snap", c->o.prior_options.snap,
+               "Consistent triangles take the depth interpolated from their vertices (off by default: the sparse "
+               "points' noise then enters the depth map)");
   app.add_flag("--colour-correction", c->o.prior_options.colour_correction,
                "Give inconsistent triangles the plane of a similar-coloured consistent neighbour");
   app.add_option("--consistency", c->consistency,
@@ -99,6 +102,16 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--lambda-factor", c->o.lambda_factor,
                  "Automatic penalties: lambda1 = factor x the 0.9-quantile of C1, lambda2 = 2 lambda1")
       ->capture_default_str();
+  app.add_option("--few-views-lambda-factor", c->o.few_views_lambda_factor,
+                 "The factor instead, for a volume of at most 3 neighbours (0 = --lambda-factor always)")
+      ->capture_default_str();
+  app.add_option("--single-view-neighbours", c->o.single_view_neighbours,
+                 "From this many neighbours on, a label one neighbour alone supports is not rejected (K0 = 0; 0 = never)")
+      ->capture_default_str();
+  app.add_option("--fill-border", c->o.fill_border,
+                 "The frame the matching window cannot cover takes the nearest depth: on or off")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"on", true}, {"off", false}}))
+      ->default_str("on");
   app.add_option("--label-window", c->o.label_window,
                  "Evaluate each pixel only within the labels of its prior triangle +- this many (0 = all labels)")
       ->capture_default_str();

@@ -28,6 +28,9 @@ json DefaultDepth() {
           {"cost_storage", dense::CostStorageName(o.cost_storage)},
           {"recompute_above_mib", o.recompute_above_mib},
           {"lambda_factor", o.lambda_factor},
+          {"few_views_lambda_factor", o.few_views_lambda_factor},
+          {"snap", o.prior_options.snap},
+          {"fill_border", o.fill_border},
           {"consistency", dense::ToString(d.consistency)},
           {"tolerance", d.tolerance}, {"every", 1}};
 }
@@ -166,6 +169,9 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   o.cost_storage = dense::ParseCostStorage(s.at("cost_storage"));
   o.recompute_above_mib = s.at("recompute_above_mib");
   o.lambda_factor = s.at("lambda_factor");
+  o.few_views_lambda_factor = s.at("few_views_lambda_factor");
+  o.prior_options.snap = s.at("snap");
+  o.fill_border = s.at("fill_border");
   d.consistency = dense::ParseConsistencyMode(s.at("consistency"));
   d.tolerance = s.at("tolerance");
   if (ReferenceEvery(s) < 1) throw InvalidArgument("depth.every must be >= 1");
