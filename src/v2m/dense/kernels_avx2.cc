@@ -269,23 +269,17 @@ constexpr int kPrefetchPixels = 6;
 
 // One pixel of a sweep once its predecessors are known: broadcast the
 // predecessors' minima, run the label blocks, store the new minima.
+// c, sum, out: the pixel's cost, partial-sum and output lanes; ahead: the
+// partial sums kPrefetchPixels pixels further in sweep order (nullptr: none).
 template <int P, bool kFirst, bool kAdaptive>
-V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, std::size_t S, int nb, __m256i p1,
+V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const std::uint16_t* c, std::uint16_t* sum,
+                         std::uint16_t* out, const std::uint16_t* ahead, std::size_t S, int nb, __m256i p1,
                          __m256i p2, __m256i pad) {
-  const int W = a.width;
-  const int x = a.reversed ? W - 1 - i : i;
-  const std::uint16_t* c = a.cost + static_cast<std::size_t>(x) * S;
-  std::uint16_t* sum = a.sum + static_cast<std::size_t>(x) * S;
-  std::uint16_t* out = kFirst ? nullptr : a.out + static_cast<std::size_t>(x) * S;
-  if (!kFirst) {
+  if (!kFirst && ahead) {
     // The partial sums come from DRAM, in an order (descending pixels in
     // the backward sweep) the hardware prefetchers follow badly.
-    const int ia = i + kPrefetchPixels;
-    if (ia < W) {
-      const char* ahead =
-          reinterpret_cast<const char*>(a.sum + static_cast<std::size_t>(a.reversed ? W - 1 - ia : ia) * S);
-      for (std::size_t off = 0; off < S * 2; off += 64) _mm_prefetch(ahead + off, _MM_HINT_T0);
-    }
+    const char* h = reinterpret_cast<const char*>(ahead);
+    for (std::size_t off = 0; off < S * 2; off += 64) _mm_prefetch(h + off, _MM_HINT_T0);
   }
   const __m256i ones = _mm256_set1_epi16(-1);
 #pragma GCC unroll 8
@@ -303,7 +297,10 @@ V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, std::siz
   for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
 }
 
-template <int P, bool kFirst, bool kAdaptive>
+// kRing0: path 0 runs along the row (rx = 1, two slots used in turn) and no
+// other path does — the layout the sweeps use; the interior loop then steps
+// every pointer by a constant instead of recomputing it per pixel.
+template <int P, bool kFirst, bool kAdaptive, bool kRing0>
 void SgmRowT(const SgmRowArgs& a) {
   const int W = a.width;
   const std::size_t S = static_cast<std::size_t>(a.stride), SS = static_cast<std::size_t>(a.slot_stride);
@@ -311,6 +308,12 @@ void SgmRowT(const SgmRowArgs& a) {
   const __m256i p1 = _mm256_set1_epi16(static_cast<short>(a.p1));
   const __m256i p2 = _mm256_set1_epi16(static_cast<short>(a.p2));
   const __m256i pad = PadMask(a.labels, a.stride);
+  // Pixel i's lanes in the cost, sum and out rows (image x = i or W − 1 − i).
+  const std::ptrdiff_t xstep = a.reversed ? -static_cast<std::ptrdiff_t>(S) : static_cast<std::ptrdiff_t>(S);
+  const std::ptrdiff_t x0 = a.reversed ? static_cast<std::ptrdiff_t>(W - 1) * static_cast<std::ptrdiff_t>(S) : 0;
+  auto ahead_of = [&](int i, const std::uint16_t* sum) -> const std::uint16_t* {
+    return !kFirst && i + kPrefetchPixels < W ? sum + kPrefetchPixels * xstep : nullptr;
+  };
   PixelPaths<P> pp;
   // Pixels whose predecessor may lie outside the row (|rx| ≤ 2): the
   // general rule; in between, every predecessor is prev + (i − rx) slots.
@@ -323,39 +326,68 @@ void SgmRowT(const SgmRowArgs& a) {
           (path.prev && j >= 0 && j < W) ? path.prev + static_cast<std::size_t>(j & mask) * SS : a.zero_slot;
       pp.cur[p] = path.cur + static_cast<std::size_t>(i & mask) * SS;
     }
-    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
+    const std::ptrdiff_t off = x0 + i * xstep;
+    std::uint16_t* sum = a.sum + off;
+    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, a.cost + off, sum, kFirst ? nullptr : a.out + off, ahead_of(i, sum), S,
+                                   nb, p1, p2, pad);
   };
   const int lo = std::min(2, W), hi = std::max(lo, W - 2);
   for (int i = 0; i < lo; ++i) general(i);
-  // Slot k of a path is at base + (k & mask)·step (ring paths: mask 1).
-  const std::uint16_t* base[P];
-  std::size_t step[P];
-  int mask[P];
-#pragma GCC unroll 8
-  for (int p = 0; p < P; ++p) {
-    const SgmPath& path = a.paths[p];
-    step[p] = path.prev ? SS : 0;
-    base[p] = path.prev ? path.prev : a.zero_slot;
-    mask[p] = path.ring ? 1 : -1;
-  }
-  for (int i = lo; i < hi; ++i) {
+  if (kRing0) {
+    // Slot pointers of pixel lo, then constant steps (the ring path swaps
+    // its two slots).
+    const std::uint16_t* pred[P];
+    std::uint16_t* cur[P];
+    std::size_t pstep[P];
 #pragma GCC unroll 8
     for (int p = 0; p < P; ++p) {
-      pp.pred[p] = base[p] + static_cast<std::size_t>((i - a.paths[p].rx) & mask[p]) * step[p];
-      pp.cur[p] = a.paths[p].cur + static_cast<std::size_t>(i & mask[p]) * SS;
+      const SgmPath& path = a.paths[p];
+      if (p == 0) {
+        pred[p] = path.cur + static_cast<std::size_t>((lo - 1) & 1) * SS;
+        cur[p] = path.cur + static_cast<std::size_t>(lo & 1) * SS;
+        pstep[p] = 0;
+      } else {
+        pred[p] = path.prev ? path.prev + static_cast<std::size_t>(lo - path.rx) * SS : a.zero_slot;
+        cur[p] = path.cur + static_cast<std::size_t>(lo) * SS;
+        pstep[p] = path.prev ? SS : 0;
+      }
     }
-    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, S, nb, p1, p2, pad);
+    const std::ptrdiff_t off = x0 + lo * xstep;
+    const std::uint16_t* c = a.cost + off;
+    std::uint16_t* sum = a.sum + off;
+    std::uint16_t* out = kFirst ? nullptr : a.out + off;
+    for (int i = lo; i < hi; ++i) {
+#pragma GCC unroll 8
+      for (int p = 0; p < P; ++p) pp.pred[p] = pred[p], pp.cur[p] = cur[p];
+      SgmPixel<P, kFirst, kAdaptive>(pp, a, i, c, sum, out, ahead_of(i, sum), S, nb, p1, p2, pad);
+      std::uint16_t* t = cur[0];
+      cur[0] = const_cast<std::uint16_t*>(pred[0]);
+      pred[0] = t;
+#pragma GCC unroll 8
+      for (int p = 1; p < P; ++p) pred[p] += pstep[p], cur[p] += SS;
+      c += xstep, sum += xstep;
+      if (!kFirst) out += xstep;
+    }
+  } else {
+    for (int i = lo; i < hi; ++i) general(i);
   }
   for (int i = hi; i < W; ++i) general(i);
   if (kFirst) _mm_sfence();
 }
 
-template <int P>
-void SgmRowP(const SgmRowArgs& a) {
+template <int P, bool kRing0>
+void SgmRowR(const SgmRowArgs& a) {
   bool adaptive = false;
   for (int p = 0; p < P; ++p) adaptive = adaptive || a.paths[p].p2 != nullptr;
-  if (adaptive) return a.first ? SgmRowT<P, true, true>(a) : SgmRowT<P, false, true>(a);
-  return a.first ? SgmRowT<P, true, false>(a) : SgmRowT<P, false, false>(a);
+  if (adaptive) return a.first ? SgmRowT<P, true, true, kRing0>(a) : SgmRowT<P, false, true, kRing0>(a);
+  return a.first ? SgmRowT<P, true, false, kRing0>(a) : SgmRowT<P, false, false, kRing0>(a);
+}
+
+template <int P>
+void SgmRowP(const SgmRowArgs& a) {
+  bool ring0 = a.paths[0].ring && a.paths[0].rx == 1 && a.paths[0].ry == 0;
+  for (int p = 1; p < P; ++p) ring0 = ring0 && !a.paths[p].ring && a.paths[p].ry > 0;
+  return ring0 ? SgmRowR<P, true>(a) : SgmRowR<P, false>(a);
 }
 
 void SgmRow(const SgmRowArgs& a) {
