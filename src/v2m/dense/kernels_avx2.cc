@@ -101,12 +101,34 @@ V2M_INLINE void CensusChunk(const std::uint8_t* left_planes, int width, const st
   }
 }
 
+// All pixels of a row whose labels fit one chunk of NB vectors (the chunk
+// kind is chosen once per row, not per pixel).
+template <int NB>
+void CensusRowChunk(const std::uint8_t* left_planes, const std::uint8_t* right_planes, int planes, int plane_len,
+                    int width, int stride, __m256i pop4, std::uint8_t* m) {
+  for (int x = 0; x < width; ++x)
+    CensusChunk<NB>(left_planes + x, width, right_planes + (width - 1 - x), planes, plane_len, stride, pop4,
+                    m + static_cast<std::size_t>(x) * stride);
+}
+
 // Reads up to 16 bytes past the chunk in the right planes, which the layout
 // allows (reversed rows are W + stride + 32 long).
 void CensusRow(const std::uint64_t*, const std::uint8_t* left_planes, const std::uint64_t*,
                const std::uint8_t* right_planes, int planes, int plane_len, int width, int stride, std::uint8_t* m) {
   const __m256i pop4 = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2,
                                         2, 3, 2, 3, 3, 4);
+  if (stride <= 256) {
+    switch ((stride + 31) / 32) {
+      case 1: return CensusRowChunk<1>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 2: return CensusRowChunk<2>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 3: return CensusRowChunk<3>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 4: return CensusRowChunk<4>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 5: return CensusRowChunk<5>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 6: return CensusRowChunk<6>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 7: return CensusRowChunk<7>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      default: return CensusRowChunk<8>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+    }
+  }
   for (int x = 0; x < width; ++x) {
     const std::uint8_t* lp = left_planes + x;
     const std::uint8_t* r = right_planes + (width - 1 - x);
@@ -474,20 +496,24 @@ void WinnerRow(const WinnerRowArgs& a) {
 // ------------------------------------------------------------------ census planes
 
 // GenericCensusPlanes on 32 pixels at a time: the window rows extended by
-// replicated borders (and 32 bytes of slack) once, then per block and plane
-// the up to 4 comparisons "neighbour darker than the centre" of its bits,
-// n < c ⟺ max(n, c) ≠ n.
+// replicated borders (and 32 bytes of slack) once, with the sign bit flipped
+// so that one signed comparison tests "neighbour darker than the centre"
+// (n < c ⟺ (n ^ 0x80) < (c ^ 0x80) as signed bytes); then per block and
+// plane the up to 4 comparisons of its bits.
 void CensusPlanes(const std::uint8_t* const* rows, int width, int cw, int ch, std::uint8_t* planes,
                   std::uint8_t* ext) {
   const int hx = cw / 2, hy = ch / 2, W = width;
   const int nbits = cw * ch - 1, nplanes = (nbits + 3) / 4;
   const std::size_t len = static_cast<std::size_t>(W) + cw + 32;
+  const __m256i sign = _mm256_set1_epi8(static_cast<char>(0x80));
   for (int v = 0; v < ch; ++v) {
     std::uint8_t* e = ext + static_cast<std::size_t>(v) * len;
     const std::uint8_t* row = rows[v];
-    std::memset(e, row[0], static_cast<std::size_t>(hx));
-    std::memcpy(e + hx, row, static_cast<std::size_t>(W));
-    std::memset(e + hx + W, row[W - 1], len - hx - W);
+    std::memset(e, row[0] ^ 0x80, static_cast<std::size_t>(hx));
+    int x = 0;
+    for (; x + 32 <= W; x += 32) StoreU(e + hx + x, _mm256_xor_si256(LoadU(row + x), sign));
+    for (; x < W; ++x) e[hx + x] = static_cast<std::uint8_t>(row[x] ^ 0x80);
+    std::memset(e + hx + W, row[W - 1] ^ 0x80, len - hx - W);
   }
   // Where the neighbour of each bit (raster order without the centre) starts.
   const std::uint8_t* neighbour[64];
@@ -495,16 +521,11 @@ void CensusPlanes(const std::uint8_t* const* rows, int width, int cw, int ch, st
     for (int u = -hx; u <= hx; ++u)
       if (u != 0 || v != hy) neighbour[k++] = ext + static_cast<std::size_t>(v) * len + hx + u;
   const __m256i bit[4] = {_mm256_set1_epi8(1), _mm256_set1_epi8(2), _mm256_set1_epi8(4), _mm256_set1_epi8(8)};
+  const int full = nbits / 4;  // planes with all 4 bits
   alignas(32) std::uint8_t tail[32];
   for (int x = 0; x < W; x += 32) {
     const __m256i c = LoadU(ext + static_cast<std::size_t>(hy) * len + hx + x);
-    for (int p = 0; p < nplanes; ++p) {
-      __m256i acc = _mm256_setzero_si256();
-      for (int k = 4 * p; k < std::min(nbits, 4 * p + 4); ++k) {
-        const __m256i n = LoadU(neighbour[k] + x);
-        const __m256i ge = _mm256_cmpeq_epi8(_mm256_max_epu8(n, c), n);
-        acc = _mm256_or_si256(acc, _mm256_andnot_si256(ge, bit[k - 4 * p]));
-      }
+    auto store = [&](int p, __m256i acc) {
       std::uint8_t* out = planes + static_cast<std::size_t>(p) * W + x;
       if (x + 32 <= W) {
         StoreU(out, acc);
@@ -512,6 +533,20 @@ void CensusPlanes(const std::uint8_t* const* rows, int width, int cw, int ch, st
         Store(tail, acc);
         std::memcpy(out, tail, static_cast<std::size_t>(W - x));
       }
+    };
+    for (int p = 0; p < full; ++p) {
+      const std::uint8_t* const* nb = neighbour + 4 * p;
+      __m256i acc = _mm256_and_si256(_mm256_cmpgt_epi8(c, LoadU(nb[0] + x)), bit[0]);
+      acc = _mm256_or_si256(acc, _mm256_and_si256(_mm256_cmpgt_epi8(c, LoadU(nb[1] + x)), bit[1]));
+      acc = _mm256_or_si256(acc, _mm256_and_si256(_mm256_cmpgt_epi8(c, LoadU(nb[2] + x)), bit[2]));
+      acc = _mm256_or_si256(acc, _mm256_and_si256(_mm256_cmpgt_epi8(c, LoadU(nb[3] + x)), bit[3]));
+      store(p, acc);
+    }
+    if (full < nplanes) {
+      __m256i acc = _mm256_setzero_si256();
+      for (int k = 4 * full; k < nbits; ++k)
+        acc = _mm256_or_si256(acc, _mm256_and_si256(_mm256_cmpgt_epi8(c, LoadU(neighbour[k] + x)), bit[k - 4 * full]));
+      store(full, acc);
     }
   }
 }
