@@ -250,6 +250,48 @@ void ScaleRow(const std::uint8_t* m, std::size_t n, std::uint16_t a, std::uint16
   if (i < n) GenericScaleRow(m + i, n - i, a, b, out + i);
 }
 
+// GenericFinishCostRow by blocks: min and sum over the in-frame lanes j ≤ x
+// (the block holding x masked), then the out-of-frame lanes j > x filled.
+void FinishCostRow(std::uint16_t* row, int width, int labels, int stride) {
+  const std::size_t S = static_cast<std::size_t>(stride);
+  const int nb = stride / 16;
+  const int strip = std::min(width, labels - 1);
+  const __m256i idx = _mm256_setr_epi16(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+  const __m256i zero = _mm256_setzero_si256(), ones = _mm256_set1_epi16(-1);
+  auto widen_add = [&](__m256i sum, __m256i v) {
+    return _mm256_add_epi32(sum, _mm256_add_epi32(_mm256_unpacklo_epi16(v, zero), _mm256_unpackhi_epi16(v, zero)));
+  };
+  for (int x = 0; x < strip; ++x) {
+    std::uint16_t* c = row + static_cast<std::size_t>(x) * S;
+    const int kx = x / 16;
+    __m256i mv = ones, sum = zero;
+    for (int k = 0; k < kx; ++k) {
+      const __m256i v = LoadU(c + 16 * k);
+      mv = _mm256_min_epu16(mv, v);
+      sum = widen_add(sum, v);
+    }
+    const __m256i v = LoadU(c + 16 * kx);
+    const __m256i in = _mm256_cmpgt_epi16(_mm256_set1_epi16(static_cast<short>(x - 16 * kx + 1)), idx);  // j ≤ x
+    mv = _mm256_min_epu16(mv, _mm256_or_si256(v, _mm256_andnot_si256(in, ones)));
+    sum = widen_add(sum, _mm256_and_si256(v, in));
+    const __m128i s4 = _mm_add_epi32(_mm256_castsi256_si128(sum), _mm256_extracti128_si256(sum, 1));
+    const __m128i s2 = _mm_add_epi32(s4, _mm_unpackhi_epi64(s4, s4));
+    const unsigned total = static_cast<unsigned>(_mm_cvtsi128_si32(s2) + _mm_extract_epi32(s2, 1));
+    const unsigned best = HMin16(mv);
+    // Halfway between the best and the mean in-frame cost (stereo_costs.h).
+    const __m256i fill = _mm256_set1_epi16(static_cast<short>((best + total / static_cast<unsigned>(x + 1)) / 2));
+    StoreU(c + 16 * kx, _mm256_blendv_epi8(fill, v, in));
+    for (int k = kx + 1; k < nb; ++k) StoreU(c + 16 * k, fill);
+  }
+  if (stride > labels) {
+    const __m256i pad = PadMask(labels, stride), maxc = _mm256_set1_epi16(static_cast<short>(kMaxCost));
+    for (int x = 0; x < width; ++x) {
+      std::uint16_t* c = row + static_cast<std::size_t>(x) * S + (S - 16);
+      StoreU(c, _mm256_blendv_epi8(LoadU(c), maxc, pad));
+    }
+  }
+}
+
 // ------------------------------------------------------------------ SGM
 
 template <int P>
@@ -666,7 +708,7 @@ void CostStatsRow(const std::uint16_t* row, int x0, int width, int labels, int s
 const Kernels& Avx2Kernels() {
   static const Kernels table{SimdLevel::kAvx2,   SadRow,               CensusRow, Accumulate,
                              BoxScaleRow,        UpdateBoxScaleRow,    CensusPlanes,
-                             ScaleRow,           GenericFinishCostRow, SgmRow,    WinnerRow,
+                             ScaleRow,           FinishCostRow, SgmRow,    WinnerRow,
                              MedianRow,          CostStatsRow};
   return table;
 }
