@@ -335,7 +335,9 @@ constexpr int kPrefetchPixels = 6;
 // predecessors' minima, run the label blocks, store the new minima.
 // c, sum, out: the pixel's cost, partial-sum and output lanes; ahead: the
 // partial sums kPrefetchPixels pixels further in sweep order (nullptr: none).
-template <int P, bool kFirst, bool kAdaptive>
+// kPad: the last block has padding lanes (labels < stride), which must
+// come out as 0xFFFF; without them every block takes the same loop.
+template <int P, bool kFirst, bool kAdaptive, bool kPad>
 V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const std::uint16_t* c, std::uint16_t* sum,
                          std::uint16_t* out, const std::uint16_t* ahead, std::size_t S, int nb, __m256i p1,
                          __m256i p2, __m256i pad) {
@@ -354,9 +356,13 @@ V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const st
     pp.mp2[p] = _mm256_add_epi16(pp.m[p], p2p);
     pp.minv[p] = ones;
   }
-  int k = 0;
-  for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
-  SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+  if (kPad) {
+    int k = 0;
+    for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+    SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+  } else {
+    for (int k = 0; k < nb; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+  }
 #pragma GCC unroll 8
   for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
 }
@@ -364,7 +370,7 @@ V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const st
 // kRing0: path 0 runs along the row (rx = 1, two slots used in turn) and no
 // other path does — the layout the sweeps use; the interior loop then steps
 // every pointer by a constant instead of recomputing it per pixel.
-template <int P, bool kFirst, bool kAdaptive, bool kRing0>
+template <int P, bool kFirst, bool kAdaptive, bool kRing0, bool kPad>
 void SgmRowT(const SgmRowArgs& a) {
   const int W = a.width;
   const std::size_t S = static_cast<std::size_t>(a.stride), SS = static_cast<std::size_t>(a.slot_stride);
@@ -392,7 +398,7 @@ void SgmRowT(const SgmRowArgs& a) {
     }
     const std::ptrdiff_t off = x0 + i * xstep;
     std::uint16_t* sum = a.sum + off;
-    SgmPixel<P, kFirst, kAdaptive>(pp, a, i, a.cost + off, sum, kFirst ? nullptr : a.out + off, ahead_of(i, sum), S,
+    SgmPixel<P, kFirst, kAdaptive, kPad>(pp, a, i, a.cost + off, sum, kFirst ? nullptr : a.out + off, ahead_of(i, sum), S,
                                    nb, p1, p2, pad);
   };
   const int lo = std::min(2, W), hi = std::max(lo, W - 2);
@@ -423,7 +429,7 @@ void SgmRowT(const SgmRowArgs& a) {
     for (int i = lo; i < hi; ++i) {
 #pragma GCC unroll 8
       for (int p = 0; p < P; ++p) pp.pred[p] = pred[p], pp.cur[p] = cur[p];
-      SgmPixel<P, kFirst, kAdaptive>(pp, a, i, c, sum, out, ahead_of(i, sum), S, nb, p1, p2, pad);
+      SgmPixel<P, kFirst, kAdaptive, kPad>(pp, a, i, c, sum, out, ahead_of(i, sum), S, nb, p1, p2, pad);
       std::uint16_t* t = cur[0];
       cur[0] = const_cast<std::uint16_t*>(pred[0]);
       pred[0] = t;
@@ -439,19 +445,20 @@ void SgmRowT(const SgmRowArgs& a) {
   if (kFirst) _mm_sfence();
 }
 
-template <int P, bool kRing0>
+template <int P, bool kRing0, bool kPad>
 void SgmRowR(const SgmRowArgs& a) {
   bool adaptive = false;
   for (int p = 0; p < P; ++p) adaptive = adaptive || a.paths[p].p2 != nullptr;
-  if (adaptive) return a.first ? SgmRowT<P, true, true, kRing0>(a) : SgmRowT<P, false, true, kRing0>(a);
-  return a.first ? SgmRowT<P, true, false, kRing0>(a) : SgmRowT<P, false, false, kRing0>(a);
+  if (adaptive) return a.first ? SgmRowT<P, true, true, kRing0, kPad>(a) : SgmRowT<P, false, true, kRing0, kPad>(a);
+  return a.first ? SgmRowT<P, true, false, kRing0, kPad>(a) : SgmRowT<P, false, false, kRing0, kPad>(a);
 }
 
 template <int P>
 void SgmRowP(const SgmRowArgs& a) {
   bool ring0 = a.paths[0].ring && a.paths[0].rx == 1 && a.paths[0].ry == 0;
   for (int p = 1; p < P; ++p) ring0 = ring0 && !a.paths[p].ring && a.paths[p].ry > 0;
-  return ring0 ? SgmRowR<P, true>(a) : SgmRowR<P, false>(a);
+  if (a.labels < a.stride) return ring0 ? SgmRowR<P, true, true>(a) : SgmRowR<P, false, true>(a);
+  return ring0 ? SgmRowR<P, true, false>(a) : SgmRowR<P, false, false>(a);
 }
 
 void SgmRow(const SgmRowArgs& a) {

@@ -95,7 +95,9 @@ TEST_P(SgmReference, MatchesTextbookSgm) {
   if (GetParam() == SimdLevel::kAvx2 && DetectedSimdLevel() != SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2";
   ScopedSimdLevel level(GetParam());
   const Case cases[] = {{23, 17, 13, 8, 30, 200}, {23, 17, 16, 8, 5, 2047}, {9, 31, 40, 16, 100, 300},
-                        {31, 9, 3, 16, 1, 1},     {1, 5, 1, 8, 2, 2},       {40, 20, 33, 16, 2047, 2047}};
+                        {31, 9, 3, 16, 1, 1},     {1, 5, 1, 8, 2, 2},       {40, 20, 33, 16, 2047, 2047},
+                        // label counts without padding lanes (the AVX2 kernel's unpadded loop), several blocks
+                        {26, 14, 48, 8, 20, 300}, {19, 12, 32, 16, 60, 500}};
   std::uint32_t seed = 1;
   for (const Case& k : cases) {
     SCOPED_TRACE(::testing::Message() << k.W << "x" << k.H << "x" << k.D << " paths " << k.paths);
@@ -109,14 +111,16 @@ TEST_P(SgmReference, MatchesTextbookSgm) {
 TEST_P(SgmReference, AdaptivePenaltyMatchesTextbookSgm) {
   if (GetParam() == SimdLevel::kAvx2 && DetectedSimdLevel() != SimdLevel::kAvx2) GTEST_SKIP() << "no AVX2";
   ScopedSimdLevel level(GetParam());
-  const int W = 27, H = 19, D = 21;
-  const CostVolume c = RandomVolume(W, H, D, 7);
-  cv::Mat guide(H, W, CV_8U);
-  cv::randu(guide, 0, 256);
-  for (int paths : {8, 16}) {
-    SgmOptions o;
-    o.paths = paths, o.p1 = 40, o.p2 = 900, o.p2_gradient = 12;
-    ExpectSame(AggregateSgm(VolumeCostSource(c), o, guide), ReferenceSgm(c, paths, 40, 900, guide, 12));
+  const int W = 27, H = 19;
+  for (int D : {21, 32}) {  // with and without padding lanes
+    const CostVolume c = RandomVolume(W, H, D, 7);
+    cv::Mat guide(H, W, CV_8U);
+    cv::randu(guide, 0, 256);
+    for (int paths : {8, 16}) {
+      SgmOptions o;
+      o.paths = paths, o.p1 = 40, o.p2 = 900, o.p2_gradient = 12;
+      ExpectSame(AggregateSgm(VolumeCostSource(c), o, guide), ReferenceSgm(c, paths, 40, 900, guide, 12));
+    }
   }
 }
 
