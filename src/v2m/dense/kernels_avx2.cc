@@ -519,22 +519,26 @@ void WinnerRow(const WinnerRowArgs& a) {
         break;
       }
     }
-    // Second best over |j − best_j| > 1: only the blocks holding best_j − 1 …
-    // best_j + 1 need the lanes masked.
-    const int k0 = std::max(best_j - 1, 0) / 16, k1 = std::min(best_j + 1, a.stride - 1) / 16;
-    const __m256i lo = _mm256_set1_epi16(static_cast<short>(best_j - 2));
-    const __m256i hi = _mm256_set1_epi16(static_cast<short>(best_j + 2));
-    __m256i sv = ones;
-    for (int k = 0; k < (a.confidence || a.unique ? nb : 0); ++k) {
-      __m256i w = LoadU(v + 16 * k);
-      if (k >= k0 && k <= k1) {
-        const __m256i idx = Load(idx_lanes + 16 * k);
-        w = _mm256_or_si256(w, _mm256_and_si256(_mm256_cmpgt_epi16(idx, lo), _mm256_cmpgt_epi16(hi, idx)));
+    // Second best over |j − best_j| > 1 (only when asked for): only the
+    // blocks holding best_j − 1 … best_j + 1 need the lanes masked.
+    std::uint16_t second = 0xFFFF;
+    if (a.confidence || a.unique) {
+      const int k0 = std::max(best_j - 1, 0) / 16, k1 = std::min(best_j + 1, a.stride - 1) / 16;
+      const __m256i lo = _mm256_set1_epi16(static_cast<short>(best_j - 2));
+      const __m256i hi = _mm256_set1_epi16(static_cast<short>(best_j + 2));
+      __m256i sv = ones;
+      for (int k = 0; k < nb; ++k) {
+        __m256i w = LoadU(v + 16 * k);
+        if (k >= k0 && k <= k1) {
+          const __m256i idx = Load(idx_lanes + 16 * k);
+          w = _mm256_or_si256(w, _mm256_and_si256(_mm256_cmpgt_epi16(idx, lo), _mm256_cmpgt_epi16(hi, idx)));
+        }
+        if (k == nb - 1) w = _mm256_or_si256(w, pad);
+        sv = _mm256_min_epu16(sv, w);
       }
-      if (k == nb - 1) w = _mm256_or_si256(w, pad);
-      sv = _mm256_min_epu16(sv, w);
+      second = HMin16(sv);
     }
-    WinnerFinish(v, D, best_j, HMin16(sv), a, x);
+    WinnerFinish(v, D, best_j, second, a, x);
   }
   if (a.right) {
     if (!right) return GenericWinnerRow(a);
