@@ -207,6 +207,36 @@ void UpdateBoxScaleRow(std::uint16_t* colsum, const std::uint8_t* add, const std
       StoreU(c + j, _mm256_sub_epi16(v, _mm256_cvtepu8_epi16(Load128U(sb + j))));
     }
   };
+  const __m256i va = _mm256_set1_epi16(static_cast<short>(a)), vb = _mm256_set1_epi16(static_cast<short>(b));
+  if (r == 1 && W >= 3) {
+    // 3-wide box (the census default): the three column sums added
+    // directly, no running sum to load and store per label block (the sums
+    // are exact: at most 3 · 3 · 255 < 65536).
+    update(0), update(1);
+    auto box = [&](int x, const std::uint16_t* l, const std::uint16_t* m, const std::uint16_t* rt) {
+      std::uint16_t* o = out + static_cast<std::size_t>(x) * S;
+      for (std::size_t j = 0; j < S; j += 16)
+        StoreU(o + j, Scale(_mm256_add_epi16(_mm256_add_epi16(LoadU(l + j), LoadU(m + j)), LoadU(rt + j)), va, vb));
+    };
+    box(0, colsum, colsum, colsum + S);  // clamped: column 0 twice
+    for (int x = 1; x + 1 < W; ++x) {
+      std::uint16_t* c = colsum + static_cast<std::size_t>(x + 1) * S;
+      const std::uint8_t* ad = add + static_cast<std::size_t>(x + 1) * S;
+      const std::uint8_t* sb = sub + static_cast<std::size_t>(x + 1) * S;
+      const std::uint16_t* m = colsum + static_cast<std::size_t>(x) * S;
+      std::uint16_t* o = out + static_cast<std::size_t>(x) * S;
+      for (std::size_t j = 0; j < S; j += 16) {
+        __m256i cn = _mm256_add_epi16(LoadU(c + j), _mm256_cvtepu8_epi16(Load128U(ad + j)));
+        cn = _mm256_sub_epi16(cn, _mm256_cvtepu8_epi16(Load128U(sb + j)));
+        StoreU(c + j, cn);
+        const __m256i rw = _mm256_add_epi16(_mm256_add_epi16(LoadU(m - S + j), LoadU(m + j)), cn);
+        StoreU(o + j, Scale(rw, va, vb));
+      }
+    }
+    const std::uint16_t* last = colsum + static_cast<std::size_t>(W - 1) * S;
+    box(W - 1, last - S, last, last);  // clamped: column W − 1 twice
+    return;
+  }
   for (int x = 0; x <= std::min(r, W - 1); ++x) update(x);
   for (int j = 0; j < stride; ++j) {
     unsigned v = static_cast<unsigned>(r + 1) * colsum[j];
@@ -214,7 +244,6 @@ void UpdateBoxScaleRow(std::uint16_t* colsum, const std::uint8_t* add, const std
     raw[j] = static_cast<std::uint16_t>(v);
     out[j] = Scale16(raw[j], a, b);
   }
-  const __m256i va = _mm256_set1_epi16(static_cast<short>(a)), vb = _mm256_set1_epi16(static_cast<short>(b));
   for (int x = 1; x < W; ++x) {
     const int xa = x + r;
     const std::uint16_t* leave = colsum + static_cast<std::size_t>(std::max(x - 1 - r, 0)) * S;
