@@ -75,24 +75,25 @@ void SadRow(const std::uint8_t* left, const std::uint8_t* right_rev, int width, 
   }
 }
 
-// Hamming distances by nibble planes: popcount(a ^ b) = Σ_p pop4[(a_p ^ b_p)]
-// with pop4 a 16-entry table looked up by vpshufb, 32 labels at a time. One
-// chunk of up to 32·NB labels keeps its NB accumulators in registers and
-// reads each plane's key once (lanes: the labels of the chunk, a multiple of
-// 16; a trailing half vector is stored as 16 bytes).
+// Hamming distances by nibble planes: popcount(a ^ b) = Σ_p pop4[a_p ^ b_p].
+// For a left key k the 16-entry table T_k[b] = pop4[k ^ b] (one of 16
+// precomputed vectors) is looked up by vpshufb with the right planes' bytes
+// as indices, 32 labels at a time: one shuffle (its load folded) and one add
+// per plane and vector, no broadcast or xor. One chunk of up to 32·NB labels
+// keeps its NB accumulators in registers (lanes: the labels of the chunk, a
+// multiple of 16; a trailing half vector is stored as 16 bytes).
 template <int NB>
 V2M_INLINE void CensusChunk(const std::uint8_t* left_planes, int width, const std::uint8_t* r, int planes,
-                            int plane_len, int lanes, __m256i pop4, std::uint8_t* out) {
+                            int plane_len, int lanes, const __m256i* tables, std::uint8_t* out) {
   __m256i acc[NB];
 #pragma GCC unroll 8
   for (int b = 0; b < NB; ++b) acc[b] = _mm256_setzero_si256();
 #pragma GCC unroll 4
   for (int p = 0; p < planes; ++p) {
-    const __m256i key = _mm256_set1_epi8(static_cast<char>(left_planes[static_cast<std::size_t>(p) * width]));
+    const __m256i t = tables[left_planes[static_cast<std::size_t>(p) * width]];
     const std::uint8_t* rp = r + static_cast<std::size_t>(p) * plane_len;
 #pragma GCC unroll 8
-    for (int b = 0; b < NB; ++b)
-      acc[b] = _mm256_add_epi8(acc[b], _mm256_shuffle_epi8(pop4, _mm256_xor_si256(LoadU(rp + 32 * b), key)));
+    for (int b = 0; b < NB; ++b) acc[b] = _mm256_add_epi8(acc[b], _mm256_shuffle_epi8(t, LoadU(rp + 32 * b)));
   }
 #pragma GCC unroll 8
   for (int b = 0; b < NB; ++b) {
@@ -105,9 +106,9 @@ V2M_INLINE void CensusChunk(const std::uint8_t* left_planes, int width, const st
 // kind is chosen once per row, not per pixel).
 template <int NB>
 void CensusRowChunk(const std::uint8_t* left_planes, const std::uint8_t* right_planes, int planes, int plane_len,
-                    int width, int stride, __m256i pop4, std::uint8_t* m) {
+                    int width, int stride, const __m256i* tables, std::uint8_t* m) {
   for (int x = 0; x < width; ++x)
-    CensusChunk<NB>(left_planes + x, width, right_planes + (width - 1 - x), planes, plane_len, stride, pop4,
+    CensusChunk<NB>(left_planes + x, width, right_planes + (width - 1 - x), planes, plane_len, stride, tables,
                     m + static_cast<std::size_t>(x) * stride);
 }
 
@@ -117,16 +118,21 @@ void CensusRow(const std::uint64_t*, const std::uint8_t* left_planes, const std:
                const std::uint8_t* right_planes, int planes, int plane_len, int width, int stride, std::uint8_t* m) {
   const __m256i pop4 = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4, 0, 1, 1, 2, 1, 2, 2, 3, 1, 2,
                                         2, 3, 2, 3, 3, 4);
+  const __m256i iota = _mm256_setr_epi8(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15, 0, 1, 2, 3, 4, 5, 6, 7,
+                                        8, 9, 10, 11, 12, 13, 14, 15);
+  __m256i tables[16];
+  for (int k = 0; k < 16; ++k)
+    tables[k] = _mm256_shuffle_epi8(pop4, _mm256_xor_si256(iota, _mm256_set1_epi8(static_cast<char>(k))));
   if (stride <= 256) {
     switch ((stride + 31) / 32) {
-      case 1: return CensusRowChunk<1>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      case 2: return CensusRowChunk<2>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      case 3: return CensusRowChunk<3>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      case 4: return CensusRowChunk<4>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      case 5: return CensusRowChunk<5>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      case 6: return CensusRowChunk<6>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      case 7: return CensusRowChunk<7>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
-      default: return CensusRowChunk<8>(left_planes, right_planes, planes, plane_len, width, stride, pop4, m);
+      case 1: return CensusRowChunk<1>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      case 2: return CensusRowChunk<2>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      case 3: return CensusRowChunk<3>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      case 4: return CensusRowChunk<4>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      case 5: return CensusRowChunk<5>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      case 6: return CensusRowChunk<6>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      case 7: return CensusRowChunk<7>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
+      default: return CensusRowChunk<8>(left_planes, right_planes, planes, plane_len, width, stride, tables, m);
     }
   }
   for (int x = 0; x < width; ++x) {
@@ -136,14 +142,14 @@ void CensusRow(const std::uint64_t*, const std::uint8_t* left_planes, const std:
     for (int j = 0; j < stride; j += 256) {
       const int lanes = std::min(256, stride - j);
       switch ((lanes + 31) / 32) {
-        case 1: CensusChunk<1>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        case 2: CensusChunk<2>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        case 3: CensusChunk<3>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        case 4: CensusChunk<4>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        case 5: CensusChunk<5>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        case 6: CensusChunk<6>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        case 7: CensusChunk<7>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
-        default: CensusChunk<8>(lp, width, r + j, planes, plane_len, lanes, pop4, out + j); break;
+        case 1: CensusChunk<1>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        case 2: CensusChunk<2>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        case 3: CensusChunk<3>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        case 4: CensusChunk<4>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        case 5: CensusChunk<5>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        case 6: CensusChunk<6>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        case 7: CensusChunk<7>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
+        default: CensusChunk<8>(lp, width, r + j, planes, plane_len, lanes, tables, out + j); break;
       }
     }
   }
