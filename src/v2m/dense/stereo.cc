@@ -277,22 +277,29 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
       0, H, kRowBand, Counts{},
       [&](std::int64_t y0, std::int64_t y1) {
         Counts c;
-        for (std::int64_t y = y0; y < y1; ++y)
+        for (std::int64_t y = y0; y < y1; ++y) {
+          const std::size_t row = static_cast<std::size_t>(y) * W;
+          std::uint8_t* v = valid.data() + row;
+          float* d = disp + row;
+          const std::int16_t* left = maps.left.data() + row;
+          // Branch-free, so that the compiler vectorises it: disparity 0 is
+          // "no value" in the output; 1 = matched, 2 = filled.
+          int n_valid = 0, n_filled = 0, n_out = 0;
           for (int x = 0; x < W; ++x) {
-            const std::size_t i = static_cast<std::size_t>(y) * W + x;
-            if (valid[i] && !(disp[i] > 0)) valid[i] = 0;  // disparity 0 is "no value" in the output
-            if (valid[i] != 1) {
-              if (!valid[i]) disp[i] = 0;
-              else ++c.valid, ++c.filled;
-              if (conf) conf[i] = 0;
-            } else {
-              ++c.valid;
-              if (maps.left[i] > x) {  // no cross-check possible
-                if (conf) conf[i] *= 0.5f;
-                ++c.out_of_frame;
-              }
-            }
+            const std::uint8_t vx = d[x] > 0 ? v[x] : std::uint8_t{0};
+            v[x] = vx;
+            d[x] = vx ? d[x] : 0.f;
+            n_valid += vx != 0;
+            n_filled += vx > 1;
+            n_out += (vx == 1) & (left[x] > x);  // no cross-check possible
           }
+          c.valid += n_valid, c.filled += n_filled, c.out_of_frame += n_out;
+          if (conf)
+            for (int x = 0; x < W; ++x) {
+              float* q = conf + row + x;
+              *q = v[x] != 1 ? 0.f : left[x] > x ? *q * 0.5f : *q;
+            }
+        }
         return c;
       },
       [](Counts a, const Counts& b) {
