@@ -336,9 +336,10 @@ struct PixelPaths {
   __m256i m[P], mp2[P], minv[P];
 };
 
-template <int P, bool kFirst, bool kLast>
-V2M_INLINE void SgmBlock(PixelPaths<P>& pp, const std::uint16_t* c, std::uint16_t* sum, std::uint16_t* out,
-                         bool write_back, int j, __m256i p1, __m256i pad) {
+// kWriteBack: the second pass also stores the final sums into the volume.
+template <int P, bool kFirst, bool kLast, bool kWriteBack>
+V2M_INLINE void SgmBlock(PixelPaths<P>& pp, const std::uint16_t* c, std::uint16_t* sum, std::uint16_t* out, int j,
+                         __m256i p1, __m256i pad) {
   const __m256i cv = LoadU(c + j);
   __m256i s = kFirst ? _mm256_setzero_si256() : Load(sum + j);
 #pragma GCC unroll 8
@@ -360,7 +361,7 @@ V2M_INLINE void SgmBlock(PixelPaths<P>& pp, const std::uint16_t* c, std::uint16_
   } else {
     if (kLast) s = _mm256_or_si256(s, pad);
     Store(out + j, s);
-    if (write_back) Store(sum + j, s);
+    if (kWriteBack) Store(sum + j, s);
   }
 }
 
@@ -372,7 +373,7 @@ constexpr int kPrefetchPixels = 6;
 // partial sums kPrefetchPixels pixels further in sweep order (nullptr: none).
 // kPad: the last block has padding lanes (labels < stride), which must
 // come out as 0xFFFF; without them every block takes the same loop.
-template <int P, bool kFirst, bool kAdaptive, bool kPad>
+template <int P, bool kFirst, bool kAdaptive, bool kPad, bool kWriteBack>
 V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const std::uint16_t* c, std::uint16_t* sum,
                          std::uint16_t* out, const std::uint16_t* ahead, std::size_t S, int nb, __m256i p1,
                          __m256i p2, __m256i pad) {
@@ -393,10 +394,10 @@ V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const st
   }
   if (kPad) {
     int k = 0;
-    for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
-    SgmBlock<P, kFirst, true>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+    for (; k < nb - 1; ++k) SgmBlock<P, kFirst, false, kWriteBack>(pp, c, sum, out, 16 * k, p1, pad);
+    SgmBlock<P, kFirst, true, kWriteBack>(pp, c, sum, out, 16 * k, p1, pad);
   } else {
-    for (int k = 0; k < nb; ++k) SgmBlock<P, kFirst, false>(pp, c, sum, out, a.write_back, 16 * k, p1, pad);
+    for (int k = 0; k < nb; ++k) SgmBlock<P, kFirst, false, kWriteBack>(pp, c, sum, out, 16 * k, p1, pad);
   }
 #pragma GCC unroll 8
   for (int p = 0; p < P; ++p) pp.cur[p][S + 1] = HMin16(pp.minv[p]);
@@ -405,7 +406,7 @@ V2M_INLINE void SgmPixel(PixelPaths<P>& pp, const SgmRowArgs& a, int i, const st
 // kRing0: path 0 runs along the row (rx = 1, two slots used in turn) and no
 // other path does — the layout the sweeps use; the interior loop then steps
 // every pointer by a constant instead of recomputing it per pixel.
-template <int P, bool kFirst, bool kAdaptive, bool kRing0, bool kPad>
+template <int P, bool kFirst, bool kAdaptive, bool kRing0, bool kPad, bool kWriteBack = false>
 void SgmRowT(const SgmRowArgs& a) {
   const int W = a.width;
   const std::size_t S = static_cast<std::size_t>(a.stride), SS = static_cast<std::size_t>(a.slot_stride);
@@ -433,7 +434,7 @@ void SgmRowT(const SgmRowArgs& a) {
     }
     const std::ptrdiff_t off = x0 + i * xstep;
     std::uint16_t* sum = a.sum + off;
-    SgmPixel<P, kFirst, kAdaptive, kPad>(pp, a, i, a.cost + off, sum, kFirst ? nullptr : a.out + off, ahead_of(i, sum), S,
+    SgmPixel<P, kFirst, kAdaptive, kPad, kWriteBack>(pp, a, i, a.cost + off, sum, kFirst ? nullptr : a.out + off, ahead_of(i, sum), S,
                                    nb, p1, p2, pad);
   };
   const int lo = std::min(2, W), hi = std::max(lo, W - 2);
@@ -464,7 +465,7 @@ void SgmRowT(const SgmRowArgs& a) {
     for (int i = lo; i < hi; ++i) {
 #pragma GCC unroll 8
       for (int p = 0; p < P; ++p) pp.pred[p] = pred[p], pp.cur[p] = cur[p];
-      SgmPixel<P, kFirst, kAdaptive, kPad>(pp, a, i, c, sum, out, ahead_of(i, sum), S, nb, p1, p2, pad);
+      SgmPixel<P, kFirst, kAdaptive, kPad, kWriteBack>(pp, a, i, c, sum, out, ahead_of(i, sum), S, nb, p1, p2, pad);
       std::uint16_t* t = cur[0];
       cur[0] = const_cast<std::uint16_t*>(pred[0]);
       pred[0] = t;
@@ -484,8 +485,10 @@ template <int P, bool kRing0, bool kPad>
 void SgmRowR(const SgmRowArgs& a) {
   bool adaptive = false;
   for (int p = 0; p < P; ++p) adaptive = adaptive || a.paths[p].p2 != nullptr;
-  if (adaptive) return a.first ? SgmRowT<P, true, true, kRing0, kPad>(a) : SgmRowT<P, false, true, kRing0, kPad>(a);
-  return a.first ? SgmRowT<P, true, false, kRing0, kPad>(a) : SgmRowT<P, false, false, kRing0, kPad>(a);
+  if (a.first) return adaptive ? SgmRowT<P, true, true, kRing0, kPad>(a) : SgmRowT<P, true, false, kRing0, kPad>(a);
+  if (a.write_back)
+    return adaptive ? SgmRowT<P, false, true, kRing0, kPad, true>(a) : SgmRowT<P, false, false, kRing0, kPad, true>(a);
+  return adaptive ? SgmRowT<P, false, true, kRing0, kPad>(a) : SgmRowT<P, false, false, kRing0, kPad>(a);
 }
 
 template <int P>
