@@ -119,6 +119,28 @@ TEST_F(DepthCli, MedianFusionAndLabelWindowsMatchTheGroundTruth) {
   }
 }
 
+// --cost-storage recomputed writes the same depth map as stored costs, and
+// says so in depth.json (auto's threshold is a unit test of dense).
+TEST_F(DepthCli, RecomputedCostsWriteTheStoredDepthMap) {
+  std::vector<DepthMap> maps;
+  for (const std::string storage : {"stored", "recomputed"}) {
+    ScratchDir out;
+    std::string log;
+    ASSERT_EQ(RunCommand(Cli() + "depth --images " + (Data() / "images").string() + " --poses colmap:" +
+                             (Data() / "sparse").string() + " --out " + out.path().string() +
+                             " --frames 30 --no-points --cost-storage " + storage,
+                         &log),
+              0)
+        << log;
+    maps.push_back(io::ReadDepthMap(out / "depth" / "frame_0030.depth.bin"));
+    std::ifstream json_file(out / "depth.json");
+    const nlohmann::json frame = nlohmann::json::parse(json_file).at(0);
+    EXPECT_EQ(frame["costs"], storage) << storage;
+  }
+  EXPECT_EQ(maps[0].depth(), maps[1].depth());
+  EXPECT_EQ(maps[0].confidence(), maps[1].confidence());
+}
+
 TEST_F(DepthCli, BadInputs) {
   ScratchDir out;
   std::string log;
