@@ -28,7 +28,7 @@ namespace {
 struct StereoCliOptions {
   std::string left, right, out, preview, confidence;
   bool no_preview = false;
-  std::string method = "sgm", cost = "census", census = "9x7";
+  std::string method = "sgm", cost = "census", census = "7x5";
   dense::StereoOptions stereo;
   bool no_subpixel = false, no_median = false, no_lr_check = false;
 };

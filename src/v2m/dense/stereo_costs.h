@@ -52,8 +52,11 @@ const char* CostTypeName(CostType type);
 struct StereoCostOptions {
   CostType type = CostType::kCensus;
   // Census transform window, odd sides, width·height − 1 ≤ 64 bits (5×5, 7×7, 9×7).
-  int census_width = 9;
-  int census_height = 7;
+  // 7×5 (34 bits): against 9×7 (62 bits), bad > 1 px over all ground-truth
+  // pixels Cones 14.09 → 13.80 %, Aloe 20.52 → 21.11 %, for 13 % less time at
+  // 8 paths (docs/dense.md, "Census window").
+  int census_width = 7;
+  int census_height = 5;
   // Side of the square aggregation window (odd, ≥ 1); 0 = the default of the
   // type: census 3, sad 5, ncc 5.
   int window = 0;
