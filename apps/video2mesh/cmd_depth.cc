@@ -80,6 +80,15 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--prior", c->prior, "Triangulation prior of the sparse points: on or off")->capture_default_str();
   app.add_option("--depth-range", c->range, "MIN:MAX instead of the range from the sparse points");
   app.add_option("--truncation", c->o.sweep.sad_truncation, "SAD truncation eps_max (grey levels)")->capture_default_str();
+  app.add_option("--aggregation-b", c->o.sweep.aggregation.b,
+                 "Occlusion-robust view aggregation (4.20): weight b of each further agreeing view")
+      ->capture_default_str();
+  app.add_option("--k0", c->o.sweep.aggregation.k0,
+                 "(4.20): a label needs more than K0 agreeing views (K0 = 0 from --single-view-neighbours neighbours on)")
+      ->capture_default_str();
+  app.add_option("--aggregation-accept", c->o.sweep.aggregation.accept,
+                 "(4.20): a view agrees when its normalised cost is below this (0 ... 1]")
+      ->capture_default_str();
   app.add_option("--p1", c->o.p1, "SGM/DP penalty lambda1 (0 = automatic)")->capture_default_str();
   app.add_option("--p2", c->o.p2, "SGM/DP penalty lambda2 (0 = 2 lambda1)")->capture_default_str();
   app.add_option("--amplitude", c->o.prior_options.amplitude, "Prior amplitude A (cost units, 1024 = cost 1)")
