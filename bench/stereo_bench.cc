@@ -15,7 +15,7 @@
 // OpenCV: StereoSGBM::create(0, D rounded up to 16, blockSize 5, P1 = 8·25,
 // P2 = 32·25, disp12MaxDiff 0, preFilterCap 0, uniquenessRatio 5), grey
 // input, cv::setNumThreads(threads). Ours: dense::MatchRectified with the
-// defaults of `video2mesh stereo` (census 7×5 + 3×3, automatic λ, sub-pixel,
+// defaults of `video2mesh stereo` (census 7×5 for SGM, 9×7 for DP and local, + 3×3, automatic λ, sub-pixel,
 // median, LR check, no confidence map) and 8 or 16 paths,
 // v2m::SetThreadCount(threads); ours-sgm8-ws reuses one SgmWorkspace over its
 // runs (no fresh volume per call). --verbose adds λ, the split into the left

@@ -28,12 +28,16 @@ namespace {
 struct StereoCliOptions {
   std::string left, right, out, preview, confidence;
   bool no_preview = false;
-  std::string method = "sgm", cost = "census", census = "7x5";
+  std::string method = "sgm", cost = "census", census = "auto";
   dense::StereoOptions stereo;
   bool no_subpixel = false, no_median = false, no_lr_check = false;
 };
 
 void ParseCensusWindow(const std::string& text, dense::StereoCostOptions* o) {
+  if (text == "auto") {  // the method's window (dense::StereoCensusWindow)
+    o->census_width = o->census_height = 0;
+    return;
+  }
   int w = 0, h = 0;
   char x = 0, rest = 0;
   if (std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &rest) != 3 || (x != 'x' && x != 'X'))
@@ -115,7 +119,7 @@ Command RegisterStereo(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--window", s.cost.window, "Cost aggregation window (odd; 0 = census 3, sad/ncc 5)")
       ->capture_default_str();
-  app.add_option("--census", o->census, "Census transform window WxH (≤ 64 bits)")->capture_default_str();
+  app.add_option("--census", o->census, "Census transform window WxH (≤ 64 bits), or auto: 7x5 for sgm, 9x7 for dp and local")->capture_default_str();
   app.add_option("--truncation", s.cost.truncation, "SAD truncation ε_max, grey levels")->capture_default_str();
   app.add_option("--uniqueness", s.uniqueness, "Uniqueness ratio in percent (0 = off)")->capture_default_str();
   app.add_option("--lr-max-diff", s.lr_max_diff, "Left-right check tolerance, pixels")->capture_default_str();

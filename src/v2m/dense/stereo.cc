@@ -151,13 +151,19 @@ void RightCosts(const std::uint16_t* c, int W, int D, int S, std::uint16_t* cr) 
 
 }  // namespace
 
+StereoCostOptions StereoCensusWindow(const StereoOptions& o) {
+  StereoCostOptions c = o.cost;
+  if (c.census_width == 0 && c.census_height == 0 && o.method == StereoMethod::kSgm) c.census_width = 7, c.census_height = 5;
+  return c.Resolved();
+}
+
 std::size_t StereoPeakBytes(int W, int H, const StereoOptions& o) {
   // left labels, validity, disparity, [confidence], [DP: right labels]; per-row counts
   const std::size_t per_pixel = 2 + 1 + 4 + (o.confidence ? 4 : 0) + (o.method == StereoMethod::kDp && o.lr_check ? 2 : 0);
   const std::size_t maps = static_cast<std::size_t>(W) * H * per_pixel + 2 * sizeof(int) * static_cast<std::size_t>(H);
   const std::size_t row_scratch = ScratchElems(W, PaddedLabels(o.max_disparity)) * 2 + 2 * static_cast<std::size_t>(W);
   const std::size_t S = static_cast<std::size_t>(PaddedLabels(o.max_disparity));
-  const std::size_t readers = 2 * RectifiedReaderBytes(W, o.max_disparity, o.cost);
+  const std::size_t readers = 2 * RectifiedReaderBytes(W, o.max_disparity, StereoCensusWindow(o));
   switch (o.method) {
     case StereoMethod::kSgm: {
       SgmOptions s;
@@ -180,7 +186,7 @@ StereoResult MatchRectified(const cv::Mat& left_in, const cv::Mat& right_in, con
                           ") differ in size");
   o.Check(left.cols);
   const int W = left.cols, H = left.rows, D = o.max_disparity, S = PaddedLabels(D);
-  StereoCostOptions cost = o.cost;
+  StereoCostOptions cost = StereoCensusWindow(o);
   auto costs = MakeRectifiedCostSource(left, right, D, cost);
 
   StereoResult result;

@@ -62,6 +62,13 @@ struct StereoOptions {
   void Check(int width) const;
 };
 
+// The cost options MatchRectified uses: a census window left 0 × 0 becomes
+// 7×5 for SGM and 9×7 for the local and DP methods. Against 9×7, 7×5 does
+// bad > 1 px Cones 14.09 → 13.80 %, Aloe 20.52 → 21.11 % with SGM in 13 % less
+// time; the local and DP methods lose more with it (Aloe local 40.3 → 49.2 %,
+// DP 30.1 → 31.5 %) (docs/dense.md, "Census window").
+StereoCostOptions StereoCensusWindow(const StereoOptions& options);
+
 struct StereoResult {
   // CV_32F, 0 = no value. A pixel whose best label is 0 (no sub-pixel
   // refinement at the end of the range) is reported as no value too, since

@@ -34,10 +34,17 @@ int StereoCostOptions::EffectiveWindow() const {
   return type == CostType::kCensus ? 3 : 5;
 }
 
+StereoCostOptions StereoCostOptions::Resolved() const {
+  StereoCostOptions o = *this;
+  if (o.census_width == 0 && o.census_height == 0) o.census_width = 9, o.census_height = 7;
+  return o;
+}
+
 int StereoCostOptions::RawMax() const {
   const int w = EffectiveWindow();
+  const StereoCostOptions r = Resolved();
   switch (type) {
-    case CostType::kCensus: return CensusBits(census_width, census_height) * w * w;
+    case CostType::kCensus: return CensusBits(r.census_width, r.census_height) * w * w;
     case CostType::kSad: return truncation * w * w;
     case CostType::kNcc: return max_cost;
   }
@@ -49,11 +56,12 @@ void StereoCostOptions::Check() const {
   if (w < 1 || w % 2 == 0 || w > 31)
     throw InvalidArgument("cost window " + std::to_string(w) + ": expected an odd size 1 … 31");
   if (type == CostType::kCensus) {
-    if (census_width < 3 || census_height < 3 || census_width % 2 == 0 || census_height % 2 == 0)
-      throw InvalidArgument("census window " + std::to_string(census_width) + "x" + std::to_string(census_height) +
+    const int cw = Resolved().census_width, ch = Resolved().census_height;
+    if (cw < 3 || ch < 3 || cw % 2 == 0 || ch % 2 == 0)
+      throw InvalidArgument("census window " + std::to_string(cw) + "x" + std::to_string(ch) +
                             ": expected odd sides ≥ 3");
-    if (CensusBits(census_width, census_height) > 64)
-      throw InvalidArgument("census window " + std::to_string(census_width) + "x" + std::to_string(census_height) +
+    if (CensusBits(cw, ch) > 64)
+      throw InvalidArgument("census window " + std::to_string(cw) + "x" + std::to_string(ch) +
                             ": more than 64 bits (at most 9x7 or 7x9 or 8x8-sized)");
   }
   if (type == CostType::kSad && (truncation < 1 || truncation > 255))
@@ -350,7 +358,8 @@ const std::uint16_t* RectifiedReader::Next() {
 
 }  // namespace
 
-std::size_t RectifiedReaderBytes(int width, int labels, const StereoCostOptions& o) {
+std::size_t RectifiedReaderBytes(int width, int labels, const StereoCostOptions& unresolved) {
+  const StereoCostOptions o = unresolved.Resolved();
   const std::size_t W = static_cast<std::size_t>(width), S = static_cast<std::size_t>(PaddedLabels(labels));
   const std::size_t r = static_cast<std::size_t>(o.EffectiveWindow() / 2);
   const std::size_t ext = W + S + 32;
@@ -368,7 +377,8 @@ std::size_t RectifiedReaderBytes(int width, int labels, const StereoCostOptions&
 }
 
 std::unique_ptr<CostSource> MakeRectifiedCostSource(const cv::Mat& left, const cv::Mat& right, int labels,
-                                                    const StereoCostOptions& options) {
+                                                    const StereoCostOptions& unresolved) {
+  const StereoCostOptions options = unresolved.Resolved();
   options.Check();
   if (left.empty() || right.empty()) throw InvalidArgument("stereo costs: empty image");
   if (left.type() != CV_8UC1 || right.type() != CV_8UC1)

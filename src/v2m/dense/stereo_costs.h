@@ -51,12 +51,11 @@ const char* CostTypeName(CostType type);
 
 struct StereoCostOptions {
   CostType type = CostType::kCensus;
-  // Census transform window, odd sides, width·height − 1 ≤ 64 bits (5×5, 7×7, 9×7).
-  // 7×5 (34 bits): against 9×7 (62 bits), bad > 1 px over all ground-truth
-  // pixels Cones 14.09 → 13.80 %, Aloe 20.52 → 21.11 %, for 13 % less time at
-  // 8 paths (docs/dense.md, "Census window").
-  int census_width = 7;
-  int census_height = 5;
+  // Census transform window, odd sides, width·height − 1 ≤ 64 bits (5×5, 7×7,
+  // 9×7). 0 × 0 = the matcher's choice (StereoCensusWindow in stereo.h): 7×5
+  // for SGM, 9×7 otherwise; a cost source made directly uses 9×7.
+  int census_width = 0;
+  int census_height = 0;
   // Side of the square aggregation window (odd, ≥ 1); 0 = the default of the
   // type: census 3, sad 5, ncc 5.
   int window = 0;
@@ -67,6 +66,8 @@ struct StereoCostOptions {
   int max_cost = kMaxCost;
 
   int EffectiveWindow() const;
+  // A copy with the census window filled in (9×7 when left 0 × 0).
+  StereoCostOptions Resolved() const;
   // Largest window sum of the matching term (the 2047 of the scaled cost).
   int RawMax() const;
   // Throws InvalidArgument naming the field.

@@ -52,7 +52,8 @@ int RawScaled(long raw, long raw_max) {
   return static_cast<int>((static_cast<std::uint64_t>(raw) * mul) >> 16);
 }
 
-CostVolume Reference(const cv::Mat& L, const cv::Mat& R, int D, const StereoCostOptions& o) {
+CostVolume Reference(const cv::Mat& L, const cv::Mat& R, int D, const StereoCostOptions& unresolved) {
+  const StereoCostOptions o = unresolved.Resolved();
   const int W = L.cols, H = L.rows, w = o.EffectiveWindow(), r = w / 2;
   CostVolume v(W, H, D);
   for (int y = 0; y < H; ++y)

@@ -284,5 +284,20 @@ TEST(MatchRectified, RejectsBadInput) {
   EXPECT_THROW(ParseStereoMethod("bp"), InvalidArgument);
 }
 
+TEST(Stereo, CensusWindowFollowsTheMethodUnlessGiven) {
+  StereoOptions o;
+  const auto window = [](const StereoCostOptions& c) { return std::pair(c.census_width, c.census_height); };
+  EXPECT_EQ(window(StereoCensusWindow(o)), std::pair(7, 5));  // SGM by default
+  o.method = StereoMethod::kDp;
+  EXPECT_EQ(window(StereoCensusWindow(o)), std::pair(9, 7));
+  o.method = StereoMethod::kLocal;
+  EXPECT_EQ(window(StereoCensusWindow(o)), std::pair(9, 7));
+  o.method = StereoMethod::kSgm;
+  o.cost.census_width = 5, o.cost.census_height = 5;
+  EXPECT_EQ(window(StereoCensusWindow(o)), std::pair(5, 5));
+  // A cost source made directly (no method) takes 9×7.
+  EXPECT_EQ(window(StereoCostOptions().Resolved()), std::pair(9, 7));
+}
+
 }  // namespace
 }  // namespace v2m::dense
