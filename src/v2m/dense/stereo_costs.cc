@@ -56,7 +56,8 @@ void StereoCostOptions::Check() const {
   if (w < 1 || w % 2 == 0 || w > 31)
     throw InvalidArgument("cost window " + std::to_string(w) + ": expected an odd size 1 … 31");
   if (type == CostType::kCensus) {
-    const int cw = Resolved().census_width, ch = Resolved().census_height;
+    const StereoCostOptions r = Resolved();
+    const int cw = r.census_width, ch = r.census_height;
     if (cw < 3 || ch < 3 || cw % 2 == 0 || ch % 2 == 0)
       throw InvalidArgument("census window " + std::to_string(cw) + "x" + std::to_string(ch) +
                             ": expected odd sides ≥ 3");

@@ -63,16 +63,18 @@ float Confidence(double best, double second) {
   return static_cast<float>(std::clamp(1 - best / second, 0.0, 1.0));
 }
 
-// Sub-pixel position and confidence of pixel (x, y) at label j on `curve`;
-// the pixel keeps no label when its data cost at j is ∞.
-// second: the curve's best cost at |j' − argmin| > 1 (BestTwo).
+// Label, sub-pixel position and confidence of pixel i at label j on `curve`
+// (`labels` values); the pixel keeps no label when data_cost, its data cost
+// at j, is ∞. second: the curve's best cost at |j' − argmin| > 1 (BestTwo).
+// Returns whether the pixel got the label.
 template <typename T>
-void Finish(const StoredCosts& volume, int x, int y, int j, const T* curve, double second, bool subpixel, LabelMap& m) {
-  const std::size_t i = static_cast<std::size_t>(y) * m.width + x;
-  if (volume.at(x, y, j) >= kMaxCost) return;
+bool Finish(std::uint16_t data_cost, std::size_t i, int j, const T* curve, int labels, double second, bool subpixel,
+            LabelMap& m) {
+  if (data_cost >= kMaxCost) return false;
   m.label[i] = static_cast<std::int16_t>(j);
-  m.fractional[i] = j + (subpixel ? ParabolaOffset(curve, j, volume.labels()) : 0.f);
+  m.fractional[i] = j + (subpixel ? ParabolaOffset(curve, j, labels) : 0.f);
   m.confidence[i] = Confidence(curve[j], second);
+  return true;
 }
 
 }  // namespace
@@ -93,7 +95,7 @@ LabelMap WinnerTakesAll(const StoredCosts& volume, bool subpixel) {
         int b;
         double best, second;
         BestTwo(c, volume.labels(), &b, &best, &second);
-        Finish(volume, x, y, b, c, second, subpixel, m);
+        Finish(c[b], static_cast<std::size_t>(y) * m.width + x, b, c, volume.labels(), second, subpixel, m);
       }
     }
   });
@@ -154,7 +156,7 @@ LabelMap OptimiseDp(const StoredCosts& volume, int p1, int p2, bool subpixel) {
         int b;
         double best, second;
         BestTwo(c, volume.labels(), &b, &best, &second);
-        Finish(volume, x, y, j, c, second, subpixel, m);
+        Finish(c[j], static_cast<std::size_t>(y) * m.width + x, j, c, volume.labels(), second, subpixel, m);
       }
     }
   });
@@ -182,11 +184,8 @@ LabelMap OptimiseSgm(const CostSource& source, int paths, int p1, int p2, bool s
       int b;
       double best, second;
       BestTwo(c, D, &b, &best, &second);
-      if (d[b] >= kMaxCost) continue;  // no view agrees at the chosen label
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
-      m.label[i] = static_cast<std::int16_t>(b);
-      m.fractional[i] = b + (subpixel ? ParabolaOffset(c, b, D) : 0.f);
-      m.confidence[i] = Confidence(c[b], second);
+      if (!Finish(d[b], i, b, c, D, second, subpixel, m)) continue;  // no view agrees at the chosen label
       if (subpixel_from_data && subpixel && b > 0 && b < D - 1 && d[b - 1] < kMaxCost && d[b + 1] < kMaxCost)
         m.fractional[i] = b + EquiangularOffset(d + (b - 1));
     }
