@@ -116,10 +116,12 @@ std::unique_ptr<CostRowReader> SampledBands::Rows(int y0, int y1, bool top_down)
 }
 
 CostVolume SampleBands(const SweepCostSource& source, int every) {
-  const int rows = static_cast<int>(SampledRows(source.height(), every).size());
+  // The bands whose first rows SampledRows picks (one definition of the sample).
+  const std::vector<int> rows = SampledRows(source.height(), every);
   std::vector<int> picked;
-  for (int b = 0; b < source.bands(); b += every) picked.push_back(b);
-  CostVolume stack(source.width(), rows, source.labels());
+  for (int y : rows)
+    if (y % kRowBand == 0) picked.push_back(y / kRowBand);
+  CostVolume stack(source.width(), static_cast<int>(rows.size()), source.labels());
   const std::size_t row_elems = static_cast<std::size_t>(source.width()) * stack.stride();
   ParallelFor(0, static_cast<std::int64_t>(picked.size()), [&](std::int64_t i0, std::int64_t i1) {
     CostVolume band(source.width(), std::min(kRowBand, source.height()), source.labels());
