@@ -282,7 +282,6 @@ LabelMap RecomputedSgm(const cv::Mat& ref_grey, const std::vector<SweepView>& vi
 ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const std::vector<SweepView>& views,
                           const InverseDepthLabels& labels, const Triangulation* tri, const LabelRanges* ranges,
                           const MultiViewOptions& options, MultiViewResult& res) {
-  Stopwatch t;
   PlaneSweepOptions sweep = options.sweep;
   // (4.20) with K0 = 1 needs two agreeing views; with a single neighbour one
   // view must do, and with many (options.single_view_neighbours) one may.
@@ -298,7 +297,7 @@ ViewsDepth DepthFromViews(const cv::Mat& ref_grey, const cv::Mat& colour, const 
   } else {
     m = StoredCostsLabels(ref_grey, views, labels, sweep, tri, ranges, options, res, out, full);
   }
-  t = Stopwatch();
+  Stopwatch t;  // the refinement (the steps above time themselves)
   const int W = ref_grey.cols, H = ref_grey.rows, S = labels.count() - 1;
   if (options.median) {
     std::vector<std::uint8_t> valid(m.label.size());
