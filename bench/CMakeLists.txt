@@ -21,3 +21,6 @@ target_link_libraries(v2m_bench_tessellate PRIVATE v2m_tessellate v2m_io)
 # Multi-view depth maps on a synthetic dataset: accuracy, time, memory (docs/dense_multiview.md).
 add_executable(v2m_bench_dense_multiview dense_multiview_bench.cc)
 target_link_libraries(v2m_bench_dense_multiview PRIVATE v2m_dense v2m_eval v2m_io)
+# Clean-up of a fused mesh: components, holes, decimation, timed step by step.
+add_executable(v2m_bench_mesh_cleanup mesh_cleanup_bench.cc)
+target_link_libraries(v2m_bench_mesh_cleanup PRIVATE v2m_tessellate v2m_io)

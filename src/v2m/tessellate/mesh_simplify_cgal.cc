@@ -1,0 +1,114 @@
+// The only file of the tessellate module that includes CGAL: the hole
+// filling of mesh_cleanup.h on a CGAL::Surface_mesh.
+#include "v2m/tessellate/mesh_cleanup.h"
+
+#include "v2m/core/error.h"
+
+#include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
+#include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
+#include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
+#include <CGAL/Simple_cartesian.h>
+#include <CGAL/Surface_mesh.h>
+
+#include <array>
+#include <map>
+
+namespace v2m::tessellate {
+
+namespace {
+
+using Kernel = CGAL::Simple_cartesian<double>;
+using Point = Kernel::Point_3;
+using Mesh = CGAL::Surface_mesh<Point>;
+using VertexIndex = Mesh::Vertex_index;
+namespace PMP = CGAL::Polygon_mesh_processing;
+
+struct CgalMesh {
+  Mesh mesh;
+  Mesh::Property_map<VertexIndex, Rgb8> color;
+  bool has_color = false;
+};
+
+// Non-manifold vertices are duplicated by CGAL's soup orientation; the
+// copies take the colour of the original at the same position.
+CgalMesh ToCgal(const TriangleMesh& in) {
+  std::vector<Point> points;
+  points.reserve(in.vertices.size());
+  for (const Vec3f& v : in.vertices) points.emplace_back(v.x(), v.y(), v.z());
+  std::vector<std::array<std::size_t, 3>> polygons;
+  polygons.reserve(in.faces.size());
+  for (const auto& f : in.faces) polygons.push_back({f[0], f[1], f[2]});
+  PMP::orient_polygon_soup(points, polygons);
+  CgalMesh out;
+  PMP::polygon_soup_to_polygon_mesh(points, polygons, out.mesh);
+  out.has_color = in.has_colors();
+  out.color = out.mesh.add_property_map<VertexIndex, Rgb8>("v:color", Rgb8(128, 128, 128)).first;
+  if (out.has_color) {
+    std::map<std::array<double, 3>, Rgb8> by_position;
+    for (std::size_t i = 0; i < in.vertices.size(); ++i)
+      by_position.emplace(std::array<double, 3>{points[i].x(), points[i].y(), points[i].z()}, in.colors[i]);
+    for (VertexIndex v : out.mesh.vertices()) {
+      const Point& p = out.mesh.point(v);
+      const auto it = by_position.find({p.x(), p.y(), p.z()});
+      if (it != by_position.end()) out.color[v] = it->second;
+    }
+  }
+  return out;
+}
+
+TriangleMesh FromCgal(CgalMesh& in) {
+  in.mesh.collect_garbage();
+  TriangleMesh out;
+  std::vector<std::uint32_t> id(in.mesh.number_of_vertices());
+  std::uint32_t next = 0;
+  for (VertexIndex v : in.mesh.vertices()) {
+    id[v.idx()] = next++;
+    const Point& p = in.mesh.point(v);
+    out.vertices.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()));
+    if (in.has_color) out.colors.push_back(in.color[v]);
+  }
+  for (Mesh::Face_index f : in.mesh.faces()) {
+    TriangleMesh::Face face{};
+    int k = 0;
+    for (VertexIndex v : CGAL::vertices_around_face(in.mesh.halfedge(f), in.mesh)) {
+      if (k == 3) throw GeometryError("mesh clean-up: a face with more than three vertices");
+      face[k++] = id[v.idx()];
+    }
+    out.faces.push_back(face);
+  }
+  return out;
+}
+
+int CycleLength(const Mesh& mesh, Mesh::Halfedge_index h) {
+  int n = 0;
+  for (Mesh::Halfedge_index e : CGAL::halfedges_around_face(h, mesh)) {
+    (void)e;
+    ++n;
+  }
+  return n;
+}
+
+}  // namespace
+
+void FillSmallHoles(TriangleMesh& mesh, int max_hole_edges, CleanupStats* stats) {
+  CgalMesh m = ToCgal(mesh);
+  std::vector<Mesh::Halfedge_index> cycles;
+  PMP::extract_boundary_cycles(m.mesh, std::back_inserter(cycles));
+  std::int64_t filled = 0, added = 0;
+  for (Mesh::Halfedge_index h : cycles) {
+    if (CycleLength(m.mesh, h) > max_hole_edges) continue;
+    std::vector<Mesh::Face_index> faces;
+    PMP::triangulate_hole(m.mesh, h, std::back_inserter(faces));
+    filled += !faces.empty();
+    added += static_cast<std::int64_t>(faces.size());
+  }
+  if (stats) {
+    stats->holes += static_cast<std::int64_t>(cycles.size());
+    stats->holes_filled += filled;
+    stats->hole_faces_added += added;
+  }
+  mesh = FromCgal(m);
+}
+
+}  // namespace v2m::tessellate
