@@ -61,7 +61,9 @@ Command RegisterTessellate(CLI::App& app) {
   app.add_option("--images", c->images, "Folder of the frames (vertex colours; pose pairing)")->required();
   app.add_option("--poses", c->poses, "Pose source: colmap:DIR, par:FILE or projmatrix:DIR")->required();
   app.add_option("--out", c->out, "Output folder: frames/<stem>.ply, fused.ply, summary.json")->required();
-  app.add_option("--fusion", c->fusion, "lift, filter (view-centred filtering) or none (union)")->capture_default_str();
+  app.add_option("--fusion", c->fusion,
+                 "lift, filter (view-centred filtering), volume (signed-distance volume, one surface) or none (union)")
+      ->capture_default_str();
   app.add_option("--every", c->every, "Reference frames: every k-th posed image")->capture_default_str();
   app.add_option("--first", c->first, "Index of the first reference frame")->capture_default_str();
   app.add_option("--max-frames", c->max_frames, "At most this many reference frames (-1 = all)")->capture_default_str();
@@ -111,11 +113,35 @@ Command RegisterTessellate(CLI::App& app) {
                  "Filter: redundant = other models cover the triangle (cover) or touch its neighbourhood (touch, the "
                  "paper's literal rule; erodes)")
       ->capture_default_str();
+  // Volume
+  app.add_option("--voxel-px", o.volume.voxel_px, "Volume: voxel side in pixels at the first frame's median depth")
+      ->capture_default_str();
+  app.add_option("--voxel-size", o.volume.voxel_size, "Volume: voxel side in scene units (0 = from --voxel-px)")
+      ->capture_default_str();
+  app.add_option("--truncation", o.volume.truncation_voxels, "Volume: truncation distance in voxels")
+      ->capture_default_str();
+  app.add_option("--min-weight", o.volume.min_weight, "Volume: observations a voxel needs to take part in the surface")
+      ->capture_default_str();
+  app.add_option("--max-jump", o.volume.max_jump, "Volume: largest signed-distance step across a surface edge (2 = off)")
+      ->capture_default_str();
+  app.add_flag("!--no-carve", o.volume.carve, "Volume: do not erase surfaces that other frames look through");
+  // Clean-up
+  app.add_flag("--clean", o.clean, "Clean the fused mesh: small components, small holes, decimation");
+  app.add_option("--min-component", o.cleanup.min_component_fraction,
+                 "Clean: drop components below this fraction of the area")
+      ->capture_default_str();
+  app.add_option("--max-hole-edges", o.cleanup.max_hole_edges, "Clean: fill holes of at most this many edges (0 = off)")
+      ->capture_default_str();
+  app.add_option("--max-faces", o.cleanup.max_faces, "Clean: decimate to at most this many faces (0 = no budget)")
+      ->capture_default_str();
+  app.add_option("--max-error", o.cleanup.max_error, "Clean: decimation moves the surface by at most this (0 = no bound)")
+      ->capture_default_str();
   app.footer(
       "Examples:\n"
       "  video2mesh tessellate --depth data/urban/depth --images data/urban/images --poses colmap:data/urban/sparse \\\n"
       "      --out out/tess-lift --fusion lift\n"
       "  video2mesh tessellate ... --fusion filter --neighbours 2\n"
+      "  video2mesh tessellate ... --fusion volume --clean --max-faces 150000\n"
       "Depth maps without any depth are skipped with a warning; a missing depth map is an error.");
   return [c] { Run(*c); };
 }

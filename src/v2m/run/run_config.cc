@@ -45,7 +45,18 @@ json DefaultTessellate() {
           {"fill_holes", o.rtdqt.fill_holes},
           {"lift_window", o.lift.window},
           {"lift_eps", o.lift.eps},
-          {"fuse_vertices", o.vertex_fusion.enabled}};
+          {"fuse_vertices", o.vertex_fusion.enabled},
+          {"voxel_px", o.volume.voxel_px},
+          {"voxel_size", o.volume.voxel_size},
+          {"truncation_voxels", o.volume.truncation_voxels},
+          {"min_weight", o.volume.min_weight},
+          {"max_jump", o.volume.max_jump},
+          {"carve", o.volume.carve},
+          {"clean", o.clean},
+          {"min_component_fraction", o.cleanup.min_component_fraction},
+          {"max_hole_edges", o.cleanup.max_hole_edges},
+          {"max_faces", o.cleanup.max_faces},
+          {"max_error", o.cleanup.max_error}};
 }
 
 json DefaultTexture() {
@@ -192,6 +203,17 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.lift.window = s.at("lift_window");
   o.lift.eps = s.at("lift_eps");
   o.vertex_fusion.enabled = s.at("fuse_vertices");
+  o.volume.voxel_px = s.at("voxel_px");
+  o.volume.voxel_size = s.at("voxel_size");
+  o.volume.truncation_voxels = s.at("truncation_voxels");
+  o.volume.min_weight = s.at("min_weight");
+  o.volume.max_jump = s.at("max_jump");
+  o.volume.carve = s.at("carve");
+  o.clean = s.at("clean");
+  o.cleanup.min_component_fraction = s.at("min_component_fraction");
+  o.cleanup.max_hole_edges = s.at("max_hole_edges");
+  o.cleanup.max_faces = s.at("max_faces");
+  o.cleanup.max_error = s.at("max_error");
   o.Check();
   return o;
 }

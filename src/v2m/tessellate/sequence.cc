@@ -16,7 +16,8 @@ FusionMode ParseFusionMode(const std::string& text) {
   if (text == "none") return FusionMode::kNone;
   if (text == "lift") return FusionMode::kLift;
   if (text == "filter") return FusionMode::kFilter;
-  throw InvalidArgument("fusion mode '" + text + "': expected lift, filter or none");
+  if (text == "volume") return FusionMode::kVolume;
+  throw InvalidArgument("fusion mode '" + text + "': expected lift, filter, volume or none");
 }
 
 const char* ToString(FusionMode mode) {
@@ -24,6 +25,7 @@ const char* ToString(FusionMode mode) {
     case FusionMode::kNone: return "none";
     case FusionMode::kLift: return "lift";
     case FusionMode::kFilter: return "filter";
+    case FusionMode::kVolume: return "volume";
   }
   return "?";
 }
@@ -33,6 +35,24 @@ void SequenceOptions::Check() const {
   lift.Check();
   filter.Check();
   if (!(vertex_fusion.eps > 0)) throw InvalidArgument("vertex fusion eps must be > 0");
+  volume.Check();
+  cleanup.Check();
+}
+
+nlohmann::json VolumeJson(const FusedModel& m) {
+  nlohmann::json j = nlohmann::json::object();
+  if (m.volume.frames > 0)
+    j["volume"] = {{"frames", m.volume.frames},
+                   {"voxel_size", m.volume.voxel_size},
+                   {"truncation", m.volume.truncation},
+                   {"blocks", m.volume.blocks},
+                   {"voxel_bytes", m.volume.bytes},
+                   {"updated_blocks", m.volume.updated_blocks},
+                   {"carved_blocks", m.volume.carved_blocks},
+                   {"surface_cubes", m.volume.cubes},
+                   {"triangles", m.volume.triangles}};
+  if (m.cleaned) j["cleanup"] = ToJson(m.cleanup);
+  return j;
 }
 
 nlohmann::json ToJson(const FrameReport& r) {
@@ -106,6 +126,12 @@ FrameReport SequenceFuser::AddFrame(const ReferenceFrame& frame, TriangleMesh* f
     throw InvalidArgument("frame " + frame.name + ": the image is " + std::to_string(frame.image.cols) + "x" +
                           std::to_string(frame.image.rows) + " but the depth map " +
                           std::to_string(frame.depth.width()) + "x" + std::to_string(frame.depth.height()));
+  if (o_.fusion == FusionMode::kVolume) {
+    Integrate(frame, geometry, &r);
+    model_.frames.push_back(r);
+    filter_model_.push_back(-1);
+    return r;
+  }
   auto t0 = std::chrono::steady_clock::now();
   Tessellation tess = Tessellate(frame.depth, geometry, o_.rtdqt);
   r.rtdqt_seconds = Seconds(t0);
@@ -160,6 +186,21 @@ FrameReport SequenceFuser::AddFrame(const ReferenceFrame& frame, TriangleMesh* f
   model_.frames.push_back(r);
   filter_model_.push_back(filter_id);
   return r;
+}
+
+// The volume is created at the first frame with depth, its voxel size
+// resolved from that frame when automatic.
+void SequenceFuser::Integrate(const ReferenceFrame& frame, const FrameGeometry& geometry, FrameReport* r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  if (!volume_) {
+    const double voxel = o_.volume.voxel_size > 0 ? o_.volume.voxel_size
+                                                  : AutomaticVoxelSize(geometry, frame.depth, o_.volume.voxel_px);
+    volume_ = std::make_unique<TsdfVolume>(o_.volume, voxel);
+  }
+  cv::Mat image = frame.image;
+  if (!image.empty() && image.type() != CV_8UC3) image = cv::Mat();  // grey vertices rather than a failure
+  volume_->Integrate(geometry, frame.depth, image);
+  r->fusion_seconds = Seconds(t0);
 }
 
 void SequenceFuser::Accumulate(const Tessellation& tess, const cv::Mat& image, const std::vector<TriangleFate>& fate,
@@ -297,6 +338,17 @@ FusedModel SequenceFuser::Finish() {
       fr.uncertain = c.uncertain;
       fr.redundant = c.redundant;
     }
+  }
+  if (o_.fusion == FusionMode::kVolume && volume_) {
+    model_.mesh = volume_->ExtractMesh();
+    model_.volume = volume_->stats();
+    model_.face_frame.assign(model_.mesh.faces.size(), -1);
+    volume_.reset();  // the voxels are not needed any more
+  }
+  if (o_.clean && !model_.mesh.empty()) {
+    model_.mesh = CleanMesh(std::move(model_.mesh), o_.cleanup, &model_.cleanup);
+    model_.cleaned = true;
+    model_.face_frame.assign(model_.mesh.faces.size(), -1);
   }
   SequenceTotals& t = model_.totals;
   t = SequenceTotals{};

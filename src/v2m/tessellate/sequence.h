@@ -8,7 +8,15 @@
 //           sequence; optional vertex fusion (below);
 //   filter  the view-centred filtering (view_filter.h): reliability per frame
 //           as it streams in, uncertainty and redundancy over all models in
-//           Finish() (a global, non-incremental pass, as in the paper).
+//           Finish() (a global, non-incremental pass, as in the paper);
+//   volume  volumetric fusion (tsdf_volume.h): each depth map is integrated
+//           into a sparse signed-distance volume as it streams in (no RTDQT),
+//           and Finish() extracts its zero level set — one surface, whatever
+//           the number of frames that saw it.
+//
+// With `clean`, Finish() cleans the fused mesh (mesh_cleanup.h: small
+// components, small holes, decimation). Decimation and hole filling do not
+// keep the faces' frames: face_frame then holds −1 for every face.
 //
 // Vertex fusion (LIFT extension 3, spec §3.2.3; ENG details): every vertex of
 // the new frame's kept triangles snaps onto the nearest vertex of the kept
@@ -21,7 +29,9 @@
 #include "v2m/core/triangle_mesh.h"
 #include "v2m/tessellate/frame.h"
 #include "v2m/tessellate/lift.h"
+#include "v2m/tessellate/mesh_cleanup.h"
 #include "v2m/tessellate/rtdqt.h"
+#include "v2m/tessellate/tsdf_volume.h"
 #include "v2m/tessellate/view_filter.h"
 
 #include <nlohmann/json_fwd.hpp>
@@ -33,8 +43,8 @@
 
 namespace v2m::tessellate {
 
-enum class FusionMode { kNone, kLift, kFilter };
-// "none" / "lift" / "filter"; throws InvalidArgument otherwise.
+enum class FusionMode { kNone, kLift, kFilter, kVolume };
+// "none" / "lift" / "filter" / "volume"; throws InvalidArgument otherwise.
 FusionMode ParseFusionMode(const std::string& text);
 const char* ToString(FusionMode mode);
 
@@ -49,6 +59,9 @@ struct SequenceOptions {
   LiftOptions lift;
   FilterOptions filter;
   VertexFusionOptions vertex_fusion;
+  TsdfOptions volume;
+  bool clean = false;
+  CleanupOptions cleanup;
   void Check() const;  // throws InvalidArgument
 };
 
@@ -79,10 +92,17 @@ struct SequenceTotals {
 
 struct FusedModel {
   TriangleMesh mesh;                   // with vertex colours
-  std::vector<std::int32_t> face_frame;  // per face: index into `frames`
+  std::vector<std::int32_t> face_frame;  // per face: index into `frames` (−1: not known, see above)
   std::vector<FrameReport> frames;     // one per AddFrame call, final counts
   SequenceTotals totals;
+  TsdfStats volume;                    // volume mode
+  bool cleaned = false;
+  CleanupStats cleanup;                // with clean
 };
+
+// The volume's and the clean-up's figures: {"volume": …, "cleanup": …}, each
+// only when it ran (an empty object when neither did).
+nlohmann::json VolumeJson(const FusedModel& model);
 
 nlohmann::json ToJson(const FrameReport& report);
 nlohmann::json ToJson(const SequenceTotals& totals);
@@ -108,6 +128,7 @@ class SequenceFuser {
     std::vector<std::uint32_t> ids;  // global vertex ids
     std::vector<Vec3d> points;
   };
+  void Integrate(const ReferenceFrame& frame, const FrameGeometry& geometry, FrameReport* r);
   void Accumulate(const Tessellation& tess, const cv::Mat& image, const std::vector<TriangleFate>& fate, int report,
                   const FrameGeometry& geometry, FrameReport* r);
 
@@ -115,6 +136,7 @@ class SequenceFuser {
   std::vector<Camera> sequence_;
   std::unique_ptr<LiftFuser> lift_;
   std::unique_ptr<ViewCentredFilter> filter_;
+  std::unique_ptr<TsdfVolume> volume_;
   std::vector<int> filter_model_;  // per report: the filter's model id or −1
   std::deque<WindowVertices> fusion_window_;
   FusedModel model_;

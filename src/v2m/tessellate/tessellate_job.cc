@@ -15,6 +15,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <numeric>
 #include <set>
 
 namespace v2m::tessellate {
@@ -132,14 +133,27 @@ ReferenceFrame LoadReferenceFrame(const TessellateJobOptions& o, const PosedSequ
   return frame;
 }
 
+// Two readings of the layers: by the frame each face came from (issue 5's
+// measure; faces of one frame never count twice), and by face (every face
+// its own layer: any two faces stacked within τ count, whatever made them —
+// the only reading for a volume or cleaned mesh, whose faces have no frame).
 json DuplicationJson(const FusedModel& fused, const std::vector<double>& tolerances) {
+  std::vector<std::int32_t> by_face(fused.face_frame.size());
+  std::iota(by_face.begin(), by_face.end(), 0);
+  const bool frames_known =
+      std::none_of(fused.face_frame.begin(), fused.face_frame.end(), [](std::int32_t f) { return f < 0; });
   json dup = json::array();
   for (double tau : tolerances) {
     DuplicationOptions d;
     d.tolerance = tau;
-    const DuplicationResult dr = MeasureDuplicatedSurface(fused.mesh, fused.face_frame, d);
-    dup.push_back({{"tolerance", tau}, {"fraction", dr.duplicated_fraction}, {"mean_layers", dr.mean_layers},
-                   {"samples", dr.samples}, {"duplicated", dr.duplicated}});
+    const DuplicationResult df = MeasureDuplicatedSurface(fused.mesh, by_face, d);
+    json entry = {{"tolerance", tau}, {"fraction_by_face", df.duplicated_fraction}, {"mean_layers_by_face", df.mean_layers},
+                  {"samples", df.samples}, {"duplicated_by_face", df.duplicated}};
+    if (frames_known) {
+      const DuplicationResult dr = MeasureDuplicatedSurface(fused.mesh, fused.face_frame, d);
+      entry.update({{"fraction", dr.duplicated_fraction}, {"mean_layers", dr.mean_layers}, {"duplicated", dr.duplicated}});
+    }
+    dup.push_back(entry);
   }
   return dup;
 }
@@ -169,6 +183,7 @@ json SummaryJson(const TessellateJobOptions& o, const PosedSequence& seq, const 
                   {"median_rtdqt_s", Median(rtdqt)},
                   {"frames", frames}};
   if (!o.duplication.empty()) summary["duplicated_surface"] = DuplicationJson(fused, o.duplication);
+  summary.update(VolumeJson(fused));
   return summary;
 }
 
@@ -228,10 +243,27 @@ void PrintTessellateSummary(const json& s, std::FILE* to) {
   std::fprintf(to, "  %-34s %.4f s (RTDQT %.4f s), total %.3f s + final pass %.3f s\n", "time per frame (median)",
                s["median_step_s"].get<double>(), s["median_rtdqt_s"].get<double>(),
                t["rtdqt_s"].get<double>() + t["fusion_s"].get<double>(), t["finish_s"].get<double>());
-  for (const json& d : s.value("duplicated_surface", json::array()))
-    std::fprintf(to, "  %-34s %.4f of the area (%lld of %lld samples), mean layers %.3f\n",
-                 fmt::format("duplicated surface (tau {:.4g})", d["tolerance"].get<double>()).c_str(),
-                 d["fraction"].get<double>(), n(d, "duplicated"), n(d, "samples"), d["mean_layers"].get<double>());
+  if (s.contains("volume")) {
+    const json& v = s["volume"];
+    std::fprintf(to, "  %-34s voxel %.4g, truncation %.4g, %lld blocks (%.0f MB), %lld triangles\n", "volume",
+                 v["voxel_size"].get<double>(), v["truncation"].get<double>(), n(v, "blocks"),
+                 v["voxel_bytes"].get<double>() / 1e6, n(v, "triangles"));
+  }
+  if (s.contains("cleanup")) {
+    const json& c = s["cleanup"];
+    std::fprintf(to, "  %-34s %lld -> %lld faces; %lld of %lld components removed (%.3g of the area); %lld holes filled\n",
+                 "clean-up", n(c, "faces_in"), n(c, "faces_out"), n(c, "components_removed"), n(c, "components_in"),
+                 c["area_in"].get<double>() > 0 ? c["area_removed"].get<double>() / c["area_in"].get<double>() : 0.0,
+                 n(c, "holes_filled"));
+  }
+  for (const json& d : s.value("duplicated_surface", json::array())) {
+    const std::string what = fmt::format("duplicated surface (tau {:.4g})", d["tolerance"].get<double>());
+    if (d.contains("fraction"))
+      std::fprintf(to, "  %-34s by frame: %.4f of the area (%lld of %lld samples), mean layers %.3f\n", what.c_str(),
+                   d["fraction"].get<double>(), n(d, "duplicated"), n(d, "samples"), d["mean_layers"].get<double>());
+    std::fprintf(to, "  %-34s by face: %.4f of the area, mean layers %.3f\n", what.c_str(),
+                 d["fraction_by_face"].get<double>(), d["mean_layers_by_face"].get<double>());
+  }
 }
 
 }  // namespace v2m::tessellate
