@@ -69,4 +69,24 @@ const html = fs.readFileSync(path.join(dir, 'report.html'), 'utf8');
 const shown = /id="f-score">([0-9.]+)</.exec(html);
 assert.ok(shown, 'report.html has no #f-score');
 assert.strictEqual(shown[1], report.headline.f_score.toFixed(4));
+
+// The layout (issue 12): the model right under the headline, then the
+// sections; per-frame figures as plots, their tables folded in <details>.
+const at = (id) => {
+  const i = html.indexOf(`id="${id}"`);
+  assert.ok(i >= 0, 'report.html has no #' + id);
+  return i;
+};
+const viewerAt = at(report.viewer.script ? 'viewer' : 'viewer-missing');
+assert.ok(at('headline') < viewerAt, 'the viewer is not under the headline');
+assert.strictEqual(html.indexOf('<h2', at('headline')), html.indexOf('<h2', viewerAt), 'a section before the viewer');
+assert.ok(viewerAt < at('depth-section') && at('depth-section') < at('stages-section'), 'section order');
+for (const plot of ['plot-depth-accuracy', 'plot-depth-error', 'plot-stage-time'])
+  assert.ok(html.includes(`<svg id="${plot}"`), 'no plot ' + plot);
+for (const table of ['depth-metrics', 'stages']) {
+  const i = at(table), open = html.lastIndexOf('<details', i), close = html.lastIndexOf('</details>', i);
+  assert.ok(open >= 0 && close < open, `#${table} is not folded in a <details>`);
+}
+const tiles = html.slice(at('depth-grid'), html.indexOf('</div>\n', at('depth-grid'))).split('class="tile').length - 1;
+assert.strictEqual(tiles, report.depth_previews.length, 'one depth tile per depth map');
 console.log(`check_report: ${checked} figures equal to video2mesh eval's; F-score ${shown[1]}`);

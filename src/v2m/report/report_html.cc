@@ -1,14 +1,15 @@
 #include "v2m/report/report_html.h"
 
-#include <fmt/format.h>
+#include "v2m/report/gallery.h"
+#include "v2m/report/html_util.h"
+#include "v2m/report/report_sections.h"
 
-#include <algorithm>
-#include <cmath>
-#include <map>
+#include <fmt/format.h>
 
 namespace v2m::report {
 
 using nlohmann::json;
+using namespace html;
 
 namespace {
 
@@ -18,163 +19,93 @@ h1 { font-size: 24px; margin-bottom: 4px; } h2 { font-size: 18px; margin-top: 32
 table { border-collapse: collapse; margin: 8px 0; } td, th { padding: 3px 10px; border-bottom: 1px solid #e3e6ee; text-align: left; }
 td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
 .bar { background: #4a78c2; height: 10px; min-width: 1px; } .bar.mem { background: #c2844a; } .barcell { width: 160px; }
-.headline { display: flex; gap: 24px; margin: 16px 0; } .headline div { background: #f1f4fa; padding: 10px 16px; border-radius: 6px; }
+.headline { display: flex; flex-wrap: wrap; gap: 12px 16px; margin: 16px 0; }
+.headline div { background: #f1f4fa; padding: 8px 14px; border-radius: 6px; font-size: 13px; }
 .headline .value { font-size: 22px; font-weight: 600; display: block; }
-.gallery { display: flex; flex-wrap: wrap; gap: 12px; } figure { margin: 0; } figure img { display: block; max-width: 320px; }
-figcaption { font-size: 12px; color: #556; } .pair { display: flex; gap: 4px; }
-#viewer { position: relative; width: 100%; height: 560px; background: #dde3ea; }
+#viewer { position: relative; width: 100%; height: 560px; background: #dde3ea; border-radius: 6px; overflow: hidden; }
 #viewer-canvas { width: 100%; height: 100%; display: block; }
 #viewer-status { position: absolute; top: 8px; left: 8px; color: #333; }
+.plots { display: grid; grid-template-columns: repeat(auto-fit, minmax(460px, 1fr)); gap: 12px 20px; margin: 8px 0; }
+figure.plot { margin: 0; } figure.plot figcaption { font-size: 13px; font-weight: 600; color: #334; }
+figure.plot svg { width: 100%; height: auto; display: block; font-family: system-ui, sans-serif; }
+svg .tick { font-size: 10px; fill: #556; } svg .legend { font-size: 11px; fill: #334; }
+svg .grid { stroke: #e3e6ee; } svg .axis { stroke: #99a; } svg .line { fill: none; stroke-width: 1.6; }
+svg .band { fill: #f1dfb8; opacity: 0.7; }
+details.table > summary { cursor: pointer; color: #345; margin: 6px 0; }
 pre { background: #f6f7f9; padding: 8px; overflow: auto; max-height: 400px; font-size: 12px; } .note { color: #667; }
 )";
 
-std::string Num(const json& value, const char* format = "{:.4g}") {
-  if (!value.is_number()) return "–";
-  return fmt::format(fmt::runtime(format), value.get<double>());
-}
-std::string Percent(const json& fraction) {
-  return fraction.is_number() ? fmt::format("{:.2f} %", 100 * fraction.get<double>()) : "–";
-}
-std::string Text(const json& value) { return EscapeHtml(value.is_string() ? value.get<std::string>() : value.dump()); }
-
-std::string Row(std::initializer_list<std::string> cells, bool header = false) {
-  std::string row = "<tr>";
-  for (const std::string& c : cells) row += header ? "<th>" + c + "</th>" : "<td>" + c + "</td>";
-  return row + "</tr>\n";
-}
-std::string NumCell(const std::string& text) { return "<td class=\"num\">" + text + "</td>"; }
-
-std::string Bar(double value, double max, bool memory) {
-  const double percent = max > 0 ? std::clamp(100 * value / max, 0.0, 100.0) : 0;
-  return fmt::format("<div class=\"bar{}\" style=\"width:{:.1f}%\"></div>", memory ? " mem" : "", percent);
-}
-
+// The run's key figures: the model's geometry, its rendering (when the report
+// has that section), the depth maps, the time.
 std::string Headline(const json& report) {
-  const json& h = report["headline"];
-  std::string out = "<div class=\"headline\">\n";
-  if (h["f_score"].is_number())
-    out += fmt::format("<div>F-score at τ = {:g} % of the scene diagonal<span class=\"value\" id=\"f-score\">{:.4f}</span></div>\n",
-                       100 * h["f_score_tolerance_relative"].get<double>(), h["f_score"].get<double>());
-  if (h["depth_within_1pct"].is_number())
+  const json& h = Get(report, "headline");
+  std::string out = "<div class=\"headline\" id=\"headline\">\n";
+  if (Get(h, "f_score").is_number()) {
+    const json& tolerance = Get(h, "f_score_tolerance_relative");
+    const std::string tau = tolerance.is_number() ? fmt::format("{:g} %", 100 * tolerance.get<double>()) : "–";
+    out += "<div>F-score at τ = " + tau + " of the scene diagonal<span class=\"value\" id=\"f-score\">" +
+           Num(Get(h, "f_score"), "{:.4f}") + "</span></div>\n";
+  }
+  out += RenderingHeadline(Get(report, "rendering"));
+  if (Get(h, "depth_within_1pct").is_number())
     out += "<div>depth within 1 % of the truth<span class=\"value\" id=\"depth-within-1pct\">" +
-           Percent(h["depth_within_1pct"]) + "</span></div>\n";
-  out += "<div>time of the stages<span class=\"value\" id=\"total-time\">" + Num(h["total_wall_s"], "{:.1f}") +
+           Percent(Get(h, "depth_within_1pct")) + "</span></div>\n";
+  out += "<div>time of the stages<span class=\"value\" id=\"total-time\">" + Num(Get(h, "total_wall_s"), "{:.1f}") +
          " s</span></div>\n";
   return out + "</div>\n";
 }
 
-std::string Inputs(const json& report) {
-  std::string out = "<h2>Inputs</h2>\n<table id=\"inputs\">\n";
-  for (const auto& [key, value] : report["inputs"].items()) out += Row({EscapeHtml(key), Text(value)});
-  out += Row({"workspace", Text(report["workspace"])});
-  if (report["evaluation"].is_object()) out += Row({"ground truth", Text(report["evaluation"]["dataset"])});
-  out += "</table>\n<details><summary>options</summary><pre>" + EscapeHtml(report["options"].dump(2)) +
-         "</pre></details>\n";
+// The textured model in the three.js viewer, first thing under the headline.
+std::string Viewer(const json& report) {
+  const json& model = Get(report, "model");
+  if (model.is_null()) return "";
+  const json& v = Get(report, "viewer");
+  if (Get(v, "script").is_null())
+    return "<p class=\"note\" id=\"viewer-missing\">The 3D viewer is not in this report: " +
+           (Get(v, "built") == true ? std::string("the model has no .glb") : Text(Get(v, "note"))) +
+           ". The model is " + Text(Get(model, "glb")) + ".</p>\n";
+  std::string out = "<div id=\"viewer\"><canvas id=\"viewer-canvas\"></canvas><div id=\"viewer-status\">loading…</div></div>\n";
+  out += "<p class=\"note\">" + Text(Get(model, "glb")) + ": drag to orbit, scroll to zoom, right-drag to pan. " +
+         Text(Get(v, "note")) + ".</p>\n";
+  out += "<script src=\"" + Text(Get(v, "model_script")) + "\"></script>\n<script src=\"" + Text(Get(v, "script")) +
+         "\"></script>\n";
   return out;
-}
-
-std::string Stages(const json& report) {
-  double max_s = 0, max_mb = 0;
-  for (const auto& s : report["stages"]) {
-    max_s = std::max(max_s, s["wall_s"].get<double>());
-    max_mb = std::max(max_mb, s["peak_rss_mb"].get<double>());
-  }
-  std::string out = "<h2>Stages: time and memory</h2>\n<table id=\"stages\">\n";
-  out += "<tr><th>stage</th><th>status</th><th class=\"num\">wall s</th><th class=\"barcell\"></th>"
-         "<th class=\"num\">peak RSS MB</th><th class=\"barcell\"></th><th>RSS scope</th></tr>\n";
-  for (const auto& s : report["stages"]) {
-    out += "<tr><td>" + Text(s["name"]) + "</td><td>" + Text(s["status"]) + "</td>" +
-           NumCell(Num(s["wall_s"], "{:.2f}")) + "<td class=\"barcell\">" + Bar(s["wall_s"].get<double>(), max_s, false) + "</td>" +
-           NumCell(Num(s["peak_rss_mb"], "{:.1f}")) + "<td class=\"barcell\">" + Bar(s["peak_rss_mb"].get<double>(), max_mb, true) +
-           "</td><td>" + Text(s["peak_rss_scope"]) + "</td></tr>\n";
-  }
-  out += "</table>\n";
-  if (!report["stages_missing"].empty()) {
-    std::string names;
-    for (const auto& n : report["stages_missing"]) names += (names.empty() ? "" : ", ") + Text(n);
-    out += "<p class=\"note\">Not in this run: " + names + " (their sections are left out).</p>\n";
-  }
-  for (const auto& s : report["stages"])
-    if (!s["summary"].is_null())
-      out += "<details><summary>" + Text(s["summary_file"]) + "</summary><pre>" + EscapeHtml(s["summary"].dump(2)) +
-             "</pre></details>\n";
-  return out;
-}
-
-std::string DepthRow(const std::string& name, const json& h) {
-  const json& weak = h["weak"];
-  return "<tr><td>" + name + "</td>" + NumCell(Percent(h["within_1pct"])) + NumCell(Num(h["n_b_permille"], "{:.2f}")) +
-         NumCell(Num(h["median_relative_error"])) + NumCell(Percent(h["density"])) +
-         NumCell(weak.is_object() ? Percent(weak["within_1pct"]) : "–") +
-         NumCell(weak.is_object() ? Percent(weak["density"]) : "–") + "</tr>\n";
-}
-
-std::string DepthMetrics(const json& depth) {
-  std::string out = "<h2>Depth maps against the ground truth</h2>\n<table id=\"depth-metrics\">\n";
-  out += "<tr><th>frame</th><th class=\"num\">within 1 %</th><th class=\"num\">N<sub>B</sub> ‰</th>"
-         "<th class=\"num\">median rel. error</th><th class=\"num\">density</th>"
-         "<th class=\"num\">weak texture: within 1 %</th><th class=\"num\">weak texture: density</th></tr>\n";
-  if (!depth["summary"].is_null()) out += DepthRow("<b>all frames</b>", depth["summary"]["headline"]);
-  for (const auto& f : depth["frames"]) out += DepthRow(Text(f["frame"]), f["headline"]);
-  out += "</table>\n<p class=\"note\">Within 1 %: pixels with a relative depth error ≤ 1 % among the pixels with "
-         "ground truth; N<sub>B</sub>: label error &gt; 1 per mille of the valid pixels.";
-  if (!depth["truths_without_estimate"].empty())
-    out += fmt::format(" {} ground-truth frames have no depth map (not keyframes) and are not counted.",
-                       depth["truths_without_estimate"].size());
-  return out + "</p>\n";
-}
-
-std::string Pictures(const json& report) {
-  std::map<std::string, std::string> errors;
-  const json& e = report["evaluation"];
-  if (e.is_object() && e["depth"].is_object())
-    for (const auto& f : e["depth"]["frames"]) errors[f["frame"]] = f["error_image"];
-  if (report["depth_previews"].empty()) return "";
-  std::string out = "<h2>Depth maps</h2>\n<p class=\"note\">Left: inverse depth (near red, far blue). ";
-  if (!errors.empty()) out += "Right: relative error, dark blue 0 to dark red ≥ 5 %, black = no ground truth or no depth.";
-  out += "</p>\n<div class=\"gallery\">\n";
-  for (const auto& p : report["depth_previews"]) {
-    const std::string frame = p["frame"];
-    out += "<figure><div class=\"pair\"><img src=\"" + Text(p["image"]) + "\" alt=\"depth " + EscapeHtml(frame) + "\">";
-    if (errors.count(frame)) out += "<img src=\"" + EscapeHtml(errors[frame]) + "\" alt=\"error " + EscapeHtml(frame) + "\">";
-    out += "</div><figcaption>" + EscapeHtml(frame) + "</figcaption></figure>\n";
-  }
-  return out + "</div>\n";
 }
 
 std::string MeshMetrics(const json& mesh) {
-  std::string out = "<h2>Mesh against the ground truth</h2>\n<p>" + Text(mesh["reconstruction"]) + " against " +
-                    Text(mesh["truth"]) + " (completeness from " + Text(mesh["completeness_from"]) +
-                    "), scene diagonal " + Num(mesh["scene_diagonal"]) + "</p>\n<table id=\"mesh-metrics\">\n";
-  out += Row({"", "mean", "median", "p90", "max"}, true);
+  if (!mesh.is_object()) return "";
+  std::string out = "<h2 id=\"mesh-section\">Mesh against the ground truth</h2>\n<p>" + Text(Get(mesh, "reconstruction")) +
+                    " against " + Text(Get(mesh, "truth")) + " (completeness from " +
+                    Text(Get(mesh, "completeness_from")) + "), scene diagonal " + Num(Get(mesh, "scene_diagonal")) +
+                    "</p>\n<table id=\"mesh-metrics\">\n" + Row({"", "mean", "median", "p90", "max"}, true);
   for (const char* side : {"accuracy", "completeness"}) {
-    const json& d = mesh[side]["distances"];
-    out += "<tr><td>" + std::string(side) + "</td>" + NumCell(Num(d["mean"])) + NumCell(Num(d["median"])) +
-           NumCell(Num(d["p90"])) + NumCell(Num(d["max"])) + "</tr>\n";
+    const json& d = Get(mesh, {side, "distances"});
+    out += "<tr><td>" + std::string(side) + "</td>" + NumCell(Num(Get(d, "mean"))) + NumCell(Num(Get(d, "median"))) +
+           NumCell(Num(Get(d, "p90"))) + NumCell(Num(Get(d, "max"))) + "</tr>\n";
   }
   out += "</table>\n<table id=\"mesh-scores\">\n" + Row({"τ", "τ / diagonal", "precision", "recall", "F-score"}, true);
-  for (std::size_t i = 0; i < mesh["scores"].size(); ++i) {
-    const json& s = mesh["scores"][i];
-    out += "<tr>" + NumCell(Num(s["tolerance"])) + NumCell(Percent(mesh["relative_tolerances"][i])) +
-           NumCell(Num(s["precision"], "{:.4f}")) + NumCell(Num(s["recall"], "{:.4f}")) +
-           NumCell(Num(s["f_score"], "{:.4f}")) + "</tr>\n";
+  const json& scores = Get(mesh, "scores");
+  const json& relative = Get(mesh, "relative_tolerances");
+  for (std::size_t i = 0; scores.is_array() && i < scores.size(); ++i) {
+    const json& s = scores[i];
+    out += "<tr>" + NumCell(Num(Get(s, "tolerance"))) +
+           NumCell(relative.is_array() && i < relative.size() ? Percent(relative[i]) : "–") +
+           NumCell(Num(Get(s, "precision"), "{:.4f}")) + NumCell(Num(Get(s, "recall"), "{:.4f}")) +
+           NumCell(Num(Get(s, "f_score"), "{:.4f}")) + "</tr>\n";
   }
   return out + "</table>\n";
 }
 
-std::string Viewer(const json& report) {
-  if (report["model"].is_null()) return "";
-  std::string out = "<h2>Textured model</h2>\n";
-  const json& v = report["viewer"];
-  if (v["script"].is_null())
-    return out + "<p class=\"note\" id=\"viewer-missing\">The 3D viewer is not in this report: " +
-           (v["built"].get<bool>() ? std::string("the model has no .glb") : Text(v["note"])) + ". The model is " +
-           Text(report["model"]["glb"]) + ".</p>\n";
-  out += "<div id=\"viewer\"><canvas id=\"viewer-canvas\"></canvas><div id=\"viewer-status\">loading…</div></div>\n";
-  out += "<p class=\"note\">" + Text(report["model"]["glb"]) + "; drag to orbit, scroll to zoom, right-drag to pan. " +
-         Text(v["note"]) + ".</p>\n";
-  out += "<script src=\"" + Text(v["model_script"]) + "\"></script>\n<script src=\"" + Text(v["script"]) +
-         "\"></script>\n";
+// What the run was given: last, for reference.
+std::string Inputs(const json& report) {
+  std::string out = "<h2 id=\"inputs-section\">Inputs</h2>\n<table id=\"inputs\">\n";
+  const json& inputs = Get(report, "inputs");
+  if (inputs.is_object())
+    for (const auto& [key, value] : inputs.items()) out += Row({EscapeHtml(key), Text(value)});
+  out += Row({"workspace", Text(Get(report, "workspace"))});
+  if (Get(report, "evaluation").is_object()) out += Row({"ground truth", Text(Get(report, {"evaluation", "dataset"}))});
+  out += "</table>\n<details><summary>options</summary><pre>" + EscapeHtml(Get(report, "options").dump(2)) +
+         "</pre></details>\n";
   return out;
 }
 
@@ -196,17 +127,18 @@ std::string EscapeHtml(const std::string& text) {
   return out;
 }
 
+// The page in the order a user reads it: the key figures, the model itself,
+// how well it renders the photos and matches the truth, then the per-frame
+// detail (plots first, tables folded), the pictures, the costs, the inputs.
 std::string RenderReportHtml(const json& report) {
   std::string html = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
-                     "<title>video2mesh report</title>\n<style>" + std::string(kStyle) + "</style>\n</head>\n<body>\n";
-  html += "<h1>video2mesh report</h1>\n<p class=\"note\">" + Text(report["workspace"]) + "</p>\n";
-  html += Headline(report) + Inputs(report) + Stages(report);
-  const json& e = report["evaluation"];
-  if (e.is_object() && e["depth"].is_object()) html += DepthMetrics(e["depth"]);
-  html += Pictures(report);
-  if (e.is_object() && e["mesh"].is_object()) html += MeshMetrics(e["mesh"]);
-  html += Viewer(report);
-  return html + "</body>\n</html>\n";
+                     "<title>video2mesh report</title>\n<style>" + std::string(kStyle) + GalleryStyle() +
+                     "</style>\n</head>\n<body>\n";
+  html += "<h1>video2mesh report</h1>\n<p class=\"note\">" + Text(Get(report, "workspace")) + "</p>\n";
+  html += Headline(report) + Viewer(report) + RenderingSection(Get(report, "rendering"));
+  html += MeshMetrics(Get(report, {"evaluation", "mesh"})) + DepthAccuracySection(Get(report, {"evaluation", "depth"}));
+  html += DepthPicturesSection(report) + StagesSection(report) + Inputs(report);
+  return html + LightboxHtml() + "</body>\n</html>\n";
 }
 
 }  // namespace v2m::report

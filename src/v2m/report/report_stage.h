@@ -28,7 +28,10 @@ struct ReportOptions {
   int depth_labels = 128;    // S for N_B (per frame over its ground-truth depth range)
   std::vector<double> mesh_tolerances = {0.002, 0.005};  // × the scene diagonal
   double headline_tolerance = 0.005;  // the F-score in the report's headline; one of mesh_tolerances
-  int thumbnail_width = 320;          // depth previews and heat maps wider than this are scaled down
+  // Depth previews and heat maps wider than this are scaled down. The grid
+  // shows them small; the lightbox shows one pair at up to this width, so it
+  // is the size of the synthetic flights' frames, not of a thumbnail.
+  int thumbnail_width = 640;
 
   // InvalidArgument naming the field: labels < 1, a tolerance ≤ 0, a headline
   // tolerance not in the list, a thumbnail width < 16, a gt that is not a folder.

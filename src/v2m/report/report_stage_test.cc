@@ -257,6 +257,39 @@ TEST_F(ReportTest, HtmlLoadsNothingFromTheNetworkAndShowsTheFScore) {
   EXPECT_EQ(m[1].str(), fmt::format("{:.4f}", f));
 }
 
+// The layout of issue 12 on a real run's report: the model right under the
+// headline, per-frame figures as plots with their tables folded, the depth
+// maps as a grid of depth | error tiles.
+TEST_F(ReportTest, PageShowsTheModelFirstThenPlotsWithFoldedTables) {
+  const std::string html = ReadFileBytes(RunPipeline(dir_ / "work", options_) / "report.html");
+  const std::size_t headline = html.find("id=\"headline\""), depth = html.find("id=\"depth-section\"");
+  const std::size_t viewer = html.find(ViewerBundle().empty() ? "id=\"viewer-missing\"" : "id=\"viewer\"");
+  ASSERT_NE(headline, std::string::npos);
+  ASSERT_NE(viewer, std::string::npos);
+  EXPECT_LT(headline, viewer);
+  EXPECT_EQ(html.find("<h2", headline), html.find("<h2", viewer));  // nothing between them
+  EXPECT_LT(viewer, depth);
+  EXPECT_LT(html.find("id=\"mesh-metrics\""), depth);
+  for (const char* plot : {"plot-depth-accuracy", "plot-depth-error", "plot-stage-time"})
+    EXPECT_NE(html.find(std::string("<svg id=\"") + plot + "\""), std::string::npos) << plot;
+  // Three frames with ground truth: three dots per series of the accuracy plot.
+  const std::size_t accuracy = html.find("<svg id=\"plot-depth-accuracy\"");
+  const std::string svg = html.substr(accuracy, html.find("</svg>", accuracy) - accuracy);
+  EXPECT_NE(svg.find("<title>f1: within 1 % 80.00 %</title>"), std::string::npos);
+  const std::size_t table = html.find("id=\"depth-metrics\"");
+  const std::size_t open = html.rfind("<details", table), close = html.rfind("</details>", table);
+  ASSERT_NE(open, std::string::npos);  // the table is folded in a <details>
+  EXPECT_TRUE(close == std::string::npos || close < open);
+  const std::size_t grid = html.find("id=\"depth-grid\"");
+  ASSERT_NE(grid, std::string::npos);
+  const std::string tiles = html.substr(grid, html.find("</div>\n", grid) - grid);
+  std::size_t n = 0;
+  for (std::size_t at = tiles.find("class=\"tile"); at != std::string::npos; at = tiles.find("class=\"tile", at + 1)) ++n;
+  EXPECT_EQ(n, 4u);  // f0 … f3, f3 without an error picture (no ground truth)
+  EXPECT_NE(tiles.find("<img src=\"depth_f1.png\" alt=\"inverse depth f1\" data-label=\"inverse depth\"><img "
+                       "src=\"error_f1.png\""), std::string::npos);
+}
+
 TEST_F(ReportTest, AbsentStagesAreLeftOut) {
   RunSpec spec;
   spec.with_tessellate = false;

@@ -9,7 +9,8 @@
 #     (web/report-viewer/check_report.js).
 #   report_e2e.sh browser ...same arguments...
 #     opens SCRATCH/work/report/report.html in headless Chromium
-#     (web/report-viewer/browser_test.js).
+#     (web/report-viewer/browser_test.js): SCRATCH/screenshot.png is the
+#     viewer's canvas, SCRATCH/page.png the whole page.
 #
 # Exit 77 (skip) without node, and for the browser test without
 # /usr/bin/chromium or the build tree's playwright-core.
@@ -38,7 +39,8 @@ case "$phase" in
     [ -x /usr/bin/chromium ] || { echo "skip: /usr/bin/chromium is not installed"; exit 77; }
     [ -d "$node_modules/playwright-core" ] || { echo "skip: no playwright-core in $node_modules (built without npm)"; exit 77; }
     [ -f "$scratch/work/report/report.html" ] || { echo "skip: no report (the workspace test did not run)"; exit 77; }
-    NODE_PATH="$node_modules" node "$web/browser_test.js" "$scratch/work/report/report.html" "$scratch/screenshot.png"
+    NODE_PATH="$node_modules" node "$web/browser_test.js" "$scratch/work/report/report.html" "$scratch/screenshot.png" \
+      "$scratch/page.png"
     ;;
   *) echo "report_e2e.sh: unknown phase '$phase'" >&2; exit 2 ;;
 esac
