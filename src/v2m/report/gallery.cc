@@ -15,7 +15,7 @@ constexpr const char* kStyle = R"(
 .tile.marked { border: 2px solid #d19a2c; }
 .tile .thumbs { display: flex; gap: 2px; } .tile .thumbs img { flex: 1 1 0; min-width: 0; width: 100%; display: block; }
 .tile figcaption { font-size: 12px; color: #556; margin-top: 2px; overflow: hidden; text-overflow: ellipsis; white-space: nowrap; }
-#lightbox { position: fixed; inset: 0; z-index: 10; background: rgba(12, 16, 24, 0.9); display: flex;
+#lightbox { position: fixed; inset: 0; z-index: 10; background: rgba(12, 16, 24, 0.95); display: flex;
   flex-direction: column; align-items: center; justify-content: center; gap: 10px; }
 #lightbox[hidden] { display: none; }
 #lightbox .lb-body { display: flex; gap: 8px; justify-content: center; max-width: 92vw; }

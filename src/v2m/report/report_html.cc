@@ -43,12 +43,13 @@ std::string Headline(const json& report) {
   if (Get(h, "f_score").is_number()) {
     const json& tolerance = Get(h, "f_score_tolerance_relative");
     const std::string tau = tolerance.is_number() ? fmt::format("{:g} %", 100 * tolerance.get<double>()) : "–";
-    out += "<div>F-score at τ = " + tau + " of the scene diagonal<span class=\"value\" id=\"f-score\">" +
+    out += "<div title=\"F-score of the model against the true surface at a tolerance of " + tau +
+           " of the scene diagonal\">F-score at τ = " + tau + "<span class=\"value\" id=\"f-score\">" +
            Num(Get(h, "f_score"), "{:.4f}") + "</span></div>\n";
   }
   out += RenderingHeadline(Get(report, "rendering"));
   if (Get(h, "depth_within_1pct").is_number())
-    out += "<div>depth within 1 % of the truth<span class=\"value\" id=\"depth-within-1pct\">" +
+    out += "<div title=\"pixels of the depth maps within 1 % of the true depth\">depth within 1 %<span class=\"value\" id=\"depth-within-1pct\">" +
            Percent(Get(h, "depth_within_1pct")) + "</span></div>\n";
   out += "<div>time of the stages<span class=\"value\" id=\"total-time\">" + Num(Get(h, "total_wall_s"), "{:.1f}") +
          " s</span></div>\n";

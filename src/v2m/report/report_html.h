@@ -20,6 +20,9 @@
 
 namespace v2m::report {
 
+// 2: the model first (issue 12) — viewer under the headline, plots, folded tables, grids.
+inline constexpr int kPageLayoutVersion = 2;
+
 std::string RenderReportHtml(const nlohmann::json& report);
 
 // `text` with & < > " ' replaced by entities.

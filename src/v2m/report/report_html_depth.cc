@@ -58,12 +58,12 @@ std::string DepthPlots(const json& frames) {
                           .unit = {100, " %", 2},
                           .y_max = 1.0};
   const LinePlot error{.id = "plot-depth-error",
-                       .title = "relative depth error per frame",
+                       .title = "relative depth error per frame (log scale)",
                        .x = x,
                        .series = {{"median", Column(frames, {"all", "relative_error", "median"}), kBlue},
                                   {"90th percentile", Column(frames, {"all", "relative_error", "p90"}), kRed}},
                        .unit = {100, " %", 3},
-                       .y_min = 0.0};
+                       .log_y = true};  // the median is ~100 times below the 90th percentile
   const LinePlot n_b{.id = "plot-depth-nb",
                      .title = "N_B per frame (label error > 1, per mille of the valid pixels)",
                      .x = x,

@@ -116,12 +116,14 @@ std::string Comparisons(const json& frames) {
 std::string RenderingHeadline(const json& rendering) {
   if (!rendering.is_object()) return "";
   const json& input = InputViews(rendering);
-  std::string out = "<div>textured coverage of the photos<span class=\"value\" id=\"textured-coverage\">" +
+  std::string out = "<div title=\"pixels of the photos that see the scene and are drawn from a textured face of the "
+                    "model\">textured coverage<span class=\"value\" id=\"textured-coverage\">" +
                     Percent(Get(input, "textured_coverage")) + "</span></div>\n";
-  out += "<div>PSNR from the input cameras<span class=\"value\" id=\"psnr\">" + Db(Get(input, "psnr_db")) +
-         "</span></div>\n";
+  out += "<div title=\"the model rendered from the input cameras against their photos\">PSNR, input views"
+         "<span class=\"value\" id=\"psnr\">" + Db(Get(input, "psnr_db")) + "</span></div>\n";
   if (Get(rendering, "held_out").is_object())
-    out += "<div>PSNR of the held-out views<span class=\"value\" id=\"novel-view-psnr\">" +
+    out += "<div title=\"the model rendered from the cameras of the frames left out of the reconstruction\">"
+           "PSNR, novel views<span class=\"value\" id=\"novel-view-psnr\">" +
            Db(Get(rendering, {"held_out", "psnr_db"})) + "</span></div>\n";
   return out;
 }

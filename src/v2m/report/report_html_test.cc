@@ -207,6 +207,26 @@ TEST(SvgPlot, HigherValuesAreDrawnHigher) {
   EXPECT_NE(svg.find(">0 %<"), std::string::npos);
 }
 
+TEST(SvgPlot, ALogAxisHasOneTickPerDecadeAndLeavesOutZero) {
+  LinePlot plot{.id = "p", .x = {"a", "b", "c"}, .series = {{"s", {0.0005, 0.2, 0.0}, "#000"}},
+                .unit = {100, " %", 3}, .log_y = true};
+  const std::string svg = LinePlotSvg(plot);
+  for (const char* tick : {">0.01 %<", ">0.1 %<", ">1 %<", ">10 %<", ">100 %<"})
+    EXPECT_NE(svg.find(tick), std::string::npos) << tick;
+  EXPECT_EQ(svg.find(">0.001 %<"), std::string::npos);
+  EXPECT_EQ(Count(svg, "<circle"), 2u);  // 0 has no place on a log axis
+  std::vector<double> ys;
+  const std::regex cy("cy=\"([0-9.]+)\"");
+  for (auto it = std::sregex_iterator(svg.begin(), svg.end(), cy); it != std::sregex_iterator(); ++it)
+    ys.push_back(std::stod((*it)[1].str()));
+  ASSERT_EQ(ys.size(), 2u);
+  // The axis spans 10^-4 … 10^0; 0.05 % = 10^-3.3 sits 3.3 of its 4 decades below the top
+  // (the plot area runs from y = 30 to 220 − 34).
+  EXPECT_NEAR(ys[0], 30 + 156 * -std::log10(0.0005) / 4, 0.1);
+  plot.series[0].values = {0.0, -1.0, NAN};
+  EXPECT_EQ(LinePlotSvg(plot), "");
+}
+
 TEST(SvgPlot, BarsAreProportionalToTheirValues) {
   const std::string svg = BarChartSvg({"b", "t", {"x", "y"}, {10.0, 5.0}, "#000", {1, " s", 1}});
   std::vector<double> widths;

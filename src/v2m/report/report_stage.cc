@@ -60,6 +60,9 @@ pipeline::Stage MakeReportStage(const ReportOptions& options, const std::vector<
   // (other pinned versions, or another viewer.js) reruns the report.
   stage.options["viewer"] = std::string(ViewerBuildNote());
   stage.options["viewer_hash"] = pipeline::HashToHex(pipeline::HashBytes(ViewerBundle()));
+  // The same for the page: a binary that lays report.html out differently
+  // rewrites the report of an existing workspace (bump with the layout).
+  stage.options["page_layout"] = kPageLayoutVersion;
   stage.run = [options](const pipeline::StageContext& ctx) { WriteReport(ctx, options); };
   return stage;
 }

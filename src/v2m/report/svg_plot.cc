@@ -31,14 +31,32 @@ double NiceStep(double span, int count) {
   return (n < 1.5 ? 1 : n < 3 ? 2 : n < 7 ? 5 : 10) * magnitude;
 }
 
+// The y axis: its ends in axis units (log10 of the value on a log axis).
 struct Range {
   double lo, hi;
-  double Y(double v) const { return kTop + (hi - v) / (hi - lo) * (kHeight - kTop - kBottom); }
+  bool log;
+  bool Drawable(double v) const { return std::isfinite(v) && (!log || v > 0); }
+  double Y(double v) const {
+    const double a = log ? std::log10(v) : v;
+    return kTop + (hi - a) / (hi - lo) * (kHeight - kTop - kBottom);
+  }
 };
+
+// Decades from the smallest to the largest positive value, whole powers of ten.
+Range LogRange(const LinePlot& plot) {
+  double lo = INFINITY, hi = -INFINITY;
+  for (const PlotSeries& s : plot.series)
+    for (double v : s.values)
+      if (std::isfinite(v) && v > 0) lo = std::min(lo, std::log10(v)), hi = std::max(hi, std::log10(v));
+  lo = std::floor(lo + 1e-9), hi = std::ceil(hi - 1e-9);
+  if (hi <= lo) hi = lo + 1;
+  return {lo, hi, true};
+}
 
 // The y range: the data's, widened to the fixed ends, rounded out to ticks
 // where not fixed, and never empty (a constant series gets a band around it).
 Range YRange(const LinePlot& plot) {
+  if (plot.log_y) return LogRange(plot);
   double lo = INFINITY, hi = -INFINITY;
   for (const PlotSeries& s : plot.series)
     for (double v : s.values)
@@ -53,7 +71,7 @@ Range YRange(const LinePlot& plot) {
   const double step = NiceStep(hi - lo, 5);
   if (!plot.y_min || lo < *plot.y_min) lo = std::floor(lo / step + 1e-9) * step;
   if (!plot.y_max || hi > *plot.y_max) hi = std::ceil(hi / step - 1e-9) * step;
-  return {lo, hi};
+  return {lo, hi, false};
 }
 
 std::string Legend(const LinePlot& plot) {
@@ -72,10 +90,15 @@ std::string Legend(const LinePlot& plot) {
 
 std::string YAxis(const Range& range, const PlotUnit& unit) {
   std::string out;
-  const std::vector<double> ticks = NiceTicks(range.lo, range.hi, 5);
-  const int decimals = ticks.size() > 1 ? TickDecimals(ticks[1] - ticks[0], unit.scale) : unit.decimals;
+  std::vector<double> ticks;
+  if (range.log)
+    for (double k = range.lo; k <= range.hi; ++k) ticks.push_back(std::pow(10.0, k));
+  else
+    ticks = NiceTicks(range.lo, range.hi, 5);
+  const int linear = ticks.size() > 1 ? TickDecimals(ticks[1] - ticks[0], unit.scale) : unit.decimals;
   for (double t : ticks) {
     const double y = range.Y(t);
+    const int decimals = range.log ? TickDecimals(t, unit.scale) : linear;
     out += fmt::format("<line x1=\"{:.1f}\" x2=\"{:.1f}\" y1=\"{:.1f}\" y2=\"{:.1f}\" class=\"grid\"/>"
                        "<text x=\"{:.1f}\" y=\"{:.1f}\" class=\"tick\" text-anchor=\"end\">{:.{}f}{}</text>",
                        kLeft, kWidth - kRight, y, y, kLeft - 5, y + 3.5, t * unit.scale, decimals,
@@ -103,7 +126,7 @@ std::string Line(const LinePlot& plot, const PlotSeries& s, const Range& range, 
   bool pen_down = false;
   for (std::size_t i = 0; i < s.values.size() && i < plot.x.size(); ++i) {
     const double v = s.values[i];
-    if (!std::isfinite(v)) {
+    if (!range.Drawable(v)) {
       pen_down = false;  // a gap, not a line across the missing frame
       continue;
     }
@@ -117,10 +140,10 @@ std::string Line(const LinePlot& plot, const PlotSeries& s, const Range& range, 
                      dots);
 }
 
-bool HasFiniteValue(const LinePlot& plot) {
+bool HasDrawableValue(const LinePlot& plot) {
   for (const PlotSeries& s : plot.series)
     for (double v : s.values)
-      if (std::isfinite(v)) return true;
+      if (std::isfinite(v) && (!plot.log_y || v > 0)) return true;
   return false;
 }
 
@@ -142,7 +165,7 @@ std::vector<double> NiceTicks(double lo, double hi, int count) {
 }
 
 std::string LinePlotSvg(const LinePlot& plot) {
-  if (plot.x.empty() || !HasFiniteValue(plot)) return "";
+  if (plot.x.empty() || !HasDrawableValue(plot)) return "";
   const Range range = YRange(plot);
   const double step = (kWidth - kLeft - kRight) / static_cast<double>(plot.x.size());
   std::string body;

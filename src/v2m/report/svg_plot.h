@@ -36,10 +36,14 @@ struct LinePlot {
   std::string marked_label = {};        // the band's legend entry
   PlotUnit unit = {};
   std::optional<double> y_min = {}, y_max = {};  // the y axis reaches at least these; else rounded out from the data
+  // A log10 y axis with ticks at the powers of ten, for figures spanning
+  // decades (a median error of 0.05 % beside a 90th percentile of 20 %);
+  // values ≤ 0 are left out. y_min and y_max are ignored.
+  bool log_y = false;
 };
 
 // <figure class="plot">: title, then the SVG with axes, legend, one line per
-// series and a dot per value. Empty when no series has a finite value.
+// series and a dot per value. Empty when no series has a value to draw.
 std::string LinePlotSvg(const LinePlot& plot);
 
 struct BarChart {
