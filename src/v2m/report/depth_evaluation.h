@@ -12,7 +12,7 @@ namespace v2m::report {
 
 struct DepthEvaluationOptions {
   int labels = 128;  // S for N_B, over each frame's ground-truth depth range (eval's default)
-  int thumbnail_width = 640;  // error heat maps wider than this are scaled down
+  int thumbnail_width = 480;  // error heat maps wider than this are scaled down
 };
 
 // `estimates`: the run's <stem>.depth.bin files. Each is compared with

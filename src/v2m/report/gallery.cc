@@ -18,7 +18,7 @@ constexpr const char* kStyle = R"(
 #lightbox { position: fixed; inset: 0; z-index: 10; background: rgba(12, 16, 24, 0.95); display: flex;
   flex-direction: column; align-items: center; justify-content: center; gap: 10px; }
 #lightbox[hidden] { display: none; }
-#lightbox .lb-body { display: flex; gap: 8px; justify-content: center; max-width: 92vw; }
+#lightbox .lb-body { display: flex; gap: 8px; justify-content: center; width: 92vw; }
 #lightbox figure { margin: 0; flex: 1 1 0; min-width: 0; text-align: center; }
 #lightbox figure img { width: 100%; max-height: 78vh; object-fit: contain; display: block; background: #000; }
 #lightbox figure figcaption, #lightbox .lb-caption { color: #e6e9f0; font-size: 13px; }

@@ -29,9 +29,10 @@ struct ReportOptions {
   std::vector<double> mesh_tolerances = {0.002, 0.005};  // × the scene diagonal
   double headline_tolerance = 0.005;  // the F-score in the report's headline; one of mesh_tolerances
   // Depth previews and heat maps wider than this are scaled down. The grid
-  // shows them small; the lightbox shows one pair at up to this width, so it
-  // is the size of the synthetic flights' frames, not of a thumbnail.
-  int thumbnail_width = 640;
+  // shows them small, the lightbox one pair at a time at about half the
+  // page's width each: 480 px is near that, and keeps the pictures lighter
+  // (the noisy heat maps compress poorly: ~320 KB each at 480 px, ~450 KB at 640).
+  int thumbnail_width = 480;
 
   // InvalidArgument naming the field: labels < 1, a tolerance ≤ 0, a headline
   // tolerance not in the list, a thumbnail width < 16, a gt that is not a folder.
