@@ -21,7 +21,7 @@ td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
 .bar { background: #4a78c2; height: 10px; min-width: 1px; } .bar.mem { background: #c2844a; } .barcell { width: 160px; }
 .headline { display: flex; flex-wrap: wrap; gap: 12px 16px; margin: 16px 0; }
 .headline div { background: #f1f4fa; padding: 8px 14px; border-radius: 6px; font-size: 13px; }
-.headline .value { font-size: 22px; font-weight: 600; display: block; }
+.headline .value { font-size: 22px; font-weight: 600; display: block; } .headline .sub { display: block; font-size: 12px; color: #556; }
 #viewer { position: relative; width: 100%; height: 560px; background: #dde3ea; border-radius: 6px; overflow: hidden; }
 #viewer-canvas { width: 100%; height: 100%; display: block; }
 #viewer-status { position: absolute; top: 8px; left: 8px; color: #333; }
@@ -35,6 +35,35 @@ details.table > summary { cursor: pointer; color: #345; margin: 6px 0; }
 pre { background: #f6f7f9; padding: 8px; overflow: auto; max-height: 400px; font-size: 12px; } .note { color: #667; }
 )";
 
+// 134685 as "134 685" (narrow no-break spaces, the SI's digit groups).
+std::string Grouped(long long n) {
+  std::string digits = std::to_string(n < 0 ? -n : n), out;
+  for (std::size_t i = 0; i < digits.size(); ++i) {
+    if (i > 0 && (digits.size() - i) % 3 == 0) out += "\u202f";
+    out += digits[i];
+  }
+  return (n < 0 ? "-" : "") + out;
+}
+
+// The model's size and textured share from model/texture.json (its
+// "faces" {"output", "textured"}): with or without ground truth, the first
+// thing to know about the deliverable. Nothing when the stage wrote neither.
+std::string ModelFaces(const json& report) {
+  for (const json& s : Get(report, "stages"))
+    if (Get(s, "name") == "model") {
+      const json& faces = Get(s, {"summary", "faces"});
+      const json &total = Get(faces, "output"), &textured = Get(faces, "textured");
+      if (!total.is_number()) return "";
+      std::string out = "<div title=\"faces of model/model.glb and the share of them textured from a photo\">faces of "
+                        "the model<span class=\"value\" id=\"model-faces\">" + Grouped(total.get<long long>()) + "</span>";
+      if (textured.is_number() && total.get<double>() > 0)
+        out += "<span class=\"sub\" id=\"textured-faces\">" + Percent(textured.get<double>() / total.get<double>()) +
+               " textured</span>";
+      return out + "</div>\n";
+    }
+  return "";
+}
+
 // The run's key figures: the model's geometry, its rendering (when the report
 // has that section), the depth maps, the time.
 std::string Headline(const json& report) {
@@ -47,7 +76,7 @@ std::string Headline(const json& report) {
            " of the scene diagonal\">F-score at τ = " + tau + "<span class=\"value\" id=\"f-score\">" +
            Num(Get(h, "f_score"), "{:.4f}") + "</span></div>\n";
   }
-  out += RenderingHeadline(Get(report, "rendering"));
+  out += RenderingHeadline(Get(report, "rendering")) + ModelFaces(report);
   if (Get(h, "depth_within_1pct").is_number())
     out += "<div title=\"pixels of the depth maps within 1 % of the true depth\">depth within 1 %<span class=\"value\" id=\"depth-within-1pct\">" +
            Percent(Get(h, "depth_within_1pct")) + "</span></div>\n";

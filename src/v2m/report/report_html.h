@@ -7,7 +7,8 @@
 // pictures as thumbnail grids opening in a lightbox (gallery.h).
 // Stable ids for tests and scripts: "headline"; in it "f-score" (4 decimals),
 // "depth-within-1pct", "total-time" and with a "rendering" section
-// "textured-coverage", "psnr", "novel-view-psnr" (held-out frames only);
+// "textured-coverage", "psnr", "novel-view-psnr" (held-out frames only),
+// "model-faces", "textured-faces";
 // "viewer", "viewer-canvas", "viewer-missing"; "rendering-overall",
 // "rendering-frames", "rendering-grid"; "mesh-metrics", "mesh-scores";
 // "depth-summary", "depth-metrics", "depth-grid"; "stages", "inputs";

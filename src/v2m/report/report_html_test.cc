@@ -28,7 +28,7 @@ json HandMadeReport() {
                     "agreement": {"fraction": 0.8}},
                    {"frame": "f1", "skipped": "no neighbours"}]},
       {"name": "model", "status": "complete", "wall_s": 2.5, "peak_rss_mb": 300.0, "peak_rss_scope": "stage",
-       "summary_file": null, "summary": null}],
+       "summary_file": "model/texture.json", "summary": {"faces": {"output": 134685, "textured": 101013}}}],
     "stages_missing": ["tessellate"],
     "depth_previews": [{"frame": "f0", "image": "depth_f0.png"}, {"frame": "f<1>", "image": "depth_f1.png"}],
     "model": {"glb": "model/model.glb", "ply": "model/model.ply"},
@@ -103,6 +103,9 @@ TEST(ReportHtml, TheViewerComesRightAfterTheHeadlineAndTheDetailAfterIt) {
   EXPECT_LT(PositionOf(html, "stages-section"), PositionOf(html, "inputs"));
   EXPECT_EQ(TextOf(html, "f-score"), "0.9500");
   EXPECT_EQ(TextOf(html, "depth-within-1pct"), "90.00 %");
+  EXPECT_EQ(TextOf(html, "model-faces"), "134\u202f685");  // model/texture.json's faces
+  EXPECT_EQ(TextOf(html, "textured-faces"), "75.00 % textured");
+  EXPECT_LT(PositionOf(html, "textured-faces"), viewer);
 }
 
 TEST(ReportHtml, PerFrameFiguresArePlotsAndTheTablesAreFolded) {
