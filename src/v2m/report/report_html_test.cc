@@ -184,8 +184,11 @@ TEST(ReportHtml, AnEmptyReportGivesAPageWithoutSections) {
 }
 
 TEST(SvgPlot, GapsBreakTheLineAndEveryValueHasADot) {
-  LinePlot plot{"p", "t", {"a", "b", "c", "d"}, {{"s", {1.0, NAN, 2.0, 3.0}, "#000"}}, {}, "", {}, {}, {}};
+  LinePlot plot{.id = "p", .x = {"a", "b", "c", "d"},
+                .series = {{"s", {1.0, NAN, 2.0, 3.0}, "#000"}, {"nothing", {NAN, NAN, NAN, NAN}, "#111"}}};
   const std::string svg = LinePlotSvg(plot);
+  EXPECT_EQ(svg.find("nothing"), std::string::npos);  // no legend entry for a series without values
+  plot.series.pop_back();
   EXPECT_EQ(Count(svg, "<circle"), 3u);
   std::smatch m;
   ASSERT_TRUE(std::regex_search(svg, m, std::regex("<path d=\"([^\"]*)\"")));

@@ -140,10 +140,9 @@ std::string Line(const LinePlot& plot, const PlotSeries& s, const Range& range, 
                      dots);
 }
 
-bool HasDrawableValue(const LinePlot& plot) {
-  for (const PlotSeries& s : plot.series)
-    for (double v : s.values)
-      if (std::isfinite(v) && (!plot.log_y || v > 0)) return true;
+bool HasDrawableValue(const PlotSeries& s, bool log_y) {
+  for (double v : s.values)
+    if (std::isfinite(v) && (!log_y || v > 0)) return true;
   return false;
 }
 
@@ -164,8 +163,12 @@ std::vector<double> NiceTicks(double lo, double hi, int count) {
   return ticks;
 }
 
-std::string LinePlotSvg(const LinePlot& plot) {
-  if (plot.x.empty() || !HasDrawableValue(plot)) return "";
+std::string LinePlotSvg(const LinePlot& given) {
+  // Series without a value to draw (no weak-texture masks in the dataset, a
+  // figure a stage does not write) are left out of the legend too.
+  LinePlot plot = given;
+  std::erase_if(plot.series, [&](const PlotSeries& s) { return !HasDrawableValue(s, plot.log_y); });
+  if (plot.x.empty() || plot.series.empty()) return "";
   const Range range = YRange(plot);
   const double step = (kWidth - kLeft - kRight) / static_cast<double>(plot.x.size());
   std::string body;
