@@ -19,8 +19,8 @@ h1 { font-size: 24px; margin-bottom: 4px; } h2 { font-size: 18px; margin-top: 32
 table { border-collapse: collapse; margin: 8px 0; } td, th { padding: 3px 10px; border-bottom: 1px solid #e3e6ee; text-align: left; }
 td.num, th.num { text-align: right; font-variant-numeric: tabular-nums; }
 .bar { background: #4a78c2; height: 10px; min-width: 1px; } .bar.mem { background: #c2844a; } .barcell { width: 160px; }
-.headline { display: flex; flex-wrap: wrap; gap: 12px 16px; margin: 16px 0; }
-.headline div { background: #f1f4fa; padding: 8px 14px; border-radius: 6px; font-size: 13px; }
+.headline { display: flex; flex-wrap: wrap; gap: 10px; margin: 16px 0; }
+.headline div { background: #f1f4fa; padding: 8px 12px; border-radius: 6px; font-size: 12px; }
 .headline .value { font-size: 22px; font-weight: 600; display: block; } .headline .sub { display: block; font-size: 12px; color: #556; }
 #viewer { position: relative; width: 100%; height: 560px; background: #dde3ea; border-radius: 6px; overflow: hidden; }
 #viewer-canvas { width: 100%; height: 100%; display: block; }
@@ -54,8 +54,8 @@ std::string ModelFaces(const json& report) {
       const json& faces = Get(s, {"summary", "faces"});
       const json &total = Get(faces, "output"), &textured = Get(faces, "textured");
       if (!total.is_number()) return "";
-      std::string out = "<div title=\"faces of model/model.glb and the share of them textured from a photo\">faces of "
-                        "the model<span class=\"value\" id=\"model-faces\">" + Grouped(total.get<long long>()) + "</span>";
+      std::string out = "<div title=\"faces of model/model.glb and the share of them textured from a photo\">model "
+                        "faces<span class=\"value\" id=\"model-faces\">" + Grouped(total.get<long long>()) + "</span>";
       if (textured.is_number() && total.get<double>() > 0)
         out += "<span class=\"sub\" id=\"textured-faces\">" + Percent(textured.get<double>() / total.get<double>()) +
                " textured</span>";
@@ -80,7 +80,7 @@ std::string Headline(const json& report) {
   if (Get(h, "depth_within_1pct").is_number())
     out += "<div title=\"pixels of the depth maps within 1 % of the true depth\">depth within 1 %<span class=\"value\" id=\"depth-within-1pct\">" +
            Percent(Get(h, "depth_within_1pct")) + "</span></div>\n";
-  out += "<div>time of the stages<span class=\"value\" id=\"total-time\">" + Num(Get(h, "total_wall_s"), "{:.1f}") +
+  out += "<div title=\"the stages' wall time, summed\">time of the stages<span class=\"value\" id=\"total-time\">" + Num(Get(h, "total_wall_s"), "{:.1f}") +
          " s</span></div>\n";
   return out + "</div>\n";
 }
