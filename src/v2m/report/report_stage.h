@@ -28,7 +28,11 @@ struct ReportOptions {
   int depth_labels = 128;    // S for N_B (per frame over its ground-truth depth range)
   std::vector<double> mesh_tolerances = {0.002, 0.005};  // × the scene diagonal
   double headline_tolerance = 0.005;  // the F-score in the report's headline; one of mesh_tolerances
-  int thumbnail_width = 320;          // depth previews and heat maps wider than this are scaled down
+  // Depth previews and heat maps wider than this are scaled down. The grid
+  // shows them small, the lightbox one pair at a time at about half the
+  // page's width each: 480 px is near that, and keeps the pictures lighter
+  // (the noisy heat maps compress poorly: ~320 KB each at 480 px, ~450 KB at 640).
+  int thumbnail_width = 480;
 
   // InvalidArgument naming the field: labels < 1, a tolerance ≤ 0, a headline
   // tolerance not in the list, a thumbnail width < 16, a gt that is not a folder.
