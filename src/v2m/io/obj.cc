@@ -178,34 +178,39 @@ void ForEachLine(std::string_view text, F&& f) {
 }
 
 // Materials of an MTL file: texture index per name (-1 when without map_Kd),
-// and the map_Kd path per texture index.
+// and per texture index the map_Kd path and the line that names it.
 struct MaterialTable {
+  std::string file;  // the MTL, for messages
   std::map<std::string, std::int32_t, std::less<>> index;
   std::vector<fs::path> files;
+  std::vector<std::int64_t> lines;
 };
 
+// IoError when the MTL cannot be read.
 MaterialTable ReadMtl(const fs::path& mtl_path) {
   MaterialTable table;
-  std::string text;
-  try {
-    text = ReadWholeFile(mtl_path, "MTL file");
-  } catch (const IoError&) {
-    return table;  // a model without its MTL still has geometry; materials fall back to order of use
-  }
-  std::vector<std::pair<std::string, fs::path>> declared;
-  ForEachLine(text, [&](std::int64_t, std::string_view line) {
+  table.file = mtl_path.string();
+  const std::string text = ReadWholeFile(mtl_path, "MTL file");
+  struct Declared {
+    std::string name;
+    fs::path file;
+    std::int64_t line = 0;
+  };
+  std::vector<Declared> declared;
+  ForEachLine(text, [&](std::int64_t line_no, std::string_view line) {
     const std::vector<std::string_view> w = SplitWhitespace(line);
-    if (w.size() >= 2 && w[0] == "newmtl") declared.emplace_back(std::string(w[1]), fs::path());
-    else if (w.size() >= 2 && w[0] == "map_Kd" && !declared.empty())
-      declared.back().second = mtl_path.parent_path() / std::string(w.back());  // options precede the name
+    if (w.size() >= 2 && w[0] == "newmtl") declared.push_back({std::string(w[1]), fs::path(), 0});
+    else if (w.size() >= 2 && w[0] == "map_Kd" && !declared.empty())  // options precede the name
+      declared.back() = {declared.back().name, mtl_path.parent_path() / std::string(w.back()), line_no};
   });
-  for (const auto& [name, file] : declared) {
-    if (table.index.count(name)) continue;
-    if (file.empty()) {
-      table.index[name] = -1;
+  for (const Declared& d : declared) {
+    if (table.index.count(d.name)) continue;
+    if (d.file.empty()) {
+      table.index[d.name] = -1;
     } else {
-      table.index[name] = static_cast<std::int32_t>(table.files.size());
-      table.files.push_back(file);
+      table.index[d.name] = static_cast<std::int32_t>(table.files.size());
+      table.files.push_back(d.file);
+      table.lines.push_back(d.line);
     }
   }
   return table;
@@ -213,7 +218,10 @@ MaterialTable ReadMtl(const fs::path& mtl_path) {
 
 class ObjParser {
  public:
-  explicit ObjParser(const fs::path& path) : path_(path), file_(path.string()) {}
+  // `strict`: the model must be complete (ReadTexturedObj): an MTL that
+  // cannot be read, a material it does not declare, or a textured face
+  // without UVs is an error instead of a fallback.
+  ObjParser(const fs::path& path, bool strict) : path_(path), file_(path.string()), strict_(strict) {}
 
   TriangleMesh Parse(std::vector<fs::path>* texture_files) {
     const std::string text = ReadWholeFile(path_, "OBJ file");
@@ -222,6 +230,8 @@ class ObjParser {
     if (texture_files) *texture_files = materials_.files;
     return std::move(mesh_);
   }
+
+  const MaterialTable& materials() const { return materials_; }
 
  private:
   struct Corner {
@@ -238,9 +248,17 @@ class ObjParser {
     else if (w[0] == "vn") normals_.emplace_back(Number(w, 1, "x"), Number(w, 2, "y"), Number(w, 3, "z"));
     else if (w[0] == "f") ParseFace(w);
     else if (w[0] == "usemtl") UseMaterial(w);
-    else if (w[0] == "mtllib" && w.size() >= 2 && !have_mtl_) {
-      materials_ = ReadMtl(path_.parent_path() / std::string(w[1]));
-      have_mtl_ = true;
+    else if (w[0] == "mtllib" && w.size() >= 2 && !have_mtl_) ReadMaterials(w[1]);
+  }
+
+  void ReadMaterials(std::string_view name) {
+    have_mtl_ = true;
+    try {
+      materials_ = ReadMtl(path_.parent_path() / std::string(name));
+    } catch (const IoError& e) {
+      // A model without its MTL still has geometry; materials then fall back
+      // to the order of use, unless the caller needs the textures.
+      if (strict_) Fail("mtllib " + std::string(name) + ": " + e.what());
     }
   }
 
@@ -300,6 +318,8 @@ class ObjParser {
     for (std::size_t k = 1; k < w.size(); ++k) corners_.push_back(ParseCorner(w[k]));
     for (std::size_t k = 1; k + 1 < corners_.size(); ++k) {  // fan triangulation
       const Corner tri[3] = {corners_[0], corners_[k], corners_[k + 1]};
+      if (strict_ && material_ >= 0 && (tri[0].vt < 0 || tri[1].vt < 0 || tri[2].vt < 0))
+        Fail("a face of a textured material needs a texture coordinate (v/vt) at every corner");
       mesh_.faces.push_back({tri[0].v, tri[1].v, tri[2].v});
       face_material_.push_back(material_);
       for (const Corner& c : tri) {
@@ -314,6 +334,8 @@ class ObjParser {
     used_material_ = true;
     const std::string name(w[1]);
     auto it = materials_.index.find(name);
+    if (strict_ && it == materials_.index.end())
+      Fail("material '" + name + "' is not declared in " + (have_mtl_ ? materials_.file : "any mtllib before this line"));
     if (it == materials_.index.end()) {  // not in the MTL: next index in order of first use
       it = materials_.index.emplace(name, static_cast<std::int32_t>(materials_.files.size())).first;
       materials_.files.emplace_back();
@@ -349,7 +371,7 @@ class ObjParser {
   std::vector<std::pair<std::uint32_t, std::uint32_t>> corner_normals_;  // (vertex, vn)
   std::vector<std::int32_t> face_material_;
   std::int32_t material_ = -1;
-  bool used_material_ = false, have_mtl_ = false;
+  bool strict_ = false, used_material_ = false, have_mtl_ = false;
   MaterialTable materials_;
 };
 
@@ -369,7 +391,31 @@ void WriteObj(const fs::path& obj_path, const TriangleMesh& mesh, const std::vec
 }
 
 TriangleMesh ReadObj(const fs::path& path, std::vector<fs::path>* texture_files) {
-  return ObjParser(path).Parse(texture_files);
+  return ObjParser(path, false).Parse(texture_files);
+}
+
+TexturedObj ReadTexturedObj(const fs::path& path) {
+  ObjParser parser(path, true);
+  TexturedObj model;
+  model.mesh = parser.Parse(&model.page_files);
+  model.mesh.Validate(path.string());
+  const MaterialTable& table = parser.materials();
+  model.pages.resize(model.page_files.size());
+  // Only the pages some face uses are decoded; a foreign MTL may declare more.
+  std::vector<bool> used(model.pages.size(), false);
+  for (std::int32_t t : model.mesh.face_texture)
+    if (t >= 0) used[static_cast<std::size_t>(t)] = true;
+  for (std::size_t t = 0; t < used.size(); ++t) {
+    if (!used[t]) continue;
+    const fs::path& file = model.page_files[t];
+    if (!fs::exists(file)) throw FormatError::AtLine(table.file, table.lines[t], "map_Kd " + file.string() + " does not exist");
+    try {
+      model.pages[t] = ReadImage(file, cv::IMREAD_COLOR);
+    } catch (const Error& e) {
+      throw FormatError::AtLine(table.file, table.lines[t], std::string("map_Kd: ") + e.what());
+    }
+  }
+  return model;
 }
 
 }  // namespace v2m::io

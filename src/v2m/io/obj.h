@@ -42,4 +42,19 @@ void WriteObj(const std::filesystem::path& obj_path, const TriangleMesh& mesh,
 TriangleMesh ReadObj(const std::filesystem::path& path,
                      std::vector<std::filesystem::path>* texture_files = nullptr);
 
+// A textured model with its pages, for rendering it (texture/render_evaluation.h).
+struct TexturedObj {
+  TriangleMesh mesh;                                // as ReadObj reads it
+  std::vector<cv::Mat> pages;                       // per texture index, CV_8UC3 BGR; empty when no face uses it
+  std::vector<std::filesystem::path> page_files;    // per texture index, the map_Kd path
+};
+
+// ReadObj made strict, since a model judged by its texture must be complete:
+// besides ReadObj's errors, FormatError naming the OBJ and line for an
+// mtllib that cannot be read, a usemtl of a material the MTL does not
+// declare (or before any mtllib), a face of a textured material without a vt
+// at every corner; naming the MTL and the map_Kd line for a texture that
+// does not exist or does not decode; GeometryError for an invalid mesh.
+TexturedObj ReadTexturedObj(const std::filesystem::path& path);
+
 }  // namespace v2m::io

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <numeric>
 #include <random>
 
@@ -205,6 +206,76 @@ TEST(Obj, GarbageGivesErrorsOnly) {
     } catch (const Error&) {
     }
   }
+}
+
+// The writer's model read back with its pages: same faces (in the writer's
+// order), UVs, materials and texels (PNG is lossless).
+TEST(Obj, TexturedRoundTripKeepsThePages) {
+  ScratchDir dir;
+  const TriangleMesh mesh = TexturedMesh();
+  const std::vector<cv::Mat> pages = Pages();
+  WriteObj(dir / "m.obj", mesh, pages);
+  const TexturedObj back = ReadTexturedObj(dir / "m.obj");
+  ASSERT_EQ(back.pages.size(), 2u);
+  for (int p = 0; p < 2; ++p) {
+    ASSERT_EQ(back.pages[p].size(), pages[p].size());
+    EXPECT_EQ(cv::norm(back.pages[p], pages[p], cv::NORM_INF), 0) << p;
+    EXPECT_EQ(back.page_files[p], dir / ("m_tex" + std::to_string(p) + ".png"));
+  }
+  const std::vector<std::size_t> order = WrittenOrder(mesh);
+  ASSERT_EQ(back.mesh.faces.size(), mesh.faces.size());
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    EXPECT_EQ(back.mesh.faces[k], mesh.faces[order[k]]);
+    EXPECT_EQ(back.mesh.face_texture[k], mesh.face_texture[order[k]]);
+    for (int c = 0; c < 3; ++c) EXPECT_EQ(back.mesh.wedge_uvs[3 * k + c], mesh.wedge_uvs[3 * order[k] + c]);
+  }
+}
+
+std::string TexturedMessageOf(const fs::path& path) {
+  try {
+    (void)ReadTexturedObj(path);
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "no error";
+}
+
+// What ReadObj forgives, ReadTexturedObj names: file and line.
+TEST(Obj, IncompleteTexturedModelIsNamed) {
+  ScratchDir dir;
+  WriteObj(dir / "m.obj", TexturedMesh(), Pages());
+  const std::string obj = ReadFileBytes(dir / "m.obj");
+  const std::string mtl = ReadFileBytes(dir / "m.mtl");
+  const auto expect = [&](const std::string& name, const std::string& needle) {
+    const std::string message = TexturedMessageOf(dir / name);
+    EXPECT_NE(message.find(needle), std::string::npos) << name << ": " << message;
+  };
+  // No MTL: the mtllib line (2) of the OBJ.
+  WriteFileBytes(dir / "nomtl.obj", "# x\nmtllib absent.mtl\nv 0 0 0\n");
+  expect("nomtl.obj", "nomtl.obj:2: mtllib absent.mtl");
+  // A texture page gone: the MTL's map_Kd line.
+  fs::create_directory(dir / "gone");
+  WriteFileBytes(dir / "gone/m.obj", obj);
+  WriteFileBytes(dir / "gone/m.mtl", mtl);
+  fs::copy_file(dir / "m_tex0.png", dir / "gone/m_tex0.png");
+  const std::size_t line = 1 + std::count(mtl.begin(), mtl.begin() + mtl.find("map_Kd m_tex1"), '\n');
+  expect("gone/m.obj", "m.mtl:" + std::to_string(line) + ": map_Kd ");
+  expect("gone/m.obj", "m_tex1.png does not exist");
+  // A page that does not decode.
+  WriteFileBytes(dir / "gone/m_tex1.png", "not a png");
+  expect("gone/m.obj", "m.mtl:" + std::to_string(line) + ": map_Kd: ");
+  // An undeclared material, a textured face without vt, an index out of range.
+  WriteFileBytes(dir / "undeclared.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl marble\nf 1 2 3\n");
+  expect("undeclared.obj", "undeclared.obj:5: material 'marble' is not declared in");
+  WriteFileBytes(dir / "novt.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl material_0\nf 1/1 2/1 3\n");
+  expect("novt.obj", "novt.obj:7: a face of a textured material needs a texture coordinate");
+  WriteFileBytes(dir / "index.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl material_0\nf 1/1 2/2 3/1\n");
+  expect("index.obj", "index.obj:7: texture coordinate index 2 out of range");
+  WriteFileBytes(dir / "early.obj", "v 0 0 0\nusemtl material_0\n");
+  expect("early.obj", "early.obj:2: material 'material_0' is not declared in any mtllib before this line");
+  // The untextured material (no map_Kd) needs no vt.
+  WriteFileBytes(dir / "grey.obj", "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl untextured\nf 1 2 3\n");
+  EXPECT_EQ(ReadTexturedObj(dir / "grey.obj").mesh.face_texture, std::vector<std::int32_t>{-1});
 }
 
 }  // namespace
