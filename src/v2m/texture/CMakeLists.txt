@@ -17,7 +17,7 @@ if(TARGET v2m_texture_model_writer_test AND TARGET assimp::assimp)
   target_compile_definitions(v2m_texture_model_writer_test PRIVATE V2M_HAVE_ASSIMP=1)
 endif()
 # End-to-end tests run the CLI binary (texture and synth subcommands).
-foreach(t texture_cli_test texture_psnr_test)
+foreach(t texture_cli_test texture_psnr_test render_evaluation_test)
   if(TARGET v2m_texture_${t})
     add_dependencies(v2m_texture_${t} video2mesh)
   endif()
