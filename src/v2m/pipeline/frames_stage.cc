@@ -57,10 +57,31 @@ KeyframeOptions KeyframeOptionsFromJson(const json& j) {
 
 namespace {
 
+// Writes the kept keyframes: the j-th (0-based, in order) goes to holdout/
+// when j % every == every − 1, the others next to keyframes.json.
+class KeyframeWriter {
+ public:
+  KeyframeWriter(fs::path out, int holdout_every) : out_(std::move(out)), every_(holdout_every) {}
+
+  // The output name relative to the stage folder.
+  std::string Write(const std::string& name, const cv::Mat& image) {
+    const bool held = every_ > 0 && kept_ % every_ == every_ - 1;
+    ++kept_;
+    const std::string output = held ? kHoldoutFolder + ("/" + name) : name;
+    io::WriteImage(out_ / output, image);
+    return output;
+  }
+
+ private:
+  fs::path out_;
+  int every_ = 0, kept_ = 0;
+};
+
 json DecisionToJson(const KeyframeDecision& d, const std::string& source, const std::string& output) {
   return {{"index", d.index},
           {"source", source},
           {"output", output},
+          {"held_out", output.starts_with(std::string(kHoldoutFolder) + "/")},
           {"sharpness", d.sharpness},
           {"parallax_px", std::isnan(d.parallax_px) ? json(nullptr) : json(d.parallax_px)},
           {"tracked", d.tracked},
@@ -85,7 +106,7 @@ void WriteDecisions(const fs::path& path, const json& decisions) {
   WriteFileAtomically(path, [&](std::ostream& out) { out << text; }, /*binary=*/false);
 }
 
-void SelectFromImages(const fs::path& dir, const KeyframeOptions& options, const fs::path& out) {
+void SelectFromImages(const fs::path& dir, const KeyframeOptions& options, int holdout_every, const fs::path& out) {
   const std::vector<fs::path> images = io::ListImages(dir);
   std::set<std::string> stems;
   for (const fs::path& p : images) {
@@ -105,14 +126,14 @@ void SelectFromImages(const fs::path& dir, const KeyframeOptions& options, const
     });
   }
   KeyframeSelector selector(options, Median(sharpness));
+  KeyframeWriter writer(out, holdout_every);
   json decisions = json::array();
   Progress progress("frames: keyframes", static_cast<std::int64_t>(images.size()));
   for (std::size_t i = 0; i < images.size(); ++i) {
     const cv::Mat image = io::ReadImage(images[i]);
     const KeyframeDecision d = selector.Offer(static_cast<int>(i), image, sharpness[i]);
-    const std::string name = images[i].stem().string() + ".png";
-    if (d.kept) io::WriteImage(out / name, image);
-    decisions.push_back(DecisionToJson(d, images[i].filename().string(), d.kept ? name : ""));
+    const std::string output = d.kept ? writer.Write(images[i].stem().string() + ".png", image) : "";
+    decisions.push_back(DecisionToJson(d, images[i].filename().string(), output));
     progress.Advance();
   }
   WriteDecisions(out / "keyframes.json", decisions);
@@ -124,7 +145,7 @@ std::string VideoFrameName(int index) {
   return name;
 }
 
-void SelectFromVideo(const FramesInput& input, const KeyframeOptions& options, const fs::path& out) {
+void SelectFromVideo(const FramesInput& input, const KeyframeOptions& options, int holdout_every, const fs::path& out) {
   input.selection.Check();
   std::vector<double> sharpness;
   std::vector<int> indices;
@@ -133,6 +154,7 @@ void SelectFromVideo(const FramesInput& input, const KeyframeOptions& options, c
     sharpness.push_back(Sharpness(frame, options));
   });
   KeyframeSelector selector(options, Median(sharpness));
+  KeyframeWriter writer(out, holdout_every);
   json decisions = json::array();
   std::size_t n = 0;
   Progress progress("frames: keyframes", static_cast<std::int64_t>(indices.size()));
@@ -142,9 +164,8 @@ void SelectFromVideo(const FramesInput& input, const KeyframeOptions& options, c
                         std::to_string(index) + ")");
     }
     const KeyframeDecision d = selector.Offer(index, frame, sharpness[n++]);
-    const std::string name = VideoFrameName(index);
-    if (d.kept) io::WriteImage(out / name, frame);
-    decisions.push_back(DecisionToJson(d, "frame " + std::to_string(index), d.kept ? name : ""));
+    const std::string output = d.kept ? writer.Write(VideoFrameName(index), frame) : "";
+    decisions.push_back(DecisionToJson(d, "frame " + std::to_string(index), output));
     progress.Advance();
   });
   if (n != indices.size()) {
@@ -155,26 +176,32 @@ void SelectFromVideo(const FramesInput& input, const KeyframeOptions& options, c
 
 }  // namespace
 
-Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options) {
+Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options, int holdout_every) {
   if (input.images_dir.empty() == input.video.empty()) {
     throw InvalidArgument("frames: give exactly one of an image folder and a video");
   }
+  if (holdout_every < 0 || holdout_every == 1)
+    throw InvalidArgument("frames: --holdout must be 0 (none) or >= 2 (every K-th keyframe held out), got " +
+                          std::to_string(holdout_every));
   options.Check();
   Stage stage;
   stage.name = "frames";
   stage.input_paths = {input.images_dir.empty() ? input.video : input.images_dir};
   stage.options = {{"keyframes", ToJson(options)}};
+  // Recorded only when set, so that the manifests of runs without it stay
+  // valid; a changed K changes the options hash and reruns the stage.
+  if (holdout_every > 0) stage.options["holdout_every"] = holdout_every;
   if (!input.video.empty()) {
     stage.options["video"] = {{"start", input.selection.start},
                               {"end", input.selection.end},
                               {"step", input.selection.step},
                               {"max_count", input.selection.max_count}};
   }
-  stage.run = [input, options](const StageContext& context) {
+  stage.run = [input, options, holdout_every](const StageContext& context) {
     if (input.video.empty()) {
-      SelectFromImages(input.images_dir, options, context.output_dir);
+      SelectFromImages(input.images_dir, options, holdout_every, context.output_dir);
     } else {
-      SelectFromVideo(input, options, context.output_dir);
+      SelectFromVideo(input, options, holdout_every, context.output_dir);
     }
   };
   return stage;

@@ -1,7 +1,13 @@
 // The frames stage: decodes the user's images or video into WORK/frames,
 // keeping only the keyframes (keyframes.h), as <stem>.png (images) or
 // frame_<index>.png (video), plus keyframes.json with every frame's decision
-// (index, source, sharpness, parallax, kept, reason).
+// (index, source, output, held_out, sharpness, parallax, kept, reason).
+//
+// Hold-out (`run --holdout K`, novel views for the evaluation): the j-th
+// keyframe (0-based, in order) with j % K == K − 1 is written to
+// WORK/frames/holdout/ instead (its "output" is holdout/<name>.png), so that
+// the later stages, which read the images named by WORK/sparse, never see
+// it; the sparse stage puts its pose in WORK/sparse/holdout/.
 #pragma once
 
 #include "v2m/io/image_io.h"
@@ -25,7 +31,11 @@ nlohmann::json ToJson(const KeyframeOptions& options);
 // a wrong type, naming the field.
 KeyframeOptions KeyframeOptionsFromJson(const nlohmann::json& json);
 
-// InvalidArgument when neither or both inputs are given.
-Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options);
+// The subfolder of the frames and sparse stages' folders for held-out keyframes.
+inline constexpr const char* kHoldoutFolder = "holdout";
+
+// InvalidArgument when neither or both inputs are given, or holdout_every is
+// negative or 1 (which would hold out every keyframe).
+Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options, int holdout_every = 0);
 
 }  // namespace v2m::pipeline

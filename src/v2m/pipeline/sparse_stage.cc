@@ -3,6 +3,7 @@
 #include "v2m/core/error.h"
 #include "v2m/io/colmap.h"
 #include "v2m/io/read_file.h"
+#include "v2m/pipeline/frames_stage.h"
 
 #include <nlohmann/json.hpp>
 
@@ -46,21 +47,29 @@ SparseModel KeepImages(const SparseModel& model, const std::map<std::string, std
 
 namespace {
 
-// Source file name → PNG name of every kept keyframe.
-std::map<std::string, std::string> KeptFrames(const fs::path& keyframes_json) {
+// Source file name → PNG name of every kept keyframe, the reconstruction's
+// and the held-out ones apart (their PNG name without the holdout/ folder:
+// the held-out model names the images of WORK/frames/holdout).
+struct KeptFrames {
+  std::map<std::string, std::string> input, held_out;
+};
+
+KeptFrames ReadKeptFrames(const fs::path& keyframes_json) {
   const std::string text = io::ReadWholeFile(keyframes_json, "keyframe list");
-  std::map<std::string, std::string> renames;
+  KeptFrames kept;
   try {
     const json list = json::parse(text);  // named: a temporary would die before the loop
     for (const json& frame : list.at("frames")) {
-      if (frame.at("kept").get<bool>()) {
-        renames[frame.at("source").get<std::string>()] = frame.at("output").get<std::string>();
-      }
+      if (!frame.at("kept").get<bool>()) continue;
+      const std::string source = frame.at("source").get<std::string>();
+      const fs::path output = frame.at("output").get<std::string>();
+      if (frame.value("held_out", false)) kept.held_out[source] = output.filename().string();
+      else kept.input[source] = output.string();
     }
   } catch (const json::exception& e) {
     throw FormatError(keyframes_json.string() + ": invalid keyframe list: " + e.what());
   }
-  return renames;
+  return kept;
 }
 
 }  // namespace
@@ -80,8 +89,11 @@ Stage MakeSparseStage(const io::PoseSource& poses, const fs::path& images_dir) {
       throw Error(context.workspace.manifest_path().string() + ": the frames stage recorded no keyframes.json");
     }
     const SparseModel model = io::LoadPoses(poses, images_dir);
-    io::WriteColmapModel(KeepImages(model, KeptFrames(keyframes_json), poses.ToString()),
-                         context.output_dir, io::ColmapFormat::kText);
+    const KeptFrames kept = ReadKeptFrames(keyframes_json);
+    io::WriteColmapModel(KeepImages(model, kept.input, poses.ToString()), context.output_dir, io::ColmapFormat::kText);
+    if (!kept.held_out.empty())
+      io::WriteColmapModel(KeepImages(model, kept.held_out, poses.ToString()), context.output_dir / kHoldoutFolder,
+                           io::ColmapFormat::kText);
   };
   return stage;
 }

@@ -3,6 +3,9 @@
 // the frames stage kept as keyframes — renamed to their PNG names in
 // WORK/frames — and writes WORK/sparse as a COLMAP text model. 3D points keep
 // only the track elements of kept images, and go when fewer than two remain.
+// Keyframes the frames stage held out (frames_stage.h) are left out of
+// WORK/sparse; their poses go to WORK/sparse/holdout/ (COLMAP text, naming
+// the images of WORK/frames/holdout/).
 #pragma once
 
 #include "v2m/io/pose_source.h"

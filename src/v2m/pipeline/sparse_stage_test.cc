@@ -26,7 +26,8 @@ void WriteDataset(const fs::path& dir) {
                                        View(t, 24)};
   std::string par = "5\n";
   for (int i = 0; i < 5; ++i) {
-    const std::string name = "v" + std::to_string(i + 1) + ".png";
+    // (appended, not "v" + string: GCC 12 warns falsely on the latter once this is inlined)
+    const std::string name = std::string("v").append(std::to_string(i + 1)).append(".png");
     io::WriteImage(dir / "images" / name, frames[i]);
     par += name + " 500 0 160 0 500 120 0 0 1 1 0 0 0 1 0 0 0 1 " + std::to_string(-i) + " 0 0\n";
   }
@@ -60,6 +61,54 @@ TEST(SparseStage, WritesThePosesOfTheKeyframesAsColmapText) {
   EXPECT_EQ(outcomes[0].action, StageAction::kSkipped);
   EXPECT_EQ(outcomes[1].action, StageAction::kRan);
   EXPECT_EQ(outcomes[1].reason, "inputs changed");
+}
+
+std::map<std::string, double> CentresX(const fs::path& dir) {
+  std::map<std::string, double> x;
+  for (const auto& [id, image] : io::ReadColmapText(dir).images) x[image.name] = image.tvec.x();
+  return x;
+}
+
+// --holdout K: the j-th keyframe with j % K == K − 1 goes to frames/holdout
+// and sparse/holdout, never to frames/ and sparse/ which the later stages
+// read; K is in the manifest, and a changed K reruns both stages.
+TEST(SparseStage, HeldOutKeyframesAndTheirPosesArePutAside) {
+  ScratchDir dir;
+  WriteDataset(dir.path());
+  const auto poses = io::PoseSource::Parse("par:" + (dir / "poses_par.txt").string());
+  KeyframeOptions o;
+  o.min_parallax_px = 5;  // keyframes v1, v3, v5
+  const auto run = [&](int every) {
+    StageRunner runner(Workspace::Open(dir / "work"), {{"images", (dir / "images").string()}}, {});
+    runner.Add(MakeFramesStage({dir / "images", {}, {}}, o, every));
+    runner.Add(MakeSparseStage(poses, dir / "images"));
+    return runner.Run();
+  };
+  run(2);
+  EXPECT_TRUE(fs::exists(dir / "work/frames/v1.png"));
+  EXPECT_FALSE(fs::exists(dir / "work/frames/v3.png"));
+  EXPECT_TRUE(fs::exists(dir / "work/frames/holdout/v3.png"));
+  EXPECT_EQ(CentresX(dir / "work/sparse"), (std::map<std::string, double>{{"v1.png", 0}, {"v5.png", -4}}));
+  EXPECT_EQ(CentresX(dir / "work/sparse/holdout"), (std::map<std::string, double>{{"v3.png", -2}}));
+  const Manifest manifest = ReadManifest(dir / "work/manifest.json");
+  ASSERT_NE(manifest.Find("frames"), nullptr);
+  EXPECT_EQ(manifest.Find("frames")->options["holdout_every"], 2);
+
+  const auto again = run(3);  // now v5 (j = 2) is held out
+  EXPECT_EQ(again[0].action, StageAction::kRan);
+  EXPECT_EQ(again[1].action, StageAction::kRan);
+  EXPECT_TRUE(fs::exists(dir / "work/frames/v3.png"));
+  EXPECT_FALSE(fs::exists(dir / "work/frames/holdout/v3.png"));
+  EXPECT_EQ(CentresX(dir / "work/sparse"), (std::map<std::string, double>{{"v1.png", 0}, {"v3.png", -2}}));
+  EXPECT_EQ(CentresX(dir / "work/sparse/holdout"), (std::map<std::string, double>{{"v5.png", -4}}));
+  EXPECT_EQ(run(3)[0].action, StageAction::kSkipped);
+
+  run(0);  // none: no holdout folders remain
+  EXPECT_FALSE(fs::exists(dir / "work/frames/holdout"));
+  EXPECT_FALSE(fs::exists(dir / "work/sparse/holdout"));
+  EXPECT_EQ(CentresX(dir / "work/sparse").size(), 3u);
+  EXPECT_THROW(MakeFramesStage({dir / "images", {}, {}}, o, 1), InvalidArgument);
+  EXPECT_THROW(MakeFramesStage({dir / "images", {}, {}}, o, -2), InvalidArgument);
 }
 
 TEST(SparseStage, KeepImagesFiltersTracksAndNamesMissingPoses) {
