@@ -17,6 +17,8 @@ if(V2M_BUILD_TESTS)
   v2m_cli_test(v2m_cli_stereo_test cli_stereo_test.cc cli v2m_dense)
   v2m_cli_test(v2m_cli_tessellate_test cli_tessellate_test.cc cli)
   v2m_cli_test(v2m_cli_run_test cli_run_test.cc cli v2m_pipeline)
+  # `run --holdout` and `eval --model` on one synthetic flight and its run.
+  v2m_cli_test(v2m_cli_eval_model_test cli_eval_model_test.cc cli)
   # The whole pipeline on a synthetic flight, resumed after SIGINT / SIGKILL:
   # one ctest for the executable, since its tests share one flight and one
   # reference run (per-test processes would redo them, 15 s each).

@@ -1,8 +1,11 @@
 // `video2mesh eval`: a reconstruction against ground truth — depth maps,
 // a mesh or point cloud, camera poses (against a dataset folder written by
 // `video2mesh synth`, or any folder with the same layout), or a disparity
-// map against a Middlebury ground truth. Prints a table, writes every figure
-// with --json.
+// map against a Middlebury ground truth; or, with --model, a textured model
+// rendered from posed photos and compared with them (texture/
+// render_evaluation.h; --poses then gives the cameras, and --gt only the
+// ground-truth depth that says which pixels see the scene). Prints a table,
+// writes every figure with --json.
 #include "commands.h"
 
 #include "v2m/core/atomic_file.h"
@@ -19,8 +22,10 @@
 #include "v2m/io/colmap.h"
 #include "v2m/io/depth_io.h"
 #include "v2m/io/image_io.h"
+#include "v2m/io/obj.h"
 #include "v2m/io/ply.h"
 #include "v2m/io/pose_source.h"
+#include "v2m/texture/render_evaluation.h"
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +48,8 @@ struct EvalOptions {
   std::string disparity, gt_disparity;
   double gt_scale = 1;
   int border = 0;
+  std::string model, images, gt_depth, comparisons;  // --model: render evaluation
+  int holdout = 0;
 };
 
 void PrintRow(const std::string& name, const std::string& value) {
@@ -176,9 +183,116 @@ json EvaluateDisparityMap(const EvalOptions& o) {
   return eval::ToJson(e);
 }
 
+// ------------------------------------------------------ model by rendering
+
+// Which frames are held out: index i in natural name order with i % K == K − 1
+// (the rule of `run --holdout K`).
+std::vector<bool> HeldOut(std::size_t frames, int every) {
+  std::vector<bool> held(frames, false);
+  for (std::size_t i = 0; every > 0 && i < frames; ++i) held[i] = i % static_cast<std::size_t>(every) == static_cast<std::size_t>(every - 1);
+  return held;
+}
+
+json ToJson(const texture::RenderSums& s) {
+  const texture::RenderScores r = texture::ScoresOf(s);
+  // NaN (no pixel) and +inf (identical) become null in JSON.
+  return {{"frames", s.frames},
+          {"frames_without_depth", s.frames_without_depth},
+          {"pixels", s.pixels},
+          {"scene_pixels", s.scene_pixels},
+          {"hit_pixels", s.hit_pixels},
+          {"textured_pixels", s.textured_pixels},
+          {"ssim_pixels", s.ssim_pixels},
+          {"coverage", r.coverage},
+          {"textured_coverage", r.textured_coverage},
+          {"psnr_db", r.psnr_db},
+          {"psnr_all_db", r.psnr_all_db},
+          {"ssim", r.ssim}};
+}
+
+void PrintRenderRow(const char* name, const texture::RenderSums& s) {
+  const texture::RenderScores r = texture::ScoresOf(s);
+  std::printf("  %-10s %6zu %9.2f %% %9.2f %% %9.2f %11.2f %8.4f\n", name, s.frames, 100 * r.coverage,
+              100 * r.textured_coverage, r.psnr_db, r.psnr_all_db, r.ssim);
+}
+
+fs::path RenderDepthFolder(const EvalOptions& o) {
+  if (!o.gt.empty() && !o.gt_depth.empty()) throw InvalidArgument("eval --model: give --gt or --gt-depth, not both");
+  if (!o.gt.empty() && !fs::is_directory(o.gt)) throw IoError(o.gt + ": not a dataset folder");
+  if (!o.gt.empty()) return fs::path(o.gt) / "depth";
+  return o.gt_depth;
+}
+
+// Writes OUTDIR/<stem>.compare.jpg per frame (photo | rendering | error).
+texture::ComparisonSink ComparisonWriter(const std::string& dir, json& frames_json) {
+  if (dir.empty()) return {};
+  return [dir, &frames_json](const texture::TextureView& v, const cv::Mat& picture) {
+    const fs::path path = fs::path(dir) / (fs::path(v.name).stem().string() + ".compare.jpg");
+    io::WriteImage(path, picture);
+    frames_json[v.name] = path.string();
+  };
+}
+
+json RenderFramesJson(const texture::RenderEvaluation& e, const std::vector<bool>& held, const json& pictures) {
+  json frames = json::array();
+  for (std::size_t i = 0; i < e.frames.size(); ++i) {
+    const texture::FrameRenderEvaluation& f = e.frames[i];
+    json j = ToJson(f.sums);
+    j.erase("frames");
+    j.erase("frames_without_depth");
+    j["name"] = f.name;
+    j["held_out"] = static_cast<bool>(held[i]);
+    j["scene"] = f.scene_from_depth ? "ground-truth depth > 0" : "every pixel";
+    if (pictures.contains(f.name)) j["comparison"] = pictures[f.name];
+    frames.push_back(j);
+  }
+  return frames;
+}
+
+json EvaluateRendering(const EvalOptions& o) {
+  if (o.images.empty() || o.poses.empty()) throw InvalidArgument("eval --model needs --images DIR and --poses SRC");
+  if (!o.depth.empty() || !o.mesh.empty() || !o.points.empty() || !o.disparity.empty())
+    throw InvalidArgument("eval --model renders the model; evaluate --depth, --mesh, --points or --disparity in a separate call");
+  const fs::path depth_dir = RenderDepthFolder(o);
+  const io::TexturedObj model = io::ReadTexturedObj(o.model);
+  std::vector<texture::TextureView> views = texture::LoadViews(o.images, o.poses, depth_dir);
+  std::stable_sort(views.begin(), views.end(), [](const auto& a, const auto& b) { return io::NaturalLess(a.name, b.name); });
+  const std::vector<bool> held = HeldOut(views.size(), o.holdout);
+  json pictures = json::object();
+  const texture::RenderEvalOptions options;
+  const texture::RenderEvaluation e =
+      texture::EvaluateByRendering(model.mesh, model.pages, views, options, ComparisonWriter(o.comparisons, pictures));
+  const texture::RenderSums all = texture::PoolFrames(e);
+  const std::string scene = all.frames_without_depth == 0 ? "ground-truth depth > 0"
+                            : all.frames_without_depth == all.frames ? "every pixel (no ground-truth depth)"
+                            : fmt::format("ground-truth depth > 0; every pixel in {} frames without depth", all.frames_without_depth);
+  std::printf("model by rendering (%s from %zu cameras of %s; scene pixels: %s)\n", o.model.c_str(), views.size(), o.poses.c_str(), scene.c_str());
+  std::printf("  %-10s %6s %11s %11s %9s %11s %8s\n", "views", "frames", "coverage", "textured", "PSNR dB", "PSNR all dB", "SSIM");
+  PrintRenderRow("all", all);
+  json j = {{"model", o.model}, {"images", o.images}, {"poses", o.poses}, {"scene_pixels", scene},
+            {"depth", depth_dir.string()}, {"holdout_every", o.holdout},
+            {"ssim", {{"grey", "0.299 R + 0.587 G + 0.114 B"}, {"window", options.ssim_window}, {"sigma", options.ssim_sigma},
+                      {"region", "windows inside the image"}}},
+            {"overall", ToJson(all)}};
+  if (o.holdout > 0) {
+    std::vector<bool> input(held.size());
+    for (std::size_t i = 0; i < held.size(); ++i) input[i] = !held[i];
+    const texture::RenderSums in = texture::PoolFrames(e, input), out = texture::PoolFrames(e, held);
+    PrintRenderRow("input", in);
+    PrintRenderRow("held out", out);
+    j["input_views"] = ToJson(in);
+    j["held_out_views"] = ToJson(out);
+  }
+  if (!o.comparisons.empty()) std::printf("  comparisons (photo | rendering | error): %s\n", o.comparisons.c_str());
+  j["frames"] = RenderFramesJson(e, held, pictures);
+  return j;
+}
+
 void Run(const EvalOptions& o) {
   json result;
-  if (!o.disparity.empty()) {
+  if (!o.model.empty()) {
+    result["render"] = EvaluateRendering(o);
+  } else if (!o.disparity.empty()) {
     if (o.gt_disparity.empty()) throw InvalidArgument("eval --disparity needs --gt-disparity");
     result["disparity"] = EvaluateDisparityMap(o);
   } else {
@@ -209,13 +323,24 @@ Command RegisterEval(CLI::App& app) {
   app.add_option("--tolerances", o->tolerances, "Tolerances tau as fractions of the scene diagonal")
       ->capture_default_str()->delimiter(',');
   app.add_flag("--absolute", o->absolute_tolerances, "Tolerances are in scene units");
-  app.add_option("--poses", o->poses, "Estimated poses (colmap:DIR, par:FILE, projmatrix:DIR)");
+  app.add_option("--poses", o->poses,
+                 "Estimated poses (colmap:DIR, par:FILE, projmatrix:DIR); with --model, the cameras to render from");
   app.add_option("--disparity", o->disparity, "Estimated disparity map (PFM, 0 = none)");
   app.add_option("--gt-disparity", o->gt_disparity, "Middlebury ground-truth disparity (PNG/PGM/PFM)");
   app.add_option("--gt-scale", o->gt_scale, "Stored value per pixel of disparity (2003 quarter size: 4; 2006 half: 2)")
       ->capture_default_str();
   app.add_option("--border", o->border, "Ignore this many pixels at the image border")->capture_default_str();
   app.add_option("--json", o->json_path, "Write every figure to this JSON file");
+  app.add_option("--model", o->model,
+                 "Textured model (OBJ + MTL + pages) to render from the cameras of --poses and compare with --images");
+  app.add_option("--images", o->images, "With --model: folder of the photos the poses name");
+  app.add_option("--gt-depth", o->gt_depth,
+                 "With --model: folder of ground-truth <stem>.depth.bin; depth > 0 marks the pixels that see the scene "
+                 "(--gt DATASET uses DATASET/depth)");
+  app.add_option("--holdout", o->holdout,
+                 "With --model: score frame i (natural order) with i % K == K-1 as held out, as `run --holdout K`")
+      ->check(CLI::Range(0, 1000000));
+  app.add_option("--comparisons", o->comparisons, "With --model: folder for <stem>.compare.jpg (photo | rendering | error)");
   app.add_option("--error-images", o->error_images, "Folder for per-frame depth error images (disparity: a PNG path)");
   return [o] { Run(*o); };
 }

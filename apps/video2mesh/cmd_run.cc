@@ -3,6 +3,8 @@
 // COLMAP text model) → depth → tessellate (+ fusion) → model (texturing) →
 // report (src/v2m/report; scored against --gt when given).
 // Without poses it stops after frames: structure from motion is not there yet.
+// --holdout K puts every K-th keyframe aside (WORK/frames/holdout, poses in
+// WORK/sparse/holdout) for scoring novel views with `video2mesh eval --model`.
 #include "commands.h"
 
 #include "v2m/core/error.h"
@@ -33,6 +35,7 @@ struct RunCliOptions {
   fs::path images, video, out, config, gt;
   std::string poses, from, until, preset = "default";
   bool force = false;
+  int holdout = 0;  // every K-th keyframe held out of the reconstruction; 0 = none
   std::optional<double> blur_ratio, min_parallax_px;  // override the config's keyframes section
 };
 
@@ -68,6 +71,20 @@ void PrintReportHeadline(const fs::path& dir) {
     std::printf("ground truth: %.2f %% of the depth within 1 %%\n", 100 * number("depth_within_1pct"));
 }
 
+// Where the held-out keyframes are, and the command that scores them.
+void PrintHoldout(const RunCliOptions& o) {
+  const fs::path frames = o.out / "frames" / pipeline::kHoldoutFolder;
+  if (o.holdout <= 0 || !fs::is_directory(frames)) return;
+  std::size_t n = 0;
+  for (const auto& entry : fs::directory_iterator(frames)) n += entry.path().extension() == ".png";
+  std::printf("held out: %zu keyframes (every %d-th) in %s, poses in %s\n", n, o.holdout, frames.string().c_str(),
+              (o.out / "sparse" / pipeline::kHoldoutFolder).string().c_str());
+  if (fs::exists(o.out / "model" / "model.obj"))
+    std::printf("score them: video2mesh eval --model %s --images %s --poses colmap:%s\n",
+                (o.out / "model" / "model.obj").string().c_str(), frames.string().c_str(),
+                (o.out / "sparse" / pipeline::kHoldoutFolder).string().c_str());
+}
+
 // A workspace this run created and in which no stage completed holds only
 // the manifest of a failure: remove it, so bad input leaves nothing behind.
 void RemoveIfNothingCompleted(const fs::path& out) {
@@ -82,7 +99,8 @@ void RemoveIfNothingCompleted(const fs::path& out) {
 
 // frames, then — with poses — sparse, depth, tessellate, model and report.
 void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner& runner) {
-  runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, pipeline::KeyframeOptionsFromJson(config["keyframes"])));
+  runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, pipeline::KeyframeOptionsFromJson(config["keyframes"]),
+                                       o.holdout));
   if (o.poses.empty()) {
     V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
     return;
@@ -111,7 +129,9 @@ void Run(const RunCliOptions& o) {
                                  : json{{"images", fs::absolute(o.images).string()}};
   if (!o.poses.empty()) inputs["poses"] = o.poses;
   const bool existed = fs::exists(o.out);
-  pipeline::StageRunner runner(pipeline::Workspace::Open(o.out), inputs, {{"preset", o.preset}, {"config", config}});
+  json run_options = {{"preset", o.preset}, {"config", config}};
+  if (o.holdout > 0) run_options["holdout_every"] = o.holdout;
+  pipeline::StageRunner runner(pipeline::Workspace::Open(o.out), inputs, run_options);
   InstallInterruptHandler();
   std::vector<pipeline::StageOutcome> outcomes;
   try {
@@ -128,6 +148,7 @@ void Run(const RunCliOptions& o) {
   if (!o.poses.empty() && fs::exists(o.out / "model" / "model.glb"))
     std::printf("model: %s (also model.obj, model.ply)\n", (o.out / "model" / "model.glb").string().c_str());
   if (fs::exists(o.out / "report" / "report.json")) PrintReportHeadline(o.out / "report");
+  PrintHoldout(o);
 }
 
 }  // namespace
@@ -143,6 +164,10 @@ Command RegisterRun(CLI::App& app) {
   app.add_option("--gt", o->gt, "Ground truth (a `video2mesh synth` dataset): the report scores depth and model");
   app.add_option("--from", o->from, "Rerun from this stage (frames, sparse, depth, tessellate, model, report)");
   app.add_option("--until", o->until, "Stop after this stage");
+  app.add_option("--holdout", o->holdout,
+                 "Leave every K-th keyframe out of the reconstruction (WORK/frames/holdout, poses in "
+                 "WORK/sparse/holdout), for scoring novel views with `video2mesh eval --model`; 0 = none")
+      ->check(CLI::Range(0, 1000000));
   app.add_flag("--force", o->force, "Reuse a workspace that holds another run's inputs");
   app.add_option("--blur-ratio", o->blur_ratio,
                  "Drop frames whose sharpness is below this fraction of the median (keyframes.blur_ratio)");
