@@ -35,8 +35,13 @@ json DefaultDepth() {
           {"tolerance", d.tolerance}, {"every", 1}};
 }
 
+// The run fuses by volume and cleans the result: one surface, the best
+// scores on the synthetic flights (docs/tessellate.md, "Volume fusion"); the
+// `tessellate` command keeps LIFT as its default, the dissertation's method.
 json DefaultTessellate() {
-  const tessellate::SequenceOptions o;
+  tessellate::SequenceOptions o;
+  o.fusion = tessellate::FusionMode::kVolume;
+  o.clean = true;
   return {{"fusion", tessellate::ToString(o.fusion)},
           {"q0", o.rtdqt.q0},
           {"max_generation", o.rtdqt.max_generation},

@@ -12,7 +12,8 @@ namespace {
 using v2m::testing::ScratchDir;
 using v2m::testing::WriteFileBytes;
 
-// The default preset is the stages' own defaults, field for field.
+// The default preset is the stages' own defaults, field for field — but
+// for the tessellation, where the run fuses by volume and cleans the mesh.
 TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   const nlohmann::json c = PresetConfig("default");
   const dense::DepthJobOptions d = DepthOptionsFromJson(c["depth"]), dd;
@@ -23,7 +24,11 @@ TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   EXPECT_EQ(d.consistency, dd.consistency);
   EXPECT_EQ(ReferenceEvery(c["depth"]), 1);
   const tessellate::SequenceOptions t = TessellateOptionsFromJson(c["tessellate"]), td;
-  EXPECT_EQ(t.fusion, td.fusion);
+  EXPECT_EQ(t.fusion, tessellate::FusionMode::kVolume);
+  EXPECT_TRUE(t.clean);
+  EXPECT_EQ(t.volume.voxel_px, td.volume.voxel_px);
+  EXPECT_EQ(t.volume.min_weight, td.volume.min_weight);
+  EXPECT_EQ(t.cleanup.max_faces, td.cleanup.max_faces);
   EXPECT_EQ(t.rtdqt.q0, td.rtdqt.q0);
   EXPECT_EQ(t.lift.eps, td.lift.eps);
   const texture::TextureOptions x = TextureOptionsFromJson(c["texture"]), xd;
@@ -43,6 +48,22 @@ TEST(RunConfig, PresetsChangeWhatTheySay) {
   EXPECT_EQ(DepthOptionsFromJson(quality["depth"]).consistency, dense::ConsistencyMode::kFilter);
   EXPECT_EQ(quality["texture"], PresetConfig("default")["texture"]);
   EXPECT_THROW(PresetConfig("best"), InvalidArgument);
+}
+
+TEST(RunConfig, TheVolumeAndCleanUpFieldsReachTheTessellation) {
+  ScratchDir dir;
+  WriteFileBytes(dir / "v.json", R"({"tessellate": {"fusion": "lift", "clean": false, "voxel_px": 2.5,
+      "min_weight": 3, "carve": false, "max_faces": 1000, "max_error": 0.1}})");
+  const tessellate::SequenceOptions t = TessellateOptionsFromJson(LoadRunConfig("default", dir / "v.json")["tessellate"]);
+  EXPECT_EQ(t.fusion, tessellate::FusionMode::kLift);
+  EXPECT_FALSE(t.clean);
+  EXPECT_EQ(t.volume.voxel_px, 2.5);
+  EXPECT_EQ(t.volume.min_weight, 3);
+  EXPECT_FALSE(t.volume.carve);
+  EXPECT_EQ(t.cleanup.max_faces, 1000);
+  EXPECT_EQ(t.cleanup.max_error, 0.1);
+  WriteFileBytes(dir / "bad.json", R"({"tessellate": {"voxel_px": -1}})");
+  EXPECT_THROW(LoadRunConfig("default", dir / "bad.json"), InvalidArgument);
 }
 
 TEST(RunConfig, AConfigFileOverridesFieldsAndIsValidatedNamingTheField) {

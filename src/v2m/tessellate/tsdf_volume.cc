@@ -37,13 +37,24 @@ bool PixelOf(double u, double v, int w, int h, int* x, int* y) {
 
 }  // namespace
 
+// 8 bytes a voxel: the tsdf in 16-bit fixed point, its weight (a count of
+// observations, ≤ max_weight ≤ 65535) and the colour's running mean in 8 bits
+// a channel with its own count (≤ 255; observations near the surface only).
 struct TsdfVolume::Block {
   std::int64_t bx = 0, by = 0, bz = 0;
-  std::array<float, kBlockVoxels> tsdf;
-  std::array<float, kBlockVoxels> weight{};
-  // B, G, R running means of the observations near the surface, and their weight.
-  std::array<std::array<float, 4>, kBlockVoxels> color{};
-  Block(std::int64_t x, std::int64_t y, std::int64_t z) : bx(x), by(y), bz(z) { tsdf.fill(1.f); }
+  bool may_hold_surface = false;  // some observed voxel is behind a surface (tsdf < 0)
+  std::array<std::int16_t, kBlockVoxels> tsdf;
+  std::array<std::uint16_t, kBlockVoxels> weight{};
+  std::array<std::array<std::uint8_t, 4>, kBlockVoxels> color{};  // B, G, R, count
+  Block(std::int64_t x, std::int64_t y, std::int64_t z) : bx(x), by(y), bz(z) { tsdf.fill(kTsdfOne); }
+
+  static constexpr std::int16_t kTsdfOne = 32767;
+  float Tsdf(int i) const { return tsdf[i] * (1.f / kTsdfOne); }
+  void SetTsdf(int i, float t) { tsdf[i] = static_cast<std::int16_t>(std::lround(std::clamp(t, -1.f, 1.f) * kTsdfOne)); }
+  std::array<float, 4> Color(int i) const {
+    const auto& c = color[i];
+    return {static_cast<float>(c[0]), static_cast<float>(c[1]), static_cast<float>(c[2]), static_cast<float>(c[3] > 0)};
+  }
 };
 
 void TsdfOptions::Check() const {
@@ -132,8 +143,9 @@ std::vector<std::int32_t> TsdfVolume::BlocksNearSurface(const FrameGeometry& g, 
   return near;
 }
 
-// Existing blocks not near the frame's surface whose centre the frame sees
-// clearly in front of its depth: candidates for carving.
+// Existing blocks not near the frame's surface that may hold a surface and
+// whose centre the frame sees clearly in front of its depth: candidates for
+// carving (blocks of free space only would stay free).
 std::vector<std::int32_t> TsdfVolume::BlocksInFreeSpace(const FrameGeometry& g, const DepthMap& depth,
                                                         const std::vector<std::int32_t>& near) const {
   std::vector<char> is_near(blocks_.size(), 0);
@@ -142,8 +154,8 @@ std::vector<std::int32_t> TsdfVolume::BlocksInFreeSpace(const FrameGeometry& g, 
   std::vector<char> free(blocks_.size(), 0);
   ParallelFor(0, static_cast<std::int64_t>(blocks_.size()), [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b) {
-      if (is_near[b]) continue;
       const Block& k = *blocks_[b];
+      if (is_near[b] || !k.may_hold_surface) continue;  // nothing there to erase
       const Vec3d centre = (Vec3d(k.bx, k.by, k.bz) * kBlock + Vec3d::Constant(0.5 * (kBlock - 1))) * voxel_;
       double u, v;
       const double z = g.Project(centre, &u, &v);
@@ -159,37 +171,53 @@ std::vector<std::int32_t> TsdfVolume::BlocksInFreeSpace(const FrameGeometry& g, 
   return carve;
 }
 
+// The voxel's point X = (base + (x, y, z)) · voxel projects linearly:
+// P [X; 1] = p0 + x·px + y·py + z·pz, so each voxel costs additions, one
+// division and one square root (the ray length |X − C| / z turns the depth
+// difference into a distance along the ray).
 void TsdfVolume::UpdateBlock(Block& k, const FrameGeometry& g, const DepthMap& depth, const cv::Mat& image,
                              bool carve_only) const {
   const int W = depth.width(), H = depth.height();
-  const float max_w = static_cast<float>(o_.max_weight);
+  const int max_w = static_cast<int>(o_.max_weight), max_cw = std::min(max_w, 255);
+  const Vec3d base = Vec3d(k.bx, k.by, k.bz) * (kBlock * voxel_);
+  const Mat34d& P = g.P();
+  const Vec3d p0 = P.leftCols<3>() * base + P.col(3);
+  const Vec3d px = P.col(0) * voxel_, py = P.col(1) * voxel_, pz = P.col(2) * voxel_;
+  const Vec3d c0 = base - g.center();
+  const float* D = depth.depth().data();
+  bool negative = k.may_hold_surface;
   for (int z = 0; z < kBlock; ++z)
-    for (int y = 0; y < kBlock; ++y)
-      for (int x = 0; x < kBlock; ++x) {
-        const Vec3d X = Vec3d(k.bx * kBlock + x, k.by * kBlock + y, k.bz * kBlock + z) * voxel_;
-        double u, v;
-        const double zc = g.Project(X, &u, &v);
-        int px, py;
-        if (zc <= 0 || !PixelOf(u, v, W, H, &px, &py)) continue;
-        const float d = depth.at(px, py);
+    for (int y = 0; y < kBlock; ++y) {
+      Vec3d p = p0 + y * py + z * pz;
+      Vec3d r = c0 + Vec3d(0, y * voxel_, z * voxel_);
+      for (int x = 0; x < kBlock; ++x, p += px, r.x() += voxel_) {
+        const double zc = p.z();
+        if (zc <= 0) continue;
+        const double u = p.x() / zc, v = p.y() / zc;
+        if (!(u > -0.5 && v > -0.5 && u < W - 0.5 && v < H - 0.5)) continue;
+        const int ix = static_cast<int>(u + 0.5), iy = static_cast<int>(v + 0.5);
+        const float d = D[static_cast<std::size_t>(iy) * W + ix];
         if (!(d > 0)) continue;
-        const double sdf = (d - zc) * g.Ray(u, v).norm();
+        const double sdf = (d - zc) * r.norm() / zc;
         if (sdf < -truncation_ || (carve_only && sdf <= truncation_)) continue;
         const int i = VoxelIndex(x, y, z);
         const float t = static_cast<float>(std::min(1.0, sdf / truncation_));
-        const float w = k.weight[i], w1 = std::min(w + 1.f, max_w);
         // Beyond max_weight the mean keeps weight max_w − 1 for the past.
-        const float past = w1 - 1.f;
-        k.tsdf[i] = (past * k.tsdf[i] + t) / w1;
+        const int w1 = std::min<int>(k.weight[i] + 1, max_w);
+        k.SetTsdf(i, ((w1 - 1) * k.Tsdf(i) + t) / w1);
+        k.weight[i] = static_cast<std::uint16_t>(w1);
+        negative |= t < 0;
         if (!image.empty() && std::abs(sdf) < truncation_) {
-          const cv::Vec3b& c = image.at<cv::Vec3b>(py, px);
-          std::array<float, 4>& col = k.color[i];
-          const float cw1 = std::min(col[3] + 1.f, max_w), cpast = cw1 - 1.f;
-          for (int ch = 0; ch < 3; ++ch) col[ch] = (cpast * col[ch] + c[ch]) / cw1;
-          col[3] = cw1;
+          const std::uint8_t* bgr = image.ptr<std::uint8_t>(iy) + 3 * ix;
+          std::array<std::uint8_t, 4>& col = k.color[i];
+          const int cw1 = std::min<int>(col[3] + 1, max_cw);
+          for (int ch = 0; ch < 3; ++ch)
+            col[ch] = static_cast<std::uint8_t>(std::lround(((cw1 - 1) * col[ch] + bgr[ch]) / static_cast<float>(cw1)));
+          col[3] = static_cast<std::uint8_t>(cw1);
         }
-        k.weight[i] = w1;
       }
+    }
+  k.may_hold_surface = negative;
 }
 
 void TsdfVolume::Integrate(const FrameGeometry& g, const DepthMap& depth, const cv::Mat& image) {
@@ -281,7 +309,7 @@ TriangleMesh TsdfVolume::ExtractMesh() {
           for (int x = 0; x < kBlock; ++x) {
             std::array<float, 8> value;
             std::array<float, 8> weight;
-            std::array<const std::array<float, 4>*, 8> color;
+            std::array<std::array<float, 4>, 8> color;
             bool complete = true;
             for (int c = 0; c < 8 && complete; ++c) {
               const int cx = x + (c & 1), cy = y + ((c >> 1) & 1), cz = z + (c >> 2);
@@ -289,9 +317,9 @@ TriangleMesh TsdfVolume::ExtractMesh() {
               const Block* blk = nb[n];
               if (!blk) { complete = false; break; }
               const int i = VoxelIndex(cx % kBlock, cy % kBlock, cz % kBlock);
-              value[c] = blk->tsdf[i];
+              value[c] = blk->Tsdf(i);
               weight[c] = blk->weight[i];
-              color[c] = &blk->color[i];
+              color[c] = blk->Color(i);
               complete = weight[c] >= min_w;
             }
             if (!complete) continue;
@@ -304,7 +332,7 @@ TriangleMesh TsdfVolume::ExtractMesh() {
               const float f = EdgeCrossing(value[c0], value[c1]);
               *p = Vec3d(gx + (c0 & 1), gy + ((c0 >> 1) & 1), gz + (c0 >> 2));
               (*p)[e / 4] += f;
-              *c = CrossingColor(*color[c0], *color[c1], f);
+              *c = CrossingColor(color[c0], color[c1], f);
             };
             for (const CubeTriangle& t : surface.triangles)
               for (int e : t) {

@@ -45,13 +45,13 @@ namespace v2m::tessellate {
 
 struct TsdfOptions {
   double voxel_size = 0;         // scene units; 0 = voxel_px × the first frame's median pixel footprint
-  double voxel_px = 2.0;         // the automatic voxel size, in pixels at the first frame's median depth
+  double voxel_px = 3.0;         // the automatic voxel size, in pixels at the first frame's median depth
   double truncation_voxels = 4;  // truncation distance, in voxels
   double min_weight = 2;         // a voxel takes part in the surface from this many observations
   double max_weight = 64;        // running means forget older frames beyond this weight
   double max_jump = 1.0;         // largest tsdf step across a crossing edge (2 = no test)
   bool carve = true;             // free space seen through erases surfaces (above)
-  int pixel_stride = 1;          // allocation looks at every k-th pixel in x and y
+  int pixel_stride = 2;          // allocation looks at every k-th pixel in x and y (a block spans ~16)
   void Check() const;            // throws InvalidArgument naming the field
 };
 

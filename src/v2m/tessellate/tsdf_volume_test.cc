@@ -86,7 +86,7 @@ TEST(TsdfVolume, ManyViewsOfOneSurfaceGiveOneLayerOnTheSurface) {
   const TsdfOptions o;
   const TriangleMesh m = Fuse(o);
   ASSERT_GT(m.faces.size(), 1000u);
-  const double voxel = 0.2;
+  const double voxel = o.voxel_px * 0.1;  // the pixel footprint at the first camera's depth 10 is 0.1
   for (const Vec3f& v : m.vertices) ASSERT_LT(DistanceToScene(v.cast<double>()), 0.6 * voxel) << v.transpose();
   // One layer: a vertical line crosses the surface once, on the sphere's top
   // and on the ground away from its rim (the rim's foot is hidden).
