@@ -2,7 +2,7 @@
 # The README's main command: installs what is needed, builds, renders the
 # default synthetic urban flight (60 frames 640x480 with exact ground truth),
 # runs the whole pipeline on it with `video2mesh run --gt` (keyframes, poses,
-# dense depth, RTDQT + LIFT fusion, texturing, and the report that scores
+# dense depth, volume fusion into one clean surface, texturing, and the report that scores
 # depth and model against the ground truth), and — when ../shared/data is
 # there — runs the pipeline on the Middlebury templeSparseRing too.
 #

@@ -122,6 +122,9 @@ Command RegisterTessellate(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--min-weight", o.volume.min_weight, "Volume: observations a voxel needs to take part in the surface")
       ->capture_default_str();
+  app.add_option("--confidence-full", o.volume.confidence_full,
+                 "Volume: depth confidence that counts as one whole observation (0 = ignore confidence)")
+      ->capture_default_str();
   app.add_option("--max-jump", o.volume.max_jump, "Volume: largest signed-distance step across a surface edge (2 = off)")
       ->capture_default_str();
   app.add_flag("!--no-carve", o.volume.carve, "Volume: do not erase surfaces that other frames look through");

@@ -55,6 +55,7 @@ json DefaultTessellate() {
           {"voxel_size", o.volume.voxel_size},
           {"truncation_voxels", o.volume.truncation_voxels},
           {"min_weight", o.volume.min_weight},
+          {"confidence_full", o.volume.confidence_full},
           {"max_jump", o.volume.max_jump},
           {"carve", o.volume.carve},
           {"clean", o.clean},
@@ -212,6 +213,7 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.volume.voxel_size = s.at("voxel_size");
   o.volume.truncation_voxels = s.at("truncation_voxels");
   o.volume.min_weight = s.at("min_weight");
+  o.volume.confidence_full = s.at("confidence_full");
   o.volume.max_jump = s.at("max_jump");
   o.volume.carve = s.at("carve");
   o.clean = s.at("clean");

@@ -99,7 +99,11 @@ void FillSmallHoles(TriangleMesh& mesh, int max_hole_edges, CleanupStats* stats)
   for (Mesh::Halfedge_index h : cycles) {
     if (CycleLength(m.mesh, h) > max_hole_edges) continue;
     std::vector<Mesh::Face_index> faces;
-    PMP::triangulate_hole(m.mesh, h, std::back_inserter(faces));
+    // The plain dynamic programme over the hole's polygon (O(n³), n ≤
+    // max_hole_edges): the 3D Delaunay search CGAL tries first was seen to
+    // run for minutes on one near-degenerate hole of a volume mesh.
+    PMP::triangulate_hole(m.mesh, h, std::back_inserter(faces),
+                          CGAL::parameters::use_delaunay_triangulation(false).use_2d_constrained_delaunay_triangulation(false));
     filled += !faces.empty();
     added += static_cast<std::int64_t>(faces.size());
   }

@@ -14,6 +14,7 @@ namespace v2m::tessellate {
 namespace {
 
 constexpr int kBlock = 8;  // voxels per block side
+constexpr int kWeightUnit = 64;  // stored weights are multiples of 1/64 observation
 constexpr int kBlockVoxels = kBlock * kBlock * kBlock;
 constexpr std::int64_t kKeyOffset = std::int64_t{1} << 20;  // 21 bits per block coordinate in the key
 // Block coordinates are kept within ±2^16 so that voxel coordinates fit the
@@ -37,8 +38,9 @@ bool PixelOf(double u, double v, int w, int h, int* x, int* y) {
 
 }  // namespace
 
-// 8 bytes a voxel: the tsdf in 16-bit fixed point, its weight (a count of
-// observations, ≤ max_weight ≤ 65535) and the colour's running mean in 8 bits
+// 8 bytes a voxel: the tsdf in 16-bit fixed point, its weight (in units of
+// 1/kWeightUnit of a full-confidence observation, ≤ max_weight ≤ 1000
+// observations) and the colour's running mean in 8 bits
 // a channel with its own count (≤ 255; observations near the surface only).
 struct TsdfVolume::Block {
   std::int64_t bx = 0, by = 0, bz = 0;
@@ -65,7 +67,8 @@ void TsdfOptions::Check() const {
   require(voxel_px > 0 && std::isfinite(voxel_px), "voxel_px must be > 0");
   require(truncation_voxels >= 1 && std::isfinite(truncation_voxels), "truncation_voxels must be >= 1");
   require(min_weight > 0 && std::isfinite(min_weight), "min_weight must be > 0");
-  require(max_weight >= min_weight && std::isfinite(max_weight), "max_weight must be >= min_weight");
+  require(max_weight >= min_weight && max_weight <= 1000, "max_weight must be in [min_weight, 1000]");
+  require(confidence_full >= 0 && std::isfinite(confidence_full), "confidence_full must be >= 0");
   require(max_jump > 0 && max_jump <= 2, "max_jump must be in (0, 2]");
   require(pixel_stride >= 1 && pixel_stride <= 16, "pixel_stride must be in [1, 16]");
 }
@@ -178,7 +181,9 @@ std::vector<std::int32_t> TsdfVolume::BlocksInFreeSpace(const FrameGeometry& g, 
 void TsdfVolume::UpdateBlock(Block& k, const FrameGeometry& g, const DepthMap& depth, const cv::Mat& image,
                              bool carve_only) const {
   const int W = depth.width(), H = depth.height();
-  const int max_w = static_cast<int>(o_.max_weight), max_cw = std::min(max_w, 255);
+  const int max_w = static_cast<int>(o_.max_weight * kWeightUnit), max_cw = std::min<int>(o_.max_weight, 255);
+  const float* C = depth.has_confidence() && o_.confidence_full > 0 ? depth.confidence().data() : nullptr;
+  const float inv_full = o_.confidence_full > 0 ? static_cast<float>(1 / o_.confidence_full) : 0.f;
   const Vec3d base = Vec3d(k.bx, k.by, k.bz) * (kBlock * voxel_);
   const Mat34d& P = g.P();
   const Vec3d p0 = P.leftCols<3>() * base + P.col(3);
@@ -196,15 +201,20 @@ void TsdfVolume::UpdateBlock(Block& k, const FrameGeometry& g, const DepthMap& d
         const double u = p.x() / zc, v = p.y() / zc;
         if (!(u > -0.5 && v > -0.5 && u < W - 0.5 && v < H - 0.5)) continue;
         const int ix = static_cast<int>(u + 0.5), iy = static_cast<int>(v + 0.5);
-        const float d = D[static_cast<std::size_t>(iy) * W + ix];
+        const std::size_t pixel = static_cast<std::size_t>(iy) * W + ix;
+        const float d = D[pixel];
         if (!(d > 0)) continue;
         const double sdf = (d - zc) * r.norm() / zc;
         if (sdf < -truncation_ || (carve_only && sdf <= truncation_)) continue;
         const int i = VoxelIndex(x, y, z);
         const float t = static_cast<float>(std::min(1.0, sdf / truncation_));
-        // Beyond max_weight the mean keeps weight max_w − 1 for the past.
-        const int w1 = std::min<int>(k.weight[i] + 1, max_w);
-        k.SetTsdf(i, ((w1 - 1) * k.Tsdf(i) + t) / w1);
+        // This observation's weight: its confidence relative to confidence_full
+        // (at most 1, at least 1/kWeightUnit). Beyond max_weight the past keeps
+        // max_weight minus this observation's weight.
+        const int w = C ? std::clamp(static_cast<int>(C[pixel] * inv_full * kWeightUnit + 0.5f), 1, kWeightUnit)
+                        : kWeightUnit;
+        const int w1 = std::min<int>(k.weight[i] + w, max_w);
+        k.SetTsdf(i, ((w1 - w) * k.Tsdf(i) + w * t) / w1);
         k.weight[i] = static_cast<std::uint16_t>(w1);
         negative |= t < 0;
         if (!image.empty() && std::abs(sdf) < truncation_) {
@@ -296,7 +306,7 @@ TriangleMesh TsdfVolume::ExtractMesh() {
   std::vector<std::pair<std::uint64_t, std::int32_t>> order(index_.begin(), index_.end());
   std::sort(order.begin(), order.end());
   std::vector<BlockSurface> parts(order.size());
-  const float min_w = static_cast<float>(o_.min_weight), max_jump = static_cast<float>(o_.max_jump);
+  const float min_w = static_cast<float>(o_.min_weight * kWeightUnit), max_jump = static_cast<float>(o_.max_jump);
   ParallelFor(0, static_cast<std::int64_t>(order.size()), [&](std::int64_t b0, std::int64_t b1) {
     for (std::int64_t b = b0; b < b1; ++b) {
       const Block& k = *blocks_[order[b].second];

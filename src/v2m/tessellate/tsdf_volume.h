@@ -13,7 +13,8 @@
 //   sdf = (D(x) − z) · |ray(x)|      (positive in front of the surface)
 // and, when sdf ≥ −truncation (not hidden behind the surface),
 //   tsdf = min(1, sdf / truncation)
-// joins the voxel's running weighted mean with weight 1 (its colour too when
+// joins the voxel's running weighted mean with the pixel's weight (its
+// depth confidence relative to confidence_full, at most 1; its colour too when
 // |sdf| < truncation). Carving: blocks that lie wholly in front of the
 // frame's surface (free space the camera looked through) take tsdf = 1 for
 // every voxel the frame sees clearly in front of its depth, so that a wrong
@@ -45,10 +46,15 @@ namespace v2m::tessellate {
 
 struct TsdfOptions {
   double voxel_size = 0;         // scene units; 0 = voxel_px × the first frame's median pixel footprint
-  double voxel_px = 3.0;         // the automatic voxel size, in pixels at the first frame's median depth
+  double voxel_px = 2.0;         // the automatic voxel size, in pixels at the first frame's median depth
   double truncation_voxels = 4;  // truncation distance, in voxels
   double min_weight = 2;         // a voxel takes part in the surface from this many observations
-  double max_weight = 64;        // running means forget older frames beyond this weight
+  double max_weight = 64;        // running means forget older frames beyond this weight (≤ 1000)
+  // An observation's weight is its depth's confidence (the dense stage's
+  // .conf.bin) over confidence_full, at most 1 (0 = every observation 1: on
+  // the demo flight 0.4 lost 1.7 % of F-score and 0.4 dB, min_weight then
+  // being reached in fewer places).
+  double confidence_full = 0;
   double max_jump = 1.0;         // largest tsdf step across a crossing edge (2 = no test)
   bool carve = true;             // free space seen through erases surfaces (above)
   int pixel_stride = 2;          // allocation looks at every k-th pixel in x and y (a block spans ~16)
