@@ -84,6 +84,32 @@ TEST(CliTessellate, WritesFrameMeshesFusedMeshAndSummary) {
   }
 }
 
+// Volume fusion of the two frames: one flat surface at the ground (z = 0,
+// within a voxel), cleaned to the budget, with the volume's figures in the
+// summary; no frame meshes (the volume has none).
+TEST(CliTessellate, VolumeFusionGivesOneCleanSurface) {
+  testing::ScratchDir dir;
+  MakeDataset(dir.path());
+  const fs::path out = dir / "out-volume";
+  std::string log;
+  ASSERT_EQ(RunCommand(Cli() + Args(dir.path(), out, "volume") + " --clean --max-faces 200 --duplication 0.05", &log), 0)
+      << log;
+  const TriangleMesh fused = io::ReadPly(out / "fused.ply");
+  EXPECT_GT(fused.faces.size(), 20u);
+  EXPECT_LE(fused.faces.size(), 200u);
+  std::ifstream in(out / "summary.json");
+  const nlohmann::json summary = nlohmann::json::parse(in);
+  const double voxel = summary["volume"]["voxel_size"];
+  EXPECT_NEAR(voxel, 2 * kHeight / kF, 1e-9);  // 2 px at the median depth
+  for (const Vec3f& v : fused.vertices) EXPECT_NEAR(v.z(), 0, 0.5 * voxel);
+  EXPECT_EQ(summary["cleanup"]["components_out"], 1);
+  EXPECT_LT(summary["duplicated_surface"][0]["mean_layers_by_face"].get<double>(), 1.01);
+  EXPECT_NE(log.find("clean-up"), std::string::npos) << log;
+  // A volume option out of range is bad input.
+  EXPECT_EQ(RunCommand(Cli() + Args(dir.path(), dir / "bad", "volume") + " --truncation 0", &log), 2);
+  EXPECT_NE(log.find("truncation"), std::string::npos) << log;
+}
+
 TEST(CliTessellate, BadInputExitsTwoAndNamesTheProblem) {
   testing::ScratchDir dir;
   MakeDataset(dir.path());
