@@ -40,6 +40,7 @@ void TextureOptions::Check() const {
   Require(v.max_samples_per_edge >= 1 && v.max_samples_per_edge <= 256, "max_samples_per_edge", "1 ... 256");
   Require(Finite(v.image_margin_px) && v.image_margin_px >= 0, "image_margin_px", "a margin >= 0");
   Require(Finite(v.depth_eps) && v.depth_eps > 0 && v.depth_eps < 1, "depth_eps", "a value in (0, 1)");
+  Require(Finite(v.occlusion_margin) && v.occlusion_margin >= 0 && v.occlusion_margin < 0.5, "occlusion_margin", "a value in [0, 0.5)");
   Require(Finite(v.outlier_min_distance) && v.outlier_min_distance >= 0, "outlier_min_distance", ">= 0");
   Require(Finite(v.outlier_mad_factor) && v.outlier_mad_factor > 0, "outlier_mad_factor", "> 0");
   Require(v.max_candidates >= 1 && v.max_candidates <= 65535, "max_candidates", "1 ... 65535");

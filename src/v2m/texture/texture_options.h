@@ -20,6 +20,15 @@ struct VisibilityOptions {
   // small faces).
   double sample_spacing_px = 8;
   int max_samples_per_edge = 24;
+  // Occlusion rays stop this fraction of their length short of the face: a
+  // surface must not occlude itself or its own near copy. The fused mesh
+  // sits within the depth maps' uncertainty of the true surface, so a
+  // neighbouring face on a curved or noisy patch may rise a little above the
+  // ray to a sample point; anything nearer than this margin in front of the
+  // face counts as the same surface. 0.005 is the 95th percentile of the
+  // demo flight's fused-mesh depth error (median 0.04 %; its depth maps:
+  // median 0.08 %, 95th percentile 1 %).
+  double occlusion_margin = 0.005;
   // Projections must stay this far inside the image (bilinear look-ups).
   double image_margin_px = 1.0;
   // Depth test against depth maps, when given (spec §6 step 3):

@@ -241,13 +241,14 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   const Vec3d centroid = (a + b + c) / 3.0;
   const std::array<Vec3d, 3> world{a, b, c};
 
+  const float tfar = static_cast<float>(1.0 - std::max(o.occlusion_margin, 1e-4));
   auto add_rays = [&](const ViewGeom& g, std::size_t first_point) {
     for (std::size_t i = first_point; i < s.points.size(); ++i) {
       Ray ray;
       ray.origin = g.Cf;
       ray.direction = (s.points[i].cast<float>() - g.Cf);
       ray.tnear = 0;
-      ray.tfar = 1.0f - 1e-4f;
+      ray.tfar = tfar;
       s.rays.push_back(ray);
     }
   };

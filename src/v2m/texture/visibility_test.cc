@@ -101,6 +101,37 @@ TEST(Visibility, OccluderRejectsTheView) {
   EXPECT_TRUE(r.partly_seen);  // the rest of the face is visible
 }
 
+TEST(Visibility, NearCopyWithinTheMarginDoesNotOcclude) {
+  // A second, larger copy of the face 0.1 % of the depth in front of it (a
+  // fused mesh's duplicate within the depth uncertainty): the same surface.
+  Fixture f;
+  f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
+  f.Add(kA, kC, kB);
+  const double z = 10 - 0.001 * 10;
+  f.Add({-3, -3, z}, {0, 3, z}, {3, -3, z});
+  auto r = f.Test(kA, kC, kB);
+  EXPECT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.rejected_occluded, 0u);
+  // Without the margin (the old 1e-4 of the ray length) the copy hides it.
+  f.options.occlusion_margin = 0;
+  r = f.Test(kA, kC, kB);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.rejected_occluded, 1u);
+}
+
+TEST(Visibility, OccluderBeyondTheMarginStillOccludes) {
+  // The same plate 2 % of the depth in front (4× the default margin): a
+  // real occluder (a roof edge above a facade).
+  Fixture f;
+  f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
+  f.Add(kA, kC, kB);
+  const double z = 10 - 0.02 * 10;
+  f.Add({-3, -3, z}, {0, 3, z}, {3, -3, z});
+  const auto r = f.Test(kA, kC, kB);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.rejected_occluded, 1u);
+}
+
 TEST(Visibility, GrazingAngleIsRejected) {
   Fixture f;
   f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
