@@ -5,6 +5,7 @@
 #include "v2m/core/parallel.h"
 #include "v2m/texture/image_sampling.h"
 
+#include <Eigen/Dense>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <tbb/parallel_sort.h>
@@ -150,6 +151,46 @@ Vec3f LogColor(const cv::Mat& image, const Vec2d& p) {
   return Vec3f(std::log1p(c[0]), std::log1p(c[1]), std::log1p(c[2]));
 }
 
+// One constant offset per view (an exposure per frame): least squares over
+// the seam rows, g(l) − g(l') = d, with a weak pull of every view towards 0
+// that fixes the free constant. Per view rather than per patch: a view
+// meets many others along many seams, so misregistration differences
+// (roof colour against facade colour at a badly placed edge) average out
+// instead of drifting along chains of small patches.
+std::vector<Eigen::Vector3d> ViewOffsets(const std::vector<std::uint32_t>& seams, const std::vector<Constraint>& cons,
+                                         const FaceAdjacency& adjacency, const std::vector<std::int32_t>& label,
+                                         std::size_t views) {
+  const auto N = static_cast<Eigen::Index>(views);
+  Eigen::MatrixXd M = Eigen::MatrixXd::Zero(N, N), rhs = Eigen::MatrixXd::Zero(N, 3);
+  double wsum = 0;
+  for (std::size_t k = 0; k < seams.size(); ++k) {
+    const auto& edge = adjacency.edges[seams[k]];
+    const Eigen::Index p = label[edge.f], q = label[edge.g];
+    for (int s = 0; s < 2; ++s) {
+      const Constraint& c = cons[2 * k + s];
+      M(p, p) += c.w;
+      M(q, q) += c.w;
+      M(p, q) -= c.w;
+      M(q, p) -= c.w;
+      rhs.row(p) += c.w * c.d.cast<double>().transpose();
+      rhs.row(q) -= c.w * c.d.cast<double>().transpose();
+      wsum += c.w;
+    }
+  }
+  // The pull: 1e-3 of the mean seam weight per view.
+  M.diagonal().array() += 1e-3 * std::max(wsum, 1.0) / static_cast<double>(views);
+  const Eigen::MatrixXd sol = M.ldlt().solve(rhs);
+  std::vector<Eigen::Vector3d> G(views);
+  for (std::size_t l = 0; l < views; ++l) G[l] = sol.row(static_cast<Eigen::Index>(l)).transpose();
+  return G;
+}
+
+double OffsetRms(const std::vector<Eigen::Vector3d>& g) {
+  double s = 0;
+  for (const Eigen::Vector3d& v : g) s += v.squaredNorm();
+  return g.empty() ? 0 : std::sqrt(s / (3.0 * static_cast<double>(g.size())));
+}
+
 }  // namespace
 
 ColorAdjustment ComputeColorAdjustment(const TriangleMesh& mesh, const std::vector<std::int32_t>& label,
@@ -265,41 +306,11 @@ ColorAdjustment ComputeColorAdjustment(const TriangleMesh& mesh, const std::vect
     }
   }
   out.stats.patches = patches;
-  std::vector<std::int32_t> var_patch(n, -1);
-  for (std::size_t f = 0; f < F; ++f)
-    if (label[f] >= 0)
-      for (int c = 0; c < 3; ++c)
-        if (var_patch[corner_var[3 * f + c]] < 0) var_patch[corner_var[3 * f + c]] = patch[f];
-  std::vector<Eigen::Vector3d> x(n, Eigen::Vector3d::Zero());
-  {
-    std::vector<Eigen::Triplet<double>> triplets;
-    Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(patches), 3);
-    for (std::size_t k = 0; k < seams.size(); ++k) {
-      const auto& edge = adjacency.edges[seams[k]];
-      const int p = patch[edge.f], q = patch[edge.g];
-      if (p == q) continue;
-      for (int s = 0; s < 2; ++s) {
-        const Constraint& c = cons[2 * k + s];
-        triplets.emplace_back(p, p, c.w);
-        triplets.emplace_back(q, q, c.w);
-        triplets.emplace_back(p, q, -c.w);
-        triplets.emplace_back(q, p, -c.w);
-        rhs.row(p) += c.w * c.d.cast<double>().transpose();
-        rhs.row(q) -= c.w * c.d.cast<double>().transpose();
-      }
-    }
-    for (std::size_t p = 0; p < patches; ++p) triplets.emplace_back(p, p, 1e-4);
-    Eigen::SparseMatrix<double> M(static_cast<Eigen::Index>(patches), static_cast<Eigen::Index>(patches));
-    M.setFromTriplets(triplets.begin(), triplets.end());
-    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> ldlt(M);
-    if (ldlt.info() == Eigen::Success) {
-      const Eigen::MatrixXd G = ldlt.solve(rhs);
-      for (std::size_t i = 0; i < n; ++i)
-        if (var_patch[i] >= 0) x[i] = G.row(var_patch[i]).transpose();
-    } else {
-      V2M_LOG_WARN("texture: colour adjustment: the per-patch system could not be factorised; starting from zero");
-    }
-  }
+  // Start: one constant per view (its exposure), x = G(view of the variable).
+  const std::vector<Eigen::Vector3d> G = ViewOffsets(seams, cons, adjacency, label, views.size());
+  std::vector<Eigen::Vector3d> x(n);
+  for (std::size_t i = 0; i < n; ++i) x[i] = G[keys[i] & 0xffffffffu];
+  out.stats.view_offset_rms = OffsetRms(G);
 
   // The full per-vertex system.
   std::vector<Pair> pairs;
@@ -321,9 +332,19 @@ ColorAdjustment ComputeColorAdjustment(const TriangleMesh& mesh, const std::vect
     b[c.i] += c.w * c.d.cast<double>();
     b[c.j] -= c.w * c.d.cast<double>();
   }
-  const Sym A = BuildMatrix(n, pairs, 1e-6);
+  // Local corrections h = x − x_G, pulled towards 0 with weight `prior`:
+  // (L + prior·I) h = b − L x_G, where L x_G = A x_G − prior·x_G.
+  const double prior = std::max(options.prior, 1e-6);
+  const Sym A = BuildMatrix(n, pairs, prior);
   std::vector<Pair>().swap(pairs);
-  out.stats.iterations = SolveCg(A, b, x, options.max_iterations, options.tolerance);
+  {
+    std::vector<Eigen::Vector3d> Ax(n);
+    A.Multiply(x, Ax);
+    for (std::size_t i = 0; i < n; ++i) b[i] -= Ax[i] - prior * x[i];
+  }
+  std::vector<Eigen::Vector3d> h(n, Eigen::Vector3d::Zero());
+  out.stats.iterations = SolveCg(A, b, h, options.max_iterations, options.tolerance);
+  for (std::size_t i = 0; i < n; ++i) x[i] += h[i];
 
   double before = 0, after = 0, wsum = 0;
   for (const Constraint& c : cons) {

@@ -10,16 +10,21 @@
 //
 //   sum_{seam vertices v, views l != l' meeting at v} w_v (g(v,l) − g(v,l') − (f_l'(v) − f_l(v)))²
 //     + smoothness · sum_{edges (u,v) of a patch of view l} (g(u,l) − g(v,l))²
-//     + 1e-6 · sum g²   (pins the free constant)
+//     + prior · sum (g − G_l)²
+//
+// G_l is one constant per view (its exposure), fitted first over all seam
+// rows of the view (the rows' weights w_v below); the per-vertex offsets
+// only correct locally around it. The earlier per-patch start with a 1e-6
+// pull let offsets drift along chains of small patches whose seams differ by
+// misregistration, not exposure: −6 dB on the demo flight's fused mesh
+// (25.3 dB against 31.3 dB without adjustment; now 31.2 dB).
 //
 // where f_l(v) is log(1 + colour) of view l averaged along the seam edges at
 // v (samples about a pixel apart, weighted towards v), and w_v = 1, reduced
 // to robust_log_difference/|d| for differences |d| beyond it (seams that
 // differ by misregistration rather than exposure). Solved by conjugate
 // gradients (Jacobi preconditioner, three channels at once, parallel and
-// deterministic) started from the best constant offset per patch (a small
-// sparse Cholesky over patches), which captures pure exposure differences
-// at once.
+// deterministic) for the corrections g − G_l from 0.
 #pragma once
 
 #include "v2m/core/triangle_mesh.h"
@@ -39,6 +44,7 @@ struct ColorAdjustmentStats {
   std::size_t seam_constraints = 0;  // (seam vertex, view pair) rows
   std::size_t patches = 0;
   int iterations = 0;
+  double view_offset_rms = 0;  // RMS of the per-view constants (log units)
   double seam_rms_before = 0;  // RMS of the seam differences (log units, all channels)
   double seam_rms_after = 0;   // ... after the adjustment
   double seconds = 0;

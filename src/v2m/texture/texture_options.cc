@@ -60,6 +60,7 @@ void TextureOptions::Check() const {
   const ColorAdjustmentOptions& c = color;
   Require(Finite(c.smoothness) && c.smoothness > 0, "color smoothness", "> 0");
   Require(Finite(c.robust_log_difference) && c.robust_log_difference > 0, "robust_log_difference", "> 0");
+  Require(Finite(c.prior) && c.prior >= 0, "color.prior", ">= 0");
   Require(c.max_iterations >= 1, "color max_iterations", ">= 1");
   Require(Finite(c.tolerance) && c.tolerance > 0 && c.tolerance < 1, "color tolerance", "a value in (0, 1)");
   const AtlasOptions& a = atlas;

@@ -98,6 +98,9 @@ struct ColorAdjustmentOptions {
   // Seam colour differences beyond this (log units) are down-weighted
   // (misregistration rather than exposure).
   double robust_log_difference = 0.5;
+  // Weight pulling each vertex's local correction (beyond its view's
+  // constant offset) towards 0, relative to a seam row's weight of 1.
+  double prior = 1;
   int max_iterations = 400;
   double tolerance = 1e-4;  // relative residual of the conjugate gradients
 };
