@@ -19,7 +19,8 @@ json SummaryJson(const TexturedModel& m, const TextureOptions& o, std::size_t vi
           {"method", ToString(o.selection.method)},
           {"color_adjust", o.color.enabled},
           {"faces", {{"input", s.visibility.input_faces}, {"output", m.mesh.faces.size()},
-                     {"textured", s.textured_faces}, {"untextured", s.untextured_faces},
+                     {"textured", s.textured_faces}, {"filled", s.filled_faces},
+                     {"untextured", s.untextured_faces},
                      {"seen_wholly", s.visibility.wholly_seen}, {"seen_in_part", s.visibility.partly_seen},
                      {"unseen", s.visibility.unseen}}},
           {"visibility", {{"rays", s.visibility.rays}, {"candidates", s.visibility.candidates},
@@ -48,7 +49,7 @@ json RunTextureJob(const TextureJobOptions& o, const fs::path& out) {
   if (mesh.faces.empty()) throw GeometryError(o.mesh.string() + ": the mesh has no faces");
   const std::vector<TextureView> views = LoadViews(o.images, o.poses, o.depth);
   const TexturedModel model = TextureMesh(mesh, views, o.texture);
-  const ModelFiles files = WriteTexturedModel(out, model, o.texture.untextured == UntexturedMode::kVertexColors);
+  const ModelFiles files = WriteTexturedModel(out, model, o.texture.untextured != UntexturedMode::kGrey);
   const json summary = SummaryJson(model, o.texture, views.size(), files);
   WriteFileAtomically(out / "texture.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);
   return summary;
@@ -60,6 +61,8 @@ void PrintTextureSummary(const json& s, std::FILE* to) {
                f["textured"].get<std::size_t>(), f["output"].get<std::size_t>(), f["input"].get<std::size_t>(),
                s["views"].get<std::size_t>(), s["method"].get<std::string>().c_str(),
                s["color_adjust"].get<bool>() ? "on" : "off");
+  std::fprintf(to, "  %zu filled from the views' or the neighbours' colours, %zu untextured\n",
+               f["filled"].get<std::size_t>(), f["untextured"].get<std::size_t>());
   std::fprintf(to, "  %zu patches, %zu seam edges; %zu atlas pages (%.1f Mtexels); %.2f s\n",
                l["patches"].get<std::size_t>(), l["seam_edges"].get<std::size_t>(), a["pages"].get<std::size_t>(),
                a["page_texels"].get<double>() / 1e6, s["seconds"].get<double>());

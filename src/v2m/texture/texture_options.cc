@@ -28,10 +28,18 @@ const char* ToString(ViewSelectionMethod method) {
 UntexturedMode ParseUntexturedMode(const std::string& text) {
   if (text == "grey" || text == "gray") return UntexturedMode::kGrey;
   if (text == "vertex-colors" || text == "vertex-colours") return UntexturedMode::kVertexColors;
-  throw InvalidArgument("untextured mode '" + text + "': expected grey or vertex-colors");
+  if (text == "fill") return UntexturedMode::kFill;
+  throw InvalidArgument("untextured mode '" + text + "': expected fill, grey or vertex-colors");
 }
 
-const char* ToString(UntexturedMode mode) { return mode == UntexturedMode::kGrey ? "grey" : "vertex-colors"; }
+const char* ToString(UntexturedMode mode) {
+  switch (mode) {
+    case UntexturedMode::kGrey: return "grey";
+    case UntexturedMode::kVertexColors: return "vertex-colors";
+    case UntexturedMode::kFill: break;
+  }
+  return "fill";
+}
 
 void TextureOptions::Check() const {
   const VisibilityOptions& v = visibility;

@@ -118,8 +118,9 @@ struct AtlasOptions {
 enum class UntexturedMode {
   kGrey,          // neutral grey, alpha 0.5 (the dissertation)
   kVertexColors,  // per-vertex colours from the views that see the vertex
+  kFill,          // textured from a fill page: colours of the views, else pushed from the neighbours (fill.h)
 };
-// "grey" or "vertex-colors"; InvalidArgument otherwise.
+// "fill", "grey" or "vertex-colors"; InvalidArgument otherwise.
 UntexturedMode ParseUntexturedMode(const std::string& text);
 const char* ToString(UntexturedMode mode);
 
@@ -129,7 +130,7 @@ struct TextureOptions {
   ViewSelectionOptions selection;
   ColorAdjustmentOptions color;
   AtlasOptions atlas;
-  UntexturedMode untextured = UntexturedMode::kGrey;
+  UntexturedMode untextured = UntexturedMode::kFill;
 
   // Throws InvalidArgument naming the first field outside its range.
   void Check() const;

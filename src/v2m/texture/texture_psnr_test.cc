@@ -61,8 +61,15 @@ TEST_F(TexturePsnr, GraphWithColourAdjustmentAndBestViewMatchTheFrames) {
     const ViewCheck check = CheckViewsAgainstDepth(model, truth);
     EXPECT_EQ(check.checked, model.stats.textured_faces);
     EXPECT_EQ(check.wrong, 0u) << ToString(method);
-    for (std::size_t f = 0; f < model.mesh.faces.size(); ++f)
-      EXPECT_EQ(model.face_view[f] >= 0, model.mesh.face_texture[f] >= 0) << f;
+    // Every face has a page: its view's patch, or (no view: face_view −1)
+    // the fill page, the last one (UntexturedMode::kFill, the default).
+    EXPECT_EQ(model.stats.untextured_faces, 0u);
+    for (std::size_t f = 0; f < model.mesh.faces.size(); ++f) {
+      ASSERT_GE(model.mesh.face_texture[f], 0) << f;
+      if (model.face_view[f] < 0) {
+        EXPECT_EQ(model.mesh.face_texture[f] + 1, static_cast<int>(model.pages.size())) << f;
+      }
+    }
     if (method != ViewSelectionMethod::kGraph) continue;
     // The same model with one thread: identical labels, UVs and pages.
     const int threads = ThreadCount();

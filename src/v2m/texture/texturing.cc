@@ -4,6 +4,7 @@
 #include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
 #include "v2m/texture/adjacency.h"
+#include "v2m/texture/fill.h"
 #include "v2m/texture/ray_caster.h"
 #include "v2m/texture/vertex_colors.h"
 
@@ -63,19 +64,30 @@ TexturedModel TextureMesh(const TriangleMesh& mesh, const std::vector<TextureVie
     // Vertex colours: from the atlas; the untextured faces' vertices from the views or grey.
     std::vector<std::uint8_t> has_color;
     model.mesh.colors = VertexColorsFromAtlas(model.mesh, model.pages, Rgb8(128, 128, 128), &has_color);
-    if (options.untextured == UntexturedMode::kVertexColors) {
+    if (options.untextured != UntexturedMode::kGrey) {
       std::vector<std::uint8_t> wanted(model.mesh.vertices.size(), 0);
       for (std::size_t f = 0; f < model.mesh.faces.size(); ++f)
         if (model.mesh.face_texture[f] < 0)
-          for (std::uint32_t v : model.mesh.faces[f]) wanted[v] = 1;
+          for (std::uint32_t v : model.mesh.faces[f]) wanted[v] = !has_color[v];
       // The input mesh is the occluder: refined faces lie on it.
-      VertexColorsFromViews(model.mesh, views, caster, wanted, model.mesh.colors);
+      VertexColorsFromViews(model.mesh, views, caster, wanted, model.mesh.colors, &has_color,
+                            static_cast<float>(std::max(options.visibility.occlusion_margin, 1e-4)));
+    }
+    if (options.untextured == UntexturedMode::kFill) {
+      st.fill_rings = PushVertexColors(model.mesh, model.mesh.colors, has_color);
+      const int width = model.pages.empty() ? 1024 : std::max(kFillBlock, model.pages[0].cols / kFillBlock * kFillBlock);
+      st.filled_faces = AddFillPage(model.mesh, model.pages, width);
     }
   }
-  for (std::int32_t t : model.mesh.face_texture) (t >= 0 ? st.textured_faces : st.untextured_faces)++;
+  for (std::size_t f = 0; f < model.mesh.faces.size(); ++f) {
+    if (model.mesh.face_texture[f] < 0) ++st.untextured_faces;
+    else if (model.face_view[f] >= 0) ++st.textured_faces;
+  }
   st.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  V2M_LOG_INFO("texture: {} of {} faces textured from {} views in {:.2f} s (estimated peak {:.0f} MB)",
-               st.textured_faces, model.mesh.faces.size(), views.size(), st.seconds, st.estimated_peak_bytes / 1e6);
+  V2M_LOG_INFO("texture: {} of {} faces textured from {} views, {} filled, {} untextured, in {:.2f} s (estimated peak "
+               "{:.0f} MB)",
+               st.textured_faces, model.mesh.faces.size(), views.size(), st.filled_faces, st.untextured_faces,
+               st.seconds, st.estimated_peak_bytes / 1e6);
   return model;
 }
 

@@ -36,7 +36,10 @@ struct TexturingStats {
   LabelingStats labeling;
   ColorAdjustmentStats color;
   AtlasStats atlas;
-  std::size_t textured_faces = 0, untextured_faces = 0;
+  std::size_t textured_faces = 0;    // from a view
+  std::size_t filled_faces = 0;      // from the fill page (UntexturedMode::kFill; fill.h)
+  std::size_t untextured_faces = 0;  // neither (grey or vertex colours)
+  int fill_rings = 0;                // rings of the colour push (fill.h)
   std::size_t estimated_peak_bytes = 0;  // the formula above, for this input
   double seconds = 0;
 };
@@ -45,7 +48,9 @@ struct TexturedModel {
   // The refined mesh with wedge UVs, face_texture (page or −1) and vertex
   // colours (atlas colour averaged over the textured corners; for vertices
   // of untextured faces only: grey 128, or the views' colours with
-  // UntexturedMode::kVertexColors).
+  // UntexturedMode::kVertexColors, or with kFill the views' colours else
+  // the neighbours'). With kFill the faces no view textures have a block
+  // of the last page (face_view −1, face_texture ≥ 0).
   TriangleMesh mesh;
   std::vector<cv::Mat> pages;             // CV_8UC3, BGR
   std::vector<std::int32_t> face_view;    // per face: the view it is textured from, −1 = none

@@ -44,7 +44,8 @@ std::vector<Rgb8> VertexColorsFromAtlas(const TriangleMesh& mesh, const std::vec
 }
 
 void VertexColorsFromViews(const TriangleMesh& mesh, const std::vector<TextureView>& views, const RayCaster& caster,
-                           const std::vector<std::uint8_t>& wanted, std::vector<Rgb8>& colors) {
+                           const std::vector<std::uint8_t>& wanted, std::vector<Rgb8>& colors,
+                           std::vector<std::uint8_t>* found, float margin) {
   ParallelFor(0, static_cast<std::int64_t>(mesh.vertices.size()), [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t i = b; i < e; ++i) {
       const auto v = static_cast<std::size_t>(i);
@@ -56,11 +57,14 @@ void VertexColorsFromViews(const TriangleMesh& mesh, const std::vector<TextureVi
         if (!view.camera.InFront(X)) continue;
         const Vec2d px = view.camera.Project(X);
         if (!view.camera.intrinsics.InImage(px)) continue;
-        if (!caster.SegmentFree(view.camera.pose.Center().cast<float>(), mesh.vertices[v], 1e-3f)) continue;
+        if (!caster.SegmentFree(view.camera.pose.Center().cast<float>(), mesh.vertices[v], margin)) continue;
         sum += SampleBilinear(view.image, px).cast<double>();
         ++n;
       }
-      if (n > 0) colors[v] = ToRgb8(sum / n);
+      if (n > 0) {
+        colors[v] = ToRgb8(sum / n);
+        if (found) (*found)[v] = 1;
+      }
     }
   }, 256);
 }

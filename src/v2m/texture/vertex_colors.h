@@ -22,8 +22,12 @@ std::vector<Rgb8> VertexColorsFromAtlas(const TriangleMesh& mesh, const std::vec
 // The mean colour of the views in which vertex v is in front of the camera,
 // inside the image and not occluded (a ray from the camera centre), for the
 // vertices with wanted[v] != 0; others and vertices no view sees keep
-// colors[v]. Colours are RGB (the views' images are BGR).
+// colors[v]. Colours are RGB (the views' images are BGR). With `found`,
+// sets found[v] = 1 for the vertices that got a colour. `margin`: the
+// occlusion ray stops this fraction of its length short of the vertex
+// (VisibilityOptions::occlusion_margin).
 void VertexColorsFromViews(const TriangleMesh& mesh, const std::vector<TextureView>& views, const RayCaster& caster,
-                           const std::vector<std::uint8_t>& wanted, std::vector<Rgb8>& colors);
+                           const std::vector<std::uint8_t>& wanted, std::vector<Rgb8>& colors,
+                           std::vector<std::uint8_t>* found = nullptr, float margin = 1e-3f);
 
 }  // namespace v2m::texture
