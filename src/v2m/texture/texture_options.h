@@ -97,7 +97,10 @@ struct ColorAdjustmentOptions {
   double smoothness = 0.1;
   // Seam colour differences beyond this (log units) are down-weighted
   // (misregistration rather than exposure).
-  double robust_log_difference = 0.5;
+  // 0.1 (it was 0.5): on the demo flight's fused mesh the seams at rounded
+  // roof edges differ by 0.1 ... 0.5 and shifted whole roofs (31.18 ->
+  // 31.36 dB; exposure-jitter flight 24.90 -> 25.01 dB).
+  double robust_log_difference = 0.1;
   // Weight pulling each vertex's local correction (beyond its view's
   // constant offset) towards 0, relative to a seam row's weight of 1.
   double prior = 1;
