@@ -28,10 +28,18 @@ const char* ToString(ViewSelectionMethod method) {
 UntexturedMode ParseUntexturedMode(const std::string& text) {
   if (text == "grey" || text == "gray") return UntexturedMode::kGrey;
   if (text == "vertex-colors" || text == "vertex-colours") return UntexturedMode::kVertexColors;
-  throw InvalidArgument("untextured mode '" + text + "': expected grey or vertex-colors");
+  if (text == "fill") return UntexturedMode::kFill;
+  throw InvalidArgument("untextured mode '" + text + "': expected fill, grey or vertex-colors");
 }
 
-const char* ToString(UntexturedMode mode) { return mode == UntexturedMode::kGrey ? "grey" : "vertex-colors"; }
+const char* ToString(UntexturedMode mode) {
+  switch (mode) {
+    case UntexturedMode::kGrey: return "grey";
+    case UntexturedMode::kVertexColors: return "vertex-colors";
+    case UntexturedMode::kFill: break;
+  }
+  return "fill";
+}
 
 void TextureOptions::Check() const {
   const VisibilityOptions& v = visibility;
@@ -40,6 +48,7 @@ void TextureOptions::Check() const {
   Require(v.max_samples_per_edge >= 1 && v.max_samples_per_edge <= 256, "max_samples_per_edge", "1 ... 256");
   Require(Finite(v.image_margin_px) && v.image_margin_px >= 0, "image_margin_px", "a margin >= 0");
   Require(Finite(v.depth_eps) && v.depth_eps > 0 && v.depth_eps < 1, "depth_eps", "a value in (0, 1)");
+  Require(Finite(v.occlusion_margin) && v.occlusion_margin >= 0 && v.occlusion_margin < 0.5, "occlusion_margin", "a value in [0, 0.5)");
   Require(Finite(v.outlier_min_distance) && v.outlier_min_distance >= 0, "outlier_min_distance", ">= 0");
   Require(Finite(v.outlier_mad_factor) && v.outlier_mad_factor > 0, "outlier_mad_factor", "> 0");
   Require(v.max_candidates >= 1 && v.max_candidates <= 65535, "max_candidates", "1 ... 65535");
@@ -59,6 +68,7 @@ void TextureOptions::Check() const {
   const ColorAdjustmentOptions& c = color;
   Require(Finite(c.smoothness) && c.smoothness > 0, "color smoothness", "> 0");
   Require(Finite(c.robust_log_difference) && c.robust_log_difference > 0, "robust_log_difference", "> 0");
+  Require(Finite(c.prior) && c.prior >= 0, "color.prior", ">= 0");
   Require(c.max_iterations >= 1, "color max_iterations", ">= 1");
   Require(Finite(c.tolerance) && c.tolerance > 0 && c.tolerance < 1, "color tolerance", "a value in (0, 1)");
   const AtlasOptions& a = atlas;

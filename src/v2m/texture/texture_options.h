@@ -20,6 +20,15 @@ struct VisibilityOptions {
   // small faces).
   double sample_spacing_px = 8;
   int max_samples_per_edge = 24;
+  // Occlusion rays stop this fraction of their length short of the face: a
+  // surface must not occlude itself or its own near copy. The fused mesh
+  // sits within the depth maps' uncertainty of the true surface, so a
+  // neighbouring face on a curved or noisy patch may rise a little above the
+  // ray to a sample point; anything nearer than this margin in front of the
+  // face counts as the same surface. 0.005 is the 95th percentile of the
+  // demo flight's fused-mesh depth error (median 0.04 %; its depth maps:
+  // median 0.08 %, 95th percentile 1 %).
+  double occlusion_margin = 0.005;
   // Projections must stay this far inside the image (bilinear look-ups).
   double image_margin_px = 1.0;
   // Depth test against depth maps, when given (spec §6 step 3):
@@ -88,7 +97,13 @@ struct ColorAdjustmentOptions {
   double smoothness = 0.1;
   // Seam colour differences beyond this (log units) are down-weighted
   // (misregistration rather than exposure).
-  double robust_log_difference = 0.5;
+  // 0.1 (it was 0.5): on the demo flight's fused mesh the seams at rounded
+  // roof edges differ by 0.1 ... 0.5 and shifted whole roofs (31.18 ->
+  // 31.36 dB; exposure-jitter flight 24.90 -> 25.01 dB).
+  double robust_log_difference = 0.1;
+  // Weight pulling each vertex's local correction (beyond its view's
+  // constant offset) towards 0, relative to a seam row's weight of 1.
+  double prior = 1;
   int max_iterations = 400;
   double tolerance = 1e-4;  // relative residual of the conjugate gradients
 };
@@ -106,8 +121,9 @@ struct AtlasOptions {
 enum class UntexturedMode {
   kGrey,          // neutral grey, alpha 0.5 (the dissertation)
   kVertexColors,  // per-vertex colours from the views that see the vertex
+  kFill,          // textured from a fill page: colours of the views, else pushed from the neighbours (fill.h)
 };
-// "grey" or "vertex-colors"; InvalidArgument otherwise.
+// "fill", "grey" or "vertex-colors"; InvalidArgument otherwise.
 UntexturedMode ParseUntexturedMode(const std::string& text);
 const char* ToString(UntexturedMode mode);
 
@@ -117,7 +133,7 @@ struct TextureOptions {
   ViewSelectionOptions selection;
   ColorAdjustmentOptions color;
   AtlasOptions atlas;
-  UntexturedMode untextured = UntexturedMode::kGrey;
+  UntexturedMode untextured = UntexturedMode::kFill;
 
   // Throws InvalidArgument naming the first field outside its range.
   void Check() const;
