@@ -4,7 +4,8 @@
 // report (src/v2m/report; scored against --gt when given).
 // Without poses it stops after frames: structure from motion is not there yet.
 // --holdout K puts every K-th keyframe aside (WORK/frames/holdout, poses in
-// WORK/sparse/holdout) for scoring novel views with `video2mesh eval --model`.
+// WORK/sparse/holdout): the report renders the model from those cameras too
+// and scores them as novel views (also `video2mesh eval --model`).
 #include "commands.h"
 
 #include "v2m/core/error.h"
@@ -69,6 +70,14 @@ void PrintReportHeadline(const fs::path& dir) {
                 100 * number("f_score_tolerance_relative"));
   if (number("depth_within_1pct") >= 0)
     std::printf("ground truth: %.2f %% of the depth within 1 %%\n", 100 * number("depth_within_1pct"));
+  // The model rendered from the cameras against the photos (PSNR is null when
+  // no pixel was textured: then only the coverage is printed).
+  if (number("textured_coverage") >= 0) {
+    std::printf("rendering: textured coverage %.2f %% of the scene pixels", 100 * number("textured_coverage"));
+    if (number("psnr_db") >= 0) std::printf(", PSNR %.2f dB from the input views", number("psnr_db"));
+    if (number("novel_view_psnr_db") >= 0) std::printf(", %.2f dB from the held-out views", number("novel_view_psnr_db"));
+    std::printf("\n");
+  }
 }
 
 // Where the held-out keyframes are, and the command that scores them.
@@ -80,7 +89,7 @@ void PrintHoldout(const RunCliOptions& o) {
   std::printf("held out: %zu keyframes (every %d-th) in %s, poses in %s\n", n, o.holdout, frames.string().c_str(),
               (o.out / "sparse" / pipeline::kHoldoutFolder).string().c_str());
   if (fs::exists(o.out / "model" / "model.obj"))
-    std::printf("score them: video2mesh eval --model %s --images %s --poses colmap:%s\n",
+    std::printf("the report scores them; alone: video2mesh eval --model %s --images %s --poses colmap:%s\n",
                 (o.out / "model" / "model.obj").string().c_str(), frames.string().c_str(),
                 (o.out / "sparse" / pipeline::kHoldoutFolder).string().c_str());
 }

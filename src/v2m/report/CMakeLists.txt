@@ -1,6 +1,6 @@
 # The report stage of `video2mesh run` (WORK/report: report.json, report.html
 # with a three.js viewer). docs/report.md.
-v2m_module(report DEPS v2m_pipeline v2m_eval v2m_io v2m_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
+v2m_module(report DEPS v2m_pipeline v2m_eval v2m_texture v2m_io v2m_core ${OpenCV_LIBS} nlohmann_json::nlohmann_json)
 
 # The viewer: web/report-viewer (three.js, esbuild and playwright-core pinned
 # in package-lock.json) installed with `npm ci` into the build tree, bundled by

@@ -5,8 +5,10 @@
 #include "v2m/core/logging.h"
 #include "v2m/io/image_io.h"
 #include "v2m/io/read_file.h"
+#include "v2m/pipeline/frames_stage.h"
 #include "v2m/report/depth_evaluation.h"
 #include "v2m/report/mesh_evaluation.h"
+#include "v2m/report/rendering_report.h"
 #include "v2m/report/thumbnail.h"
 #include "v2m/report/viewer_bundle.h"
 
@@ -131,6 +133,36 @@ json GroundTruthSection(const pipeline::StageContext& ctx, const ReportOptions& 
   return evaluation;
 }
 
+// The model rendered from the run's cameras (rendering_report.h), or null
+// when the run has no textured OBJ or no posed frames to render it from.
+json RenderingOf(const pipeline::StageContext& ctx, const ReportOptions& options) {
+  const fs::path obj = RecordedOutput(ctx, "model", "model/model.obj");
+  if (obj.empty() || !IsComplete(ctx.manifest, "frames") || !IsComplete(ctx.manifest, "sparse")) return nullptr;
+  ThrowIfInterrupted();
+  RenderingSources sources;
+  sources.model_obj = obj;
+  sources.frames = ctx.workspace.folder("frames");
+  sources.sparse = ctx.workspace.folder("sparse");
+  sources.holdout_frames = sources.frames / pipeline::kHoldoutFolder;
+  sources.holdout_sparse = sources.sparse / pipeline::kHoldoutFolder;
+  if (!options.gt.empty() && fs::is_directory(options.gt / "depth")) sources.gt_depth = options.gt / "depth";
+  RenderingReportOptions rendering;
+  rendering.every = options.rendering_every;
+  rendering.panel_width = options.thumbnail_width;
+  json section = RenderingSection(sources, rendering, ctx.output_dir);
+  section["model"] = "model/model.obj";
+  return section;
+}
+
+// The rendering's key figures for the headline (and `run`'s summary lines):
+// from the input views, and of the held-out (novel) views when there are.
+void AddRenderingHeadline(const json& rendering, json& headline) {
+  const json& input = rendering.contains("input_views") ? rendering["input_views"] : rendering["overall"];
+  headline["textured_coverage"] = input["textured_coverage"];
+  headline["psnr_db"] = input["psnr_db"];
+  if (rendering.contains("held_out")) headline["novel_view_psnr_db"] = rendering["held_out"]["psnr_db"];
+}
+
 }  // namespace
 
 json BuildReportJson(const pipeline::StageContext& ctx, const ReportOptions& options) {
@@ -163,7 +195,10 @@ json BuildReportJson(const pipeline::StageContext& ctx, const ReportOptions& opt
                       {"script", viewer ? json("viewer.js") : json(nullptr)},
                       {"model_script", viewer ? json("model.js") : json(nullptr)}};
   report["evaluation"] = nullptr;
-  report["headline"] = {{"f_score", nullptr}, {"depth_within_1pct", nullptr}, {"total_wall_s", total_s}};
+  report["headline"] = {{"f_score", nullptr}, {"depth_within_1pct", nullptr}, {"total_wall_s", total_s},
+                        {"textured_coverage", nullptr}, {"psnr_db", nullptr}, {"novel_view_psnr_db", nullptr}};
+  report["rendering"] = model ? RenderingOf(ctx, options) : json(nullptr);
+  if (!report["rendering"].is_null()) AddRenderingHeadline(report["rendering"], report["headline"]);
   if (!options.gt.empty()) {
     report["evaluation"] = GroundTruthSection(ctx, options, depth, model);
     const json& e = report["evaluation"];

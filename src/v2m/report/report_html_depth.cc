@@ -85,8 +85,9 @@ std::string DepthAccuracySection(const json& depth) {
          "ground truth; N<sub>B</sub>: label error &gt; 1 per mille of the valid pixels.</p></details>\n";
   const json& without = Get(depth, "truths_without_estimate");
   if (without.is_array() && !without.empty())
-    out += fmt::format("<p class=\"note\">{} ground-truth frames have no depth map (not keyframes) and are not "
-                       "counted.</p>\n", without.size());
+    out += fmt::format("<p class=\"note\">{} ground-truth frames have no depth map and are not counted: not "
+                       "keyframes, held out of the reconstruction, or not reference frames of the depth stage "
+                       "(its <code>every</code>).</p>\n", without.size());
   return out;
 }
 

@@ -29,6 +29,7 @@ void ReportOptions::Check() const {
   if (std::find(mesh_tolerances.begin(), mesh_tolerances.end(), headline_tolerance) == mesh_tolerances.end())
     throw InvalidArgument("report: headline_tolerance must be one of mesh_tolerances");
   if (thumbnail_width < 16) throw InvalidArgument("report: thumbnail_width must be at least 16");
+  if (rendering_every < 1) throw InvalidArgument("report: rendering_every must be at least 1");
   if (!gt.empty() && !fs::is_directory(gt)) throw IoError(gt.string() + ": not a ground-truth dataset folder");
 }
 
@@ -37,7 +38,8 @@ json ToJson(const ReportOptions& o) {
           {"depth_labels", o.depth_labels},
           {"mesh_tolerances", o.mesh_tolerances},
           {"headline_tolerance", o.headline_tolerance},
-          {"thumbnail_width", o.thumbnail_width}};
+          {"thumbnail_width", o.thumbnail_width},
+          {"rendering_every", o.rendering_every}};
 }
 
 const std::vector<std::string>& ReportedStages() {
@@ -45,15 +47,29 @@ const std::vector<std::string>& ReportedStages() {
   return stages;
 }
 
-pipeline::Stage MakeReportStage(const ReportOptions& options) { return MakeReportStage(options, ReportedStages()); }
+const std::vector<std::string>& RenderingInputStages() {
+  static const std::vector<std::string> stages = {"frames", "sparse"};
+  return stages;
+}
+
+pipeline::Stage MakeReportStage(const ReportOptions& options) {
+  return MakeReportStage(options, {"frames", "sparse", "depth", "tessellate", "model"});
+}
 
 pipeline::Stage MakeReportStage(const ReportOptions& options, const std::vector<std::string>& present_stages) {
   options.Check();
   pipeline::Stage stage;
   stage.name = "report";
+  const auto present = [&](const std::string& name) {
+    return std::find(present_stages.begin(), present_stages.end(), name) != present_stages.end();
+  };
+  // In pipeline order (frames and sparse come first): the runner hashes the
+  // outputs of the stages read, so new photos or poses rerun the rendering.
+  if (present("model"))
+    for (const std::string& name : RenderingInputStages())
+      if (present(name)) stage.reads.push_back(name);
   for (const std::string& name : ReportedStages())
-    if (std::find(present_stages.begin(), present_stages.end(), name) != present_stages.end())
-      stage.reads.push_back(name);
+    if (present(name)) stage.reads.push_back(name);
   if (!options.gt.empty()) stage.input_paths.push_back(options.gt);
   stage.options = ToJson(options);
   // The viewer is part of the output: a binary built with another bundle
@@ -125,9 +141,13 @@ void WriteReport(const pipeline::StageContext& ctx, const ReportOptions& options
   WriteText(ctx.output_dir / "report.json", report.dump(2) + "\n");
   WriteText(ctx.output_dir / "report.html", RenderReportHtml(report));
   const json& headline = report["headline"];
-  V2M_LOG_INFO("report: {} (F-score {}, stages {:.1f} s)", (ctx.workspace.folder("report") / "report.html").string(),
-               headline["f_score"].is_number() ? fmt::format("{:.4f}", headline["f_score"].get<double>()) : "n/a",
-               headline["total_wall_s"].get<double>());
+  const auto figure = [&](const char* key, const char* format, double scale) {
+    return headline[key].is_number() ? fmt::format(fmt::runtime(format), scale * headline[key].get<double>()) : "n/a";
+  };
+  V2M_LOG_INFO("report: {} (F-score {}, textured coverage {}, PSNR {} / novel views {}, stages {:.1f} s)",
+               (ctx.workspace.folder("report") / "report.html").string(), figure("f_score", "{:.4f}", 1),
+               figure("textured_coverage", "{:.2f} %", 100), figure("psnr_db", "{:.2f} dB", 1),
+               figure("novel_view_psnr_db", "{:.2f} dB", 1), headline["total_wall_s"].get<double>());
 }
 
 }  // namespace v2m::report

@@ -1,9 +1,13 @@
 #include "v2m/report/report_stage.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/parallel.h"
+#include "v2m/io/colmap.h"
 #include "v2m/io/depth_io.h"
 #include "v2m/io/image_io.h"
+#include "v2m/io/obj.h"
 #include "v2m/io/ply.h"
+#include "v2m/texture/textured_renderer.h"
 #include "v2m/report/base64.h"
 #include "v2m/report/viewer_bundle.h"
 #include "v2m/testing/testing.h"
@@ -12,6 +16,9 @@
 
 #include <fmt/format.h>
 
+#include <opencv2/imgcodecs.hpp>
+
+#include <cmath>
 #include <regex>
 
 namespace v2m::report {
@@ -61,17 +68,112 @@ fs::path MakeGroundTruth(const fs::path& gt) {
   return gt;
 }
 
+// ---- the rendering section's scene: the plane z = 0 over [0,10]², textured
+// where x < 5 (faces of the cells i < 5), untextured elsewhere, seen by 40×30
+// pinhole cameras (f = 40, principal point (19.5, 14.5)) at z = −10 looking
+// along +z. Pixel u of a camera centred over x = c sees x = c − 4.875 + u / 4
+// and y in [1.375, 8.625]: no pixel centre lies on a grid line.
+
+TriangleMesh TexturedPlane() {
+  TriangleMesh mesh = Plane(10, 0);
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    float cx = 0;
+    for (int k = 0; k < 3; ++k) {
+      const Vec3f& v = mesh.vertices[mesh.faces[f][k]];
+      mesh.wedge_uvs.emplace_back(v.x() / 10, v.y() / 10);
+      cx += v.x() / 3;
+    }
+    mesh.face_texture.push_back(cx < 5 ? 0 : -1);
+  }
+  return mesh;
+}
+
+// Smooth colours in 40..200, so that the photos' +10 never saturates.
+cv::Mat TexturePage() {
+  cv::Mat page(64, 64, CV_8UC3);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) page.at<cv::Vec3b>(y, x) = cv::Vec3b(40 + 2 * x, 40 + 2 * y, 120 + x - y);
+  return page;
+}
+
+Camera PlaneCamera(double centre_x) {
+  Camera camera;
+  camera.intrinsics.width = kW;
+  camera.intrinsics.height = kH;
+  camera.intrinsics.fx = camera.intrinsics.fy = 40;
+  camera.intrinsics.cx = 19.5;
+  camera.intrinsics.cy = 14.5;
+  camera.pose = Pose::FromCenter(Mat3d::Identity(), Vec3d(centre_x, 5, -10));
+  return camera;
+}
+
+// The photos are the model's rendering + 10 grey levels in every channel:
+// over the textured pixels the MSE is exactly 100 (PSNR 28.13 dB).
+constexpr double kPhotoOffset = 10;
+const double kPhotoPsnr = 10 * std::log10(255.0 * 255.0 / (kPhotoOffset * kPhotoOffset));
+
+cv::Mat PhotoFrom(const Camera& camera) {
+  const TriangleMesh mesh = TexturedPlane();
+  const texture::RayCaster caster(mesh);
+  cv::Mat photo = texture::RenderTextured(caster, mesh, {TexturePage()}, camera).image;
+  cv::add(photo, cv::Scalar::all(kPhotoOffset), photo);
+  return photo;
+}
+
+// Input frames f0, f1, f2 centred over x = 5, 5.5, 5.25 (they miss 0, 2, 1
+// of 40 columns beyond x = 10; textured are the columns with x < 5: 20, 18,
+// 19); held out f4 over x = 4.5 (misses 2 columns below x = 0, 20 textured).
+const std::vector<std::pair<std::string, double>> kInputFrames = {{"f0", 5.0}, {"f1", 5.5}, {"f2", 5.25}};
+const std::pair<std::string, double> kHeldOutFrame = {"f4", 4.5};
+
+// The COLMAP text model of `views` in `sparse`.
+void WritePoses(const std::vector<std::pair<std::string, double>>& views, const fs::path& sparse) {
+  SparseModel model;
+  model.cameras[1] = {1, CameraModel::kPinhole, PlaneCamera(0).intrinsics};
+  std::uint32_t id = 1;
+  for (const auto& [stem, x] : views) {
+    SparseImage image;
+    image.id = id++;
+    image.camera_id = 1;
+    image.name = stem + ".png";
+    image.set_pose(PlaneCamera(x).pose);
+    model.images[image.id] = image;
+  }
+  io::WriteColmapModel(model, sparse, io::ColmapFormat::kText);
+}
+
 struct RunSpec {
   bool with_tessellate = true, with_model = true;
   TriangleMesh model = Plane(10, 0);
   std::string glb = std::string("glTF\x02\x00\x00\x00-not-a-real-model-\xff", 27);
+  bool with_cameras = false;  // frames and sparse stages with the photos and poses above
+  bool held_out = false;      // and the held-out frame f4
+  bool textured_obj = false;  // the model stage writes model.obj (+ MTL, page) of TexturedPlane()
 };
+
+// The frames and sparse stages of the rendering scene (`held_out`: with f4
+// in their holdout/ folders).
+void AddCameraStages(pipeline::StageRunner& runner, bool held_out, std::vector<std::string>& present) {
+  runner.Add({"frames", {}, {}, {{"held_out", held_out}}, [held_out](const pipeline::StageContext& c) {
+                for (const auto& [stem, x] : kInputFrames) io::WriteImage(c.output_dir / (stem + ".png"), PhotoFrom(PlaneCamera(x)));
+                if (held_out)
+                  io::WriteImage(c.output_dir / "holdout" / (kHeldOutFrame.first + ".png"),
+                                 PhotoFrom(PlaneCamera(kHeldOutFrame.second)));
+              }});
+  runner.Add({"sparse", {}, {"frames"}, json::object(), [held_out](const pipeline::StageContext& c) {
+                WritePoses(kInputFrames, c.output_dir);
+                if (held_out) WritePoses({kHeldOutFrame}, c.output_dir / "holdout");
+              }});
+  present.insert(present.end(), {"frames", "sparse"});
+}
 
 // A real StageRunner with depth, tessellate and model stages writing known
 // files, then the report stage; returns the report folder.
 fs::path RunPipeline(const fs::path& work, const ReportOptions& options, const RunSpec& spec = {}) {
   pipeline::StageRunner runner(pipeline::Workspace::Open(work), {{"images", "/data/frames"}}, {{"preset", "test"}});
-  std::vector<std::string> present = {"depth"};
+  std::vector<std::string> present;
+  if (spec.with_cameras) AddCameraStages(runner, spec.held_out, present);
+  present.push_back("depth");
   runner.Add({"depth", {}, {}, {{"method", "test"}}, [](const pipeline::StageContext& c) {
                 const DepthMap truth = TruthDepth();
                 io::WriteDepthMap(c.output_dir / "f0.depth.bin", truth);
@@ -100,6 +202,7 @@ fs::path RunPipeline(const fs::path& work, const ReportOptions& options, const R
                   io::WritePly(c.output_dir / "model.ply", spec.model);
                   WriteFileBytes(c.output_dir / "model.glb", spec.glb);
                   WriteFileBytes(c.output_dir / "texture.json", R"({"pages": 1})");
+                  if (spec.textured_obj) io::WriteObj(c.output_dir / "model.obj", TexturedPlane(), {TexturePage()});
                 }});
   }
   runner.Add(MakeReportStage(options, present));
@@ -314,9 +417,149 @@ TEST_F(ReportTest, WithoutGroundTruthThereIsNoEvaluation) {
   EXPECT_FALSE(fs::exists(dir_ / "work" / "report" / "error_f0.png"));
 }
 
+// ---- the rendering section
+
+RunSpec RenderingSpec(bool held_out) {
+  RunSpec spec;
+  spec.with_cameras = true;
+  spec.held_out = held_out;
+  spec.textured_obj = true;
+  return spec;
+}
+
+const json& RenderedFrame(const json& rendering, const std::string& name) {
+  for (const auto& f : rendering["frames"])
+    if (f["name"] == name) return f;
+  throw std::runtime_error("no rendered frame " + name);
+}
+
+TEST_F(ReportTest, RenderingScoresTheModelFromTheInputAndHeldOutCameras) {
+  options_.thumbnail_width = 20;  // the 40-px panels are halved
+  const fs::path report = RunPipeline(dir_ / "work", options_, RenderingSpec(true));
+  const json r = ReadJson(report / "report.json");
+  const json& rendering = r["rendering"];
+  ASSERT_TRUE(rendering.is_object());
+  EXPECT_EQ(rendering["model"], "model/model.obj");
+  EXPECT_EQ(rendering["scene_pixels"], "ground-truth depth > 0");
+  ASSERT_EQ(rendering["frames"].size(), 4u);
+  std::vector<std::string> order;
+  for (const auto& f : rendering["frames"]) order.push_back(f["name"]);
+  EXPECT_EQ(order, (std::vector<std::string>{"f0.png", "f1.png", "f2.png", "f4.png"}));  // held out among them
+  // Per frame: coverage and textured coverage by the columns, PSNR of the +10 offset.
+  const std::map<std::string, std::pair<double, double>> columns = {
+      {"f0.png", {40, 20}}, {"f1.png", {38, 18}}, {"f2.png", {39, 19}}, {"f4.png", {38, 20}}};
+  for (const auto& [name, hit] : columns) {
+    const json& f = RenderedFrame(rendering, name);
+    EXPECT_EQ(f["held_out"], name == "f4.png") << name;
+    EXPECT_NEAR(f["coverage"].get<double>(), hit.first / kW, 1e-12) << name;
+    EXPECT_NEAR(f["textured_coverage"].get<double>(), hit.second / kW, 1e-12) << name;
+    EXPECT_NEAR(f["psnr_db"].get<double>(), kPhotoPsnr, 1e-9) << name;
+    // Over all scene pixels too: the photo is the rendering + 10 everywhere, grey and black included.
+    EXPECT_NEAR(f["psnr_all_db"].get<double>(), kPhotoPsnr, 1e-9) << name;
+    EXPECT_GT(f["ssim"].get<double>(), 0.5) << name;
+    EXPECT_LE(f["ssim"].get<double>(), 1.0) << name;
+  }
+  const json& input = rendering["input_views"];
+  EXPECT_EQ(input["frames"], 3);
+  EXPECT_NEAR(input["coverage"].get<double>(), 117.0 / 120, 1e-12);
+  EXPECT_NEAR(input["textured_coverage"].get<double>(), 57.0 / 120, 1e-12);
+  EXPECT_EQ(rendering["held_out"]["frames"], 1);
+  EXPECT_NEAR(rendering["held_out"]["textured_coverage"].get<double>(), 0.5, 1e-12);
+  EXPECT_EQ(rendering["overall"]["frames"], 4);
+  EXPECT_EQ(r["headline"]["textured_coverage"], input["textured_coverage"]);
+  EXPECT_NEAR(r["headline"]["psnr_db"].get<double>(), kPhotoPsnr, 1e-9);
+  EXPECT_NEAR(r["headline"]["novel_view_psnr_db"].get<double>(), kPhotoPsnr, 1e-9);
+}
+
+// The tests below go without ground truth: its mesh evaluation is the slow part.
+TEST_F(ReportTest, RenderingPicturesAreSmallJpegsInsideTheReportFolder) {
+  ReportOptions options;
+  options.thumbnail_width = 20;
+  const fs::path report = RunPipeline(dir_ / "work", options, RenderingSpec(true));
+  const json r = ReadJson(report / "report.json");
+  const std::string html = ReadFileBytes(report / "report.html");
+  std::size_t bytes = 0;
+  for (const auto& f : r["rendering"]["frames"]) {
+    const fs::path picture = f["comparison"].get<std::string>();
+    EXPECT_TRUE(picture.is_relative()) << picture;
+    EXPECT_EQ(picture.lexically_normal().string().rfind("..", 0), std::string::npos) << picture;
+    const cv::Mat image = cv::imread((report / picture).string(), cv::IMREAD_COLOR);
+    ASSERT_FALSE(image.empty()) << picture;
+    EXPECT_EQ(image.cols, 3 * 20);  // photo | rendering | error, each halved
+    EXPECT_EQ(image.rows, 15);
+    EXPECT_EQ(ReadFileBytes(report / picture).substr(0, 2), "\xff\xd8");  // JPEG
+    EXPECT_NE(html.find("<img src=\"" + picture.generic_string() + "\""), std::string::npos) << picture;
+    bytes += fs::file_size(report / picture);
+  }
+  EXPECT_EQ(r["rendering"]["pictures_bytes"], bytes);
+  const std::regex local(R"re((src|href)="([^"]+)")re");
+  for (auto it = std::sregex_iterator(html.begin(), html.end(), local); it != std::sregex_iterator(); ++it)
+    EXPECT_TRUE(fs::exists(report / (*it)[2].str())) << (*it)[2].str();
+  EXPECT_NE(html.find("id=\"novel-view-psnr\""), std::string::npos);
+}
+
+TEST_F(ReportTest, WithoutHeldOutFramesThereAreNoNovelViewFigures) {
+  const fs::path report = RunPipeline(dir_ / "work", options_, RenderingSpec(false));
+  const json r = ReadJson(report / "report.json");
+  const json& rendering = r["rendering"];
+  ASSERT_TRUE(rendering.is_object());
+  EXPECT_EQ(rendering["frames"].size(), 3u);
+  EXPECT_FALSE(rendering.contains("held_out"));
+  EXPECT_FALSE(rendering.contains("input_views"));  // every frame is an input: "overall"
+  for (const auto& f : rendering["frames"]) EXPECT_EQ(f["held_out"], false);
+  EXPECT_NEAR(r["headline"]["textured_coverage"].get<double>(), 57.0 / 120, 1e-12);
+  EXPECT_TRUE(r["headline"]["novel_view_psnr_db"].is_null());
+  const std::string html = ReadFileBytes(report / "report.html");
+  EXPECT_NE(html.find("id=\"psnr\""), std::string::npos);
+  EXPECT_EQ(html.find("id=\"novel-view-psnr\""), std::string::npos);
+}
+
+TEST_F(ReportTest, RenderingEveryKthInputFrameAndEveryHeldOutOne) {
+  ReportOptions options;
+  options.rendering_every = 2;
+  const json r = ReadJson(RunPipeline(dir_ / "work", options, RenderingSpec(true)) / "report.json");
+  std::vector<std::string> order;
+  for (const auto& f : r["rendering"]["frames"]) order.push_back(f["name"]);
+  EXPECT_EQ(order, (std::vector<std::string>{"f0.png", "f2.png", "f4.png"}));
+  EXPECT_EQ(r["rendering"]["views"], json::parse(R"({"input": 3, "input_rendered": 2, "held_out": 1})"));
+  EXPECT_FALSE(fs::exists(dir_ / "work" / "report" / "rendering" / "f1.jpg"));
+}
+
+TEST_F(ReportTest, RenderingDoesNotDependOnTheThreadCount) {
+  const int threads = ThreadCount();
+  SetThreadCount(1);
+  json one = ReadJson(RunPipeline(dir_ / "one", {}, RenderingSpec(true)) / "report.json")["rendering"];
+  SetThreadCount(threads);
+  json all = ReadJson(RunPipeline(dir_ / "all", {}, RenderingSpec(true)) / "report.json")["rendering"];
+  for (json* j : {&one, &all}) j->erase("wall_s"), j->erase("model_load_s");
+  EXPECT_EQ(one.dump(), all.dump());
+}
+
+TEST_F(ReportTest, NoRenderingWithoutATexturedObjOrWithoutCameras) {
+  RunSpec no_obj = RenderingSpec(true);
+  no_obj.textured_obj = false;
+  EXPECT_TRUE(ReadJson(RunPipeline(dir_ / "a", {}, no_obj) / "report.json")["rendering"].is_null());
+  RunSpec no_cameras = RenderingSpec(false);
+  no_cameras.with_cameras = false;
+  const json r = ReadJson(RunPipeline(dir_ / "b", {}, no_cameras) / "report.json");
+  EXPECT_TRUE(r["rendering"].is_null());
+  EXPECT_TRUE(r["headline"]["psnr_db"].is_null());
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "report" / "rendering"));
+}
+
+TEST_F(ReportTest, RenderingWithoutGroundTruthScoresEveryPixel) {
+  const json r = ReadJson(RunPipeline(dir_ / "work", ReportOptions{}, RenderingSpec(false)) / "report.json");
+  EXPECT_EQ(r["rendering"]["scene_pixels"], "every pixel (no ground-truth depth)");
+  EXPECT_EQ(r["rendering"]["overall"]["frames_without_depth"], 3);
+  EXPECT_NEAR(r["rendering"]["overall"]["psnr_db"].get<double>(), kPhotoPsnr, 1e-9);
+}
+
 TEST(ReportStage, ReadsOnlyThePresentStages) {
-  EXPECT_EQ(MakeReportStage({}).reads, (std::vector<std::string>{"depth", "tessellate", "model"}));
-  EXPECT_EQ(MakeReportStage({}, {"frames", "model", "depth"}).reads, (std::vector<std::string>{"depth", "model"}));
+  EXPECT_EQ(MakeReportStage({}).reads, (std::vector<std::string>{"frames", "sparse", "depth", "tessellate", "model"}));
+  EXPECT_EQ(MakeReportStage({}, {"frames", "model", "depth"}).reads,
+            (std::vector<std::string>{"frames", "depth", "model"}));
+  // Without the model there is nothing to render: the photos are not read.
+  EXPECT_EQ(MakeReportStage({}, {"frames", "sparse", "depth"}).reads, (std::vector<std::string>{"depth"}));
   EXPECT_EQ(MakeReportStage({}).name, "report");
 }
 
@@ -330,6 +573,9 @@ TEST(ReportStage, BadOptionsAreRefused) {
   o = {};
   o.gt = "/nonexistent/ground-truth";
   EXPECT_THROW(MakeReportStage(o), IoError);
+  o = {};
+  o.rendering_every = 0;
+  EXPECT_THROW(MakeReportStage(o), InvalidArgument);
 }
 
 TEST(Base64, Rfc4648Vectors) {
