@@ -1,16 +1,21 @@
 // Checks a report against `video2mesh eval --json` run on the same files:
-//   node check_report.js WORK/report/report.json eval.json
+//   node check_report.js WORK/report/report.json eval.json [render.json [render_holdout.json]]
 // The depth and mesh figures must equal eval's (the same library on the same
 // inputs, so to the last digit but for JSON's rounding), model.js must decode
-// to model/model.glb, and report.html's F-score must be report.json's.
+// to model/model.glb, and report.html's F-score must be report.json's. With
+// render.json (`eval --model` from the input cameras, WORK/frames + WORK/sparse)
+// and render_holdout.json (from WORK/frames/holdout + WORK/sparse/holdout),
+// the "rendering" section's figures must equal eval's, per frame and pooled.
 'use strict';
 const assert = require('assert');
 const fs = require('fs');
 const path = require('path');
 
-const [reportPath, evalPath] = process.argv.slice(2);
+const [reportPath, evalPath, renderPath, renderHoldoutPath] = process.argv.slice(2);
 const report = JSON.parse(fs.readFileSync(reportPath, 'utf8'));
 const evaluation = JSON.parse(fs.readFileSync(evalPath, 'utf8'));
+const readRender = (p) => (p ? JSON.parse(fs.readFileSync(p, 'utf8')).render : null);
+const render = readRender(renderPath), renderHoldout = readRender(renderHoldoutPath);
 const dir = path.dirname(reportPath);
 let checked = 0;
 
@@ -65,6 +70,33 @@ if (report.viewer.script) {
   assert.ok(Buffer.from(match[1], 'base64').equals(glb), 'model.js does not decode to ' + report.model.glb);
   assert.ok(fs.statSync(path.join(dir, 'viewer.js')).size > 100000, 'viewer.js is not the three.js bundle');
 }
+// The rendering section: eval --model's figures, frame by frame (by name) and pooled.
+const kRenderFigures = ['coverage', 'textured_coverage', 'psnr_db', 'psnr_all_db', 'ssim'];
+function compareRender(r, e, what) {
+  for (const key of kRenderFigures) {
+    if (e[key] === null) assert.strictEqual(r[key], null, `${what} ${key}: report ${r[key]}, eval null`);
+    else close(r[key], e[key], `${what} ${key}`);
+  }
+  for (const key of ['scene_pixels', 'hit_pixels', 'textured_pixels']) assert.strictEqual(r[key], e[key], `${what} ${key}`);
+}
+if (render) {
+  const rendering = report.rendering;
+  assert.ok(rendering, 'report.json has no rendering section');
+  const peers = render.frames.concat(renderHoldout ? renderHoldout.frames : []);
+  assert.strictEqual(rendering.frames.length, peers.length, 'rendered frames (rendering_every must be 1)');
+  for (const frame of rendering.frames) {
+    const peer = peers.find((f) => f.name === frame.name);
+    assert.ok(peer, 'eval rendered no frame ' + frame.name);
+    compareRender(frame, peer, 'rendering ' + frame.name);
+    assert.strictEqual(frame.held_out, renderHoldout ? renderHoldout.frames.includes(peer) : false, frame.name + ' held out');
+    assert.ok(!path.isAbsolute(frame.comparison) && !frame.comparison.split('/').includes('..'), frame.comparison);
+    assert.ok(fs.statSync(path.join(dir, frame.comparison)).size > 0, frame.comparison);
+  }
+  compareRender(rendering.input_views || rendering.overall, render.overall, 'rendering input views');
+  if (renderHoldout) compareRender(rendering.held_out, renderHoldout.overall, 'rendering held out');
+  else assert.ok(!rendering.held_out, 'held-out figures without held-out frames');
+}
+
 const html = fs.readFileSync(path.join(dir, 'report.html'), 'utf8');
 const shown = /id="f-score">([0-9.]+)</.exec(html);
 assert.ok(shown, 'report.html has no #f-score');

@@ -22,7 +22,8 @@
 namespace v2m::report {
 
 // 2: the model first (issue 12) — viewer under the headline, plots, folded tables, grids.
-inline constexpr int kPageLayoutVersion = 2;
+// 3: the rendering section filled by the report stage itself.
+inline constexpr int kPageLayoutVersion = 3;
 
 std::string RenderReportHtml(const nlohmann::json& report);
 
