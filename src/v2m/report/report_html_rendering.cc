@@ -42,6 +42,25 @@ const char* kFiguresHeader =
     "<th class=\"num\">coverage</th><th class=\"num\">textured coverage</th><th class=\"num\">PSNR</th>"
     "<th class=\"num\">PSNR, all pixels</th><th class=\"num\">SSIM</th>";
 
+// What was rendered and over which pixels, from the keys the report stage
+// writes (each optional): "model", "views", "every", "scene_pixels", "wall_s".
+std::string SourceNote(const json& rendering) {
+  const json& views = Get(rendering, "views");
+  if (!Get(rendering, "model").is_string() || !Get(views, "input").is_number()) return "";
+  std::string out = "<p class=\"note\" id=\"rendering-source\">" + Text(Get(rendering, "model")) + " rendered from " +
+                    Num(Get(views, "input_rendered"), "{:.0f}") + " of the " + Num(Get(views, "input"), "{:.0f}") +
+                    " input cameras";
+  if (Get(rendering, "every").is_number() && Get(rendering, "every").get<double>() > 1)
+    out += " (one in " + Num(Get(rendering, "every"), "{:.0f}") + ")";
+  const json& held = Get(views, "held_out");
+  if (held.is_number() && held.get<double>() > 0)
+    out += " and " + Num(held, "{:.0f}") + (held.get<double>() == 1 ? " held-out camera" : " held-out cameras");
+  if (Get(rendering, "scene_pixels").is_string())
+    out += "; the pixels that see the scene: " + Text(Get(rendering, "scene_pixels"));
+  if (Get(rendering, "wall_s").is_number()) out += ", in " + Num(Get(rendering, "wall_s"), "{:.1f}") + " s";
+  return out + ".</p>\n";
+}
+
 std::string OverallTable(const json& rendering) {
   std::string out = "<table id=\"rendering-overall\">\n<tr><th>views</th><th class=\"num\">frames</th>" +
                     std::string(kFiguresHeader) + "</tr>\n";
@@ -131,7 +150,8 @@ std::string RenderingHeadline(const json& rendering) {
 std::string RenderingSection(const json& rendering) {
   if (!rendering.is_object()) return "";
   const json& frames = Get(rendering, "frames");
-  std::string out = "<h2 id=\"rendering-section\">The model rendered against the photos</h2>\n" + OverallTable(rendering);
+  std::string out = "<h2 id=\"rendering-section\">The model rendered against the photos</h2>\n" +
+                    SourceNote(rendering) + OverallTable(rendering);
   if (frames.is_array() && !frames.empty()) {
     out += FramePlots(frames) + Comparisons(frames);
     out += "<details class=\"table\"><summary>table: every frame</summary>\n" + FramesTable(frames) + "</details>\n";

@@ -159,6 +159,17 @@ TEST(ReportHtml, RenderingSectionFillsTheHeadlineAndAGridOfComparisons) {
   EXPECT_TRUE(InsideDetails(html, "rendering-frames"));
 }
 
+TEST(ReportHtml, RenderingSaysWhatWasRenderedOverWhichPixels) {
+  json report = HandMadeReport();
+  report["rendering"] = RenderingSection(true);
+  EXPECT_EQ(RenderReportHtml(report).find("id=\"rendering-source\""), std::string::npos);  // no "model", "views"
+  report["rendering"].update(json::parse(R"({"model": "model/model.obj", "every": 2, "wall_s": 3.25,
+      "views": {"input": 4, "input_rendered": 2, "held_out": 1}, "scene_pixels": "ground-truth depth > 0"})"));
+  EXPECT_EQ(TextOf(RenderReportHtml(report), "rendering-source"),
+            "model/model.obj rendered from 2 of the 4 input cameras (one in 2) and 1 held-out camera; the pixels "
+            "that see the scene: ground-truth depth &gt; 0, in 3.2 s.");
+}
+
 TEST(ReportHtml, RenderingWithoutHeldOutFramesHasNoNovelViewFigure) {
   json report = HandMadeReport();
   report["rendering"] = RenderingSection(false);
