@@ -37,6 +37,7 @@ struct RunCliOptions {
   std::string poses, from, until, preset = "default";
   bool force = false;
   int holdout = 0;  // every K-th keyframe held out of the reconstruction; 0 = none
+  int render_every = 1;  // the report renders the model from every K-th input camera
   std::optional<double> blur_ratio, min_parallax_px;  // override the config's keyframes section
 };
 
@@ -120,6 +121,7 @@ void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner
   runner.Add(run::MakeModelStage(config["texture"]));
   report::ReportOptions report;
   report.gt = o.gt;
+  report.rendering_every = o.render_every;
   runner.Add(report::MakeReportStage(report));
 }
 
@@ -177,6 +179,10 @@ Command RegisterRun(CLI::App& app) {
                  "Leave every K-th keyframe out of the reconstruction (WORK/frames/holdout, poses in "
                  "WORK/sparse/holdout), for scoring novel views with `video2mesh eval --model`; 0 = none")
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--render-every", o->render_every,
+                 "The report renders the model from every K-th input camera (and every held-out one) against "
+                 "its photo; 1 = all")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
   app.add_flag("--force", o->force, "Reuse a workspace that holds another run's inputs");
   app.add_option("--blur-ratio", o->blur_ratio,
                  "Drop frames whose sharpness is below this fraction of the median (keyframes.blur_ratio)");
