@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <utility>
 
 namespace v2m::report::html {
@@ -125,9 +126,11 @@ std::string Comparisons(const json& frames) {
     tiles.push_back({caption, {{Get(f, "comparison").get<std::string>(), "photo | rendering | error"}}, held_out});
   }
   if (tiles.empty()) return "";
-  return "<p class=\"note\">Per frame: photo | rendering of the model | error. Held-out frames (novel views, not "
-         "used to make the model) are outlined. Click one to see it larger; ← → step, Esc closes.</p>\n" +
-         GalleryGrid("rendering-grid", tiles, 320);
+  const bool any_held_out = std::any_of(tiles.begin(), tiles.end(), [](const GalleryTile& t) { return t.marked; });
+  return std::string("<p class=\"note\" id=\"rendering-grid-note\">Per frame: photo | rendering of the model | "
+                     "error.") +
+         (any_held_out ? " Held-out frames (novel views, not used to make the model) are outlined." : "") +
+         " Click one to see it larger; ← → step, Esc closes.</p>\n" + GalleryGrid("rendering-grid", tiles, 320);
 }
 
 }  // namespace

@@ -157,6 +157,7 @@ TEST(ReportHtml, RenderingSectionFillsTheHeadlineAndAGridOfComparisons) {
   EXPECT_NE(tiles.find("class=\"tile marked\" tabindex=\"0\" data-caption=\"f2 · 28.40 dB · held out\""),
             std::string::npos);
   EXPECT_TRUE(InsideDetails(html, "rendering-frames"));
+  EXPECT_NE(TextOf(html, "rendering-grid-note")->find("Held-out frames"), std::string::npos);
 }
 
 TEST(ReportHtml, RenderingSaysWhatWasRenderedOverWhichPixels) {
@@ -178,6 +179,7 @@ TEST(ReportHtml, RenderingWithoutHeldOutFramesHasNoNovelViewFigure) {
   EXPECT_EQ(TextOf(html, "psnr"), "29.50 dB");
   EXPECT_EQ(html.find("id=\"novel-view-psnr\""), std::string::npos);
   EXPECT_EQ(html.find("class=\"band\""), std::string::npos);
+  EXPECT_EQ(TextOf(html, "rendering-grid-note")->find("Held-out"), std::string::npos);  // none to outline
 }
 
 TEST(ReportHtml, WithoutTheRenderingSectionNothingOfItIsShown) {
