@@ -29,7 +29,7 @@ struct RenderingReportOptions {
   // novel-view figure).
   int every = 1;
   int panel_width = 480;  // each of the picture's three panels at most this wide
-  int jpeg_quality = 85;  // the pictures are photos: JPEG is ~10× lighter than PNG at no visible loss
+  int jpeg_quality = 85;  // photos: JPEG keeps the report small (~120 KB a 640×480 frame)
   std::string picture_folder = "rendering";  // under the report folder
 
   void Check() const;  // InvalidArgument naming the field
