@@ -4,7 +4,8 @@
 // report (src/v2m/report; scored against --gt when given).
 // Without poses it stops after frames: structure from motion is not there yet.
 // --holdout K puts every K-th keyframe aside (WORK/frames/holdout, poses in
-// WORK/sparse/holdout) for scoring novel views with `video2mesh eval --model`.
+// WORK/sparse/holdout): the report renders the model from those cameras too
+// and scores them as novel views (also `video2mesh eval --model`).
 #include "commands.h"
 
 #include "v2m/core/error.h"
@@ -36,6 +37,7 @@ struct RunCliOptions {
   std::string poses, from, until, preset = "default";
   bool force = false;
   int holdout = 0;  // every K-th keyframe held out of the reconstruction; 0 = none
+  int render_every = 1;  // the report renders the model from every K-th input camera
   std::optional<double> blur_ratio, min_parallax_px;  // override the config's keyframes section
 };
 
@@ -69,6 +71,14 @@ void PrintReportHeadline(const fs::path& dir) {
                 100 * number("f_score_tolerance_relative"));
   if (number("depth_within_1pct") >= 0)
     std::printf("ground truth: %.2f %% of the depth within 1 %%\n", 100 * number("depth_within_1pct"));
+  // The model rendered from the cameras against the photos (PSNR is null when
+  // no pixel was textured: then only the coverage is printed).
+  if (number("textured_coverage") >= 0) {
+    std::printf("rendering: textured coverage %.2f %% of the scene pixels", 100 * number("textured_coverage"));
+    if (number("psnr_db") >= 0) std::printf(", PSNR %.2f dB from the input views", number("psnr_db"));
+    if (number("novel_view_psnr_db") >= 0) std::printf(", %.2f dB from the held-out views", number("novel_view_psnr_db"));
+    std::printf("\n");
+  }
 }
 
 // Where the held-out keyframes are, and the command that scores them.
@@ -80,7 +90,7 @@ void PrintHoldout(const RunCliOptions& o) {
   std::printf("held out: %zu keyframes (every %d-th) in %s, poses in %s\n", n, o.holdout, frames.string().c_str(),
               (o.out / "sparse" / pipeline::kHoldoutFolder).string().c_str());
   if (fs::exists(o.out / "model" / "model.obj"))
-    std::printf("score them: video2mesh eval --model %s --images %s --poses colmap:%s\n",
+    std::printf("the report scores them; alone: video2mesh eval --model %s --images %s --poses colmap:%s\n",
                 (o.out / "model" / "model.obj").string().c_str(), frames.string().c_str(),
                 (o.out / "sparse" / pipeline::kHoldoutFolder).string().c_str());
 }
@@ -111,6 +121,7 @@ void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner
   runner.Add(run::MakeModelStage(config["texture"]));
   report::ReportOptions report;
   report.gt = o.gt;
+  report.rendering_every = o.render_every;
   runner.Add(report::MakeReportStage(report));
 }
 
@@ -168,6 +179,10 @@ Command RegisterRun(CLI::App& app) {
                  "Leave every K-th keyframe out of the reconstruction (WORK/frames/holdout, poses in "
                  "WORK/sparse/holdout), for scoring novel views with `video2mesh eval --model`; 0 = none")
       ->check(CLI::Range(0, 1000000));
+  app.add_option("--render-every", o->render_every,
+                 "The report renders the model from every K-th input camera (and every held-out one) against "
+                 "its photo; 1 = all")
+      ->capture_default_str()->check(CLI::Range(1, 1000000));
   app.add_flag("--force", o->force, "Reuse a workspace that holds another run's inputs");
   app.add_option("--blur-ratio", o->blur_ratio,
                  "Drop frames whose sharpness is below this fraction of the median (keyframes.blur_ratio)");

@@ -157,6 +157,18 @@ TEST(ReportHtml, RenderingSectionFillsTheHeadlineAndAGridOfComparisons) {
   EXPECT_NE(tiles.find("class=\"tile marked\" tabindex=\"0\" data-caption=\"f2 · 28.40 dB · held out\""),
             std::string::npos);
   EXPECT_TRUE(InsideDetails(html, "rendering-frames"));
+  EXPECT_NE(TextOf(html, "rendering-grid-note")->find("Held-out frames"), std::string::npos);
+}
+
+TEST(ReportHtml, RenderingSaysWhatWasRenderedOverWhichPixels) {
+  json report = HandMadeReport();
+  report["rendering"] = RenderingSection(true);
+  EXPECT_EQ(RenderReportHtml(report).find("id=\"rendering-source\""), std::string::npos);  // no "model", "views"
+  report["rendering"].update(json::parse(R"({"model": "model/model.obj", "every": 2, "wall_s": 3.25,
+      "views": {"input": 4, "input_rendered": 2, "held_out": 1}, "scene_pixels": "ground-truth depth > 0"})"));
+  EXPECT_EQ(TextOf(RenderReportHtml(report), "rendering-source"),
+            "model/model.obj rendered from 2 of the 4 input cameras (one in 2) and 1 held-out camera; the pixels "
+            "that see the scene: ground-truth depth &gt; 0, in 3.2 s.");
 }
 
 TEST(ReportHtml, RenderingWithoutHeldOutFramesHasNoNovelViewFigure) {
@@ -167,6 +179,7 @@ TEST(ReportHtml, RenderingWithoutHeldOutFramesHasNoNovelViewFigure) {
   EXPECT_EQ(TextOf(html, "psnr"), "29.50 dB");
   EXPECT_EQ(html.find("id=\"novel-view-psnr\""), std::string::npos);
   EXPECT_EQ(html.find("class=\"band\""), std::string::npos);
+  EXPECT_EQ(TextOf(html, "rendering-grid-note")->find("Held-out"), std::string::npos);  // none to outline
 }
 
 TEST(ReportHtml, WithoutTheRenderingSectionNothingOfItIsShown) {
