@@ -17,7 +17,7 @@ namespace {
 
 struct TextureCliOptions {
   texture::TextureOptions o;
-  std::string mesh, images, poses, depth, out, views = "graph", color_adjust = "on", untextured = "grey";
+  std::string mesh, images, poses, depth, out, views = "graph", color_adjust = "on", untextured = "fill";
 };
 
 bool ParseOnOff(const std::string& text, const char* flag) {
@@ -40,7 +40,9 @@ Command RegisterTexture(CLI::App& app) {
       ->capture_default_str();
   app.add_option("--color-adjust", c->color_adjust, "Global colour adjustment of the seams: on or off")
       ->capture_default_str();
-  app.add_option("--untextured", c->untextured, "Faces no view sees wholly: grey (alpha 0.5) or vertex-colors")
+  app.add_option("--untextured", c->untextured,
+                 "Faces no view sees wholly: fill (colours of the views and neighbours, opaque), grey (alpha 0.5) "
+                 "or vertex-colors")
       ->capture_default_str();
   app.add_option("--min-cos", o.visibility.min_cos_angle, "Smallest cos of the viewing angle")->capture_default_str();
   app.add_option("--depth-eps", o.visibility.depth_eps, "eps of the 2·eps depth test")->capture_default_str();

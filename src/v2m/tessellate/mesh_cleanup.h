@@ -6,9 +6,11 @@
 //                           vertex) whose area is below a fraction of the
 //                           mesh's are dropped — the floating shards of
 //                           wrong depth that survive fusion;
-//   FillSmallHoles          boundary loops of at most max_hole_edges edges are
-//                           triangulated (CGAL's hole triangulation, minimum
-//                           area with the best dihedral angles);
+//   FillSmallHoles          boundary loops of at most max_hole_edges edges
+//                           whose vector area is below 1/10 of their
+//                           component's area (not a small component's outer
+//                           rim) are triangulated (CGAL's hole triangulation,
+//                           minimum area with the best dihedral angles);
 //   Decimate                quadric edge collapse (Garland & Heckbert 1997;
 //                           quadric_decimation.cc) with collapses that would
 //                           turn a face over or pinch the surface refused;

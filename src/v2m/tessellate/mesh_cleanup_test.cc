@@ -97,6 +97,27 @@ TEST(MeshCleanup, SmallHolesAreFilledLargeBoundariesAreNot) {
   EXPECT_EQ(m.colors.size(), m.vertices.size());
 }
 
+// A flat square's rim is short but it is no hole: filling it would lay a
+// second layer over the whole square.
+TEST(MeshCleanup, TheRimOfASmallPatchIsNotAHole) {
+  TriangleMesh m;
+  const int n = 4;
+  for (int y = 0; y <= n; ++y)
+    for (int x = 0; x <= n; ++x) m.vertices.emplace_back(x, y, 0);
+  for (int y = 0; y < n; ++y)
+    for (int x = 0; x < n; ++x) {
+      const std::uint32_t a = y * (n + 1) + x, b = a + 1, c = a + n + 1, d = c + 1;
+      m.faces.push_back({a, b, d});
+      m.faces.push_back({a, d, c});
+    }
+  m.colors.assign(m.vertices.size(), Rgb8(1, 2, 3));
+  CleanupStats s;
+  FillSmallHoles(m, 64, &s);
+  EXPECT_EQ(s.holes, 1);
+  EXPECT_EQ(s.holes_filled, 0);
+  EXPECT_EQ(m.faces.size(), 32u);
+}
+
 TEST(MeshCleanup, DecimationMeetsTheBudgetAndStaysOnTheSurface) {
   const TriangleMesh m = Sphere(Vec3f(0, 0, 0), 10, 60, 120);
   ASSERT_GT(m.faces.size(), 14000u);

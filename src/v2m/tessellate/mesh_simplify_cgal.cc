@@ -5,6 +5,8 @@
 #include "v2m/core/error.h"
 
 #include <CGAL/Polygon_mesh_processing/border.h>
+#include <CGAL/Polygon_mesh_processing/connected_components.h>
+#include <CGAL/Polygon_mesh_processing/measure.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
 #include <CGAL/Polygon_mesh_processing/polygon_soup_to_polygon_mesh.h>
 #include <CGAL/Polygon_mesh_processing/triangulate_hole.h>
@@ -12,6 +14,7 @@
 #include <CGAL/Surface_mesh.h>
 
 #include <array>
+#include <cmath>
 #include <map>
 
 namespace v2m::tessellate {
@@ -22,6 +25,7 @@ using Kernel = CGAL::Simple_cartesian<double>;
 using Point = Kernel::Point_3;
 using Mesh = CGAL::Surface_mesh<Point>;
 using VertexIndex = Mesh::Vertex_index;
+constexpr double kMaxHoleAreaFraction = 0.1;  // a hole's filling against its component's area
 namespace PMP = CGAL::Polygon_mesh_processing;
 
 struct CgalMesh {
@@ -89,15 +93,36 @@ int CycleLength(const Mesh& mesh, Mesh::Halfedge_index h) {
   return n;
 }
 
+// The vector area |Σ p_i × p_{i+1}| / 2 of a border cycle: about the area
+// its filling would take.
+double CycleVectorArea(const Mesh& mesh, Mesh::Halfedge_index h) {
+  Kernel::Vector_3 sum(0, 0, 0);
+  for (Mesh::Halfedge_index e : CGAL::halfedges_around_face(h, mesh)) {
+    const Point& a = mesh.point(mesh.source(e));
+    const Point& b = mesh.point(mesh.target(e));
+    sum = sum + CGAL::cross_product(a - CGAL::ORIGIN, b - CGAL::ORIGIN);
+  }
+  return 0.5 * std::sqrt(sum.squared_length());
+}
+
 }  // namespace
 
 void FillSmallHoles(TriangleMesh& mesh, int max_hole_edges, CleanupStats* stats) {
   CgalMesh m = ToCgal(mesh);
   std::vector<Mesh::Halfedge_index> cycles;
   PMP::extract_boundary_cycles(m.mesh, std::back_inserter(cycles));
+  // A short cycle may also be the outer rim of a small or decimated
+  // component: filling it would cap the whole component with a second
+  // layer. A hole is small against its component's area; a rim is not.
+  auto component = m.mesh.add_property_map<Mesh::Face_index, std::size_t>("f:component", 0).first;
+  const std::size_t components = PMP::connected_components(m.mesh, component);
+  std::vector<double> component_area(components, 0);
+  for (Mesh::Face_index f : m.mesh.faces()) component_area[component[f]] += PMP::face_area(f, m.mesh);
   std::int64_t filled = 0, added = 0;
   for (Mesh::Halfedge_index h : cycles) {
     if (CycleLength(m.mesh, h) > max_hole_edges) continue;
+    const Mesh::Face_index inside = m.mesh.face(m.mesh.opposite(h));
+    if (CycleVectorArea(m.mesh, h) > kMaxHoleAreaFraction * component_area[component[inside]]) continue;
     std::vector<Mesh::Face_index> faces;
     // The plain dynamic programme over the hole's polygon (O(n³), n ≤
     // max_hole_edges): the 3D Delaunay search CGAL tries first was seen to
