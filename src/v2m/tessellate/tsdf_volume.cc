@@ -28,11 +28,12 @@ std::uint64_t BlockKey(std::int64_t bx, std::int64_t by, std::int64_t bz) {
 
 int VoxelIndex(int x, int y, int z) { return (z * kBlock + y) * kBlock + x; }
 
-// Nearest pixel of (u, v), or false outside the image.
-bool PixelOf(double u, double v, int w, int h, int* x, int* y) {
+// Nearest pixel of (u, v), or false outside the image. (u, v) > −0.5, so
+// truncating u + 0.5 rounds it (as lround would, without its call).
+inline bool PixelOf(double u, double v, int w, int h, int* x, int* y) {
   if (!(u > -0.5 && v > -0.5 && u < w - 0.5 && v < h - 0.5)) return false;
-  *x = static_cast<int>(std::lround(u));
-  *y = static_cast<int>(std::lround(v));
+  *x = static_cast<int>(u + 0.5);
+  *y = static_cast<int>(v + 0.5);
   return true;
 }
 
@@ -198,9 +199,8 @@ void TsdfVolume::UpdateBlock(Block& k, const FrameGeometry& g, const DepthMap& d
       for (int x = 0; x < kBlock; ++x, p += px, r.x() += voxel_) {
         const double zc = p.z();
         if (zc <= 0) continue;
-        const double u = p.x() / zc, v = p.y() / zc;
-        if (!(u > -0.5 && v > -0.5 && u < W - 0.5 && v < H - 0.5)) continue;
-        const int ix = static_cast<int>(u + 0.5), iy = static_cast<int>(v + 0.5);
+        int ix, iy;
+        if (!PixelOf(p.x() / zc, p.y() / zc, W, H, &ix, &iy)) continue;
         const std::size_t pixel = static_cast<std::size_t>(iy) * W + ix;
         const float d = D[pixel];
         if (!(d > 0)) continue;
