@@ -15,7 +15,7 @@ PACKAGES=(cmake ninja-build ccache g++ pkg-config
           libeigen3-dev libopencv-dev libtbb-dev libspdlog-dev libfmt-dev
           nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
           libcgal-dev libgmp-dev libmpfr-dev libembree-dev
-          libtinygltf-dev libassimp-dev)
+          libtinygltf-dev libassimp-dev libceres-dev libopengv-dev)
 # Peers: COLMAP (interoperability), OpenCV's Python bindings and Open3D
 # (benchmark baselines), opencv-doc (the Middlebury Aloe pair), chromium
 # (the report's headless browser test).
