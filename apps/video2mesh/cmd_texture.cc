@@ -53,6 +53,11 @@ Command RegisterTexture(CLI::App& app) {
   app.add_option("--padding", o.atlas.padding, "Texels of image content around every patch")->capture_default_str();
   app.add_option("--texel-scale", o.atlas.texel_scale, "Texels per source pixel, (0, 1]")->capture_default_str();
   app.add_flag("!--no-refine", o.refine.enabled, "Do not subdivide faces that no view sees wholly");
+  app.add_option("--max-faces", o.refine.max_faces, "Subdivision stops at this many faces in all (0 = no budget)")
+      ->capture_default_str();
+  app.add_option("--min-textured-area", o.min_textured_area,
+                 "Fail (exit 2) when less than this fraction of the mesh's area is textured from the views")
+      ->capture_default_str();
   app.footer("Example:\n  video2mesh texture --mesh data/urban/gt/mesh.ply --images data/urban/images \\\n"
              "      --poses colmap:data/urban/sparse --out model");
   return [c] {

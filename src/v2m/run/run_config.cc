@@ -42,6 +42,10 @@ json DefaultTessellate() {
   tessellate::SequenceOptions o;
   o.fusion = tessellate::FusionMode::kVolume;
   o.clean = true;
+  // The model's budget is texture.max_faces (150 000): decimation stops 5 000
+  // below it, room for the texture stage's splits of partly seen faces (about
+  // 2 000 on the demo flight).
+  o.cleanup.max_faces = 145000;
   return {{"fusion", tessellate::ToString(o.fusion)},
           {"q0", o.rtdqt.q0},
           {"max_generation", o.rtdqt.max_generation},
@@ -72,6 +76,8 @@ json DefaultTexture() {
           {"untextured", texture::ToString(o.untextured)},
           {"min_cos", o.visibility.min_cos_angle},
           {"refine", o.refine.enabled},
+          {"max_faces", 150000},  // the model's face budget (DefaultTessellate)
+          {"min_textured_area", o.min_textured_area},
           {"max_page_size", o.atlas.max_page_size},
           {"texel_scale", o.atlas.texel_scale}};
 }
@@ -232,6 +238,8 @@ texture::TextureOptions TextureOptionsFromJson(const json& s) {
   o.untextured = texture::ParseUntexturedMode(s.at("untextured"));
   o.visibility.min_cos_angle = s.at("min_cos");
   o.refine.enabled = s.at("refine");
+  o.refine.max_faces = s.at("max_faces");
+  o.min_textured_area = s.at("min_textured_area");
   o.atlas.max_page_size = s.at("max_page_size");
   o.atlas.texel_scale = s.at("texel_scale");
   o.Check();

@@ -13,7 +13,9 @@ using v2m::testing::ScratchDir;
 using v2m::testing::WriteFileBytes;
 
 // The default preset is the stages' own defaults, field for field — but
-// for the tessellation, where the run fuses by volume and cleans the mesh.
+// for the tessellation, where the run fuses by volume and cleans the mesh,
+// and the face budget, which the texture stage's splits share with the
+// decimation.
 TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   const nlohmann::json c = PresetConfig("default");
   const dense::DepthJobOptions d = DepthOptionsFromJson(c["depth"]), dd;
@@ -28,7 +30,7 @@ TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   EXPECT_TRUE(t.clean);
   EXPECT_EQ(t.volume.voxel_px, td.volume.voxel_px);
   EXPECT_EQ(t.volume.min_weight, td.volume.min_weight);
-  EXPECT_EQ(t.cleanup.max_faces, td.cleanup.max_faces);
+  EXPECT_LT(t.cleanup.max_faces, 150000);
   EXPECT_EQ(t.rtdqt.q0, td.rtdqt.q0);
   EXPECT_EQ(t.lift.eps, td.lift.eps);
   const texture::TextureOptions x = TextureOptionsFromJson(c["texture"]), xd;
@@ -36,6 +38,7 @@ TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   EXPECT_EQ(x.color.enabled, xd.color.enabled);
   EXPECT_EQ(x.untextured, xd.untextured);
   EXPECT_EQ(x.atlas.texel_scale, xd.atlas.texel_scale);
+  EXPECT_EQ(x.refine.max_faces, 150000);
   EXPECT_EQ(c["keyframes"], pipeline::ToJson(pipeline::KeyframeOptions{}));
 }
 

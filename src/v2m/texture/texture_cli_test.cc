@@ -80,6 +80,11 @@ TEST_F(TextureCli, BadInputExitsTwoAndNamesTheProblem) {
   TriangleMesh points;
   points.vertices = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}};
   io::WritePly(out / "points.ply", points);
+  // A mesh above the cameras, which look down: no view sees it.
+  TriangleMesh sky;
+  sky.vertices = {{-500, -500, 1000}, {500, -500, 1000}, {0, 500, 1000}};
+  sky.faces = {{0, 1, 2}};
+  io::WritePly(out / "sky.ply", sky);
   // An image folder missing one of the posed images.
   fs::create_directories(out / "images");
   for (const auto& e : fs::directory_iterator(images))
@@ -87,6 +92,10 @@ TEST_F(TextureCli, BadInputExitsTwoAndNamesTheProblem) {
   const std::vector<Case> cases = {
       {Args("/nonexistent/mesh.ply", images, poses, o), "/nonexistent/mesh.ply"},
       {Args((out / "points.ply").string(), images, poses, o), "no faces"},
+      {Args((out / "sky.ply").string(), images, poses, o), "none of the 4 views sees the mesh"},
+      {Args(mesh, images, poses, o) + " --min-textured-area 1.5", "min_textured_area"},
+      // The faces at the image borders are seen in part only, and filled.
+      {Args(mesh, images, poses, o) + " --min-textured-area 1", "that the 4 views see is textured from them"},
       {Args(mesh, "/nonexistent/images", poses, o), "/nonexistent/images"},
       {Args(mesh, images, "colmap:/nonexistent/sparse", o), "/nonexistent/sparse"},
       {Args(mesh, images, "bogus:/x", o), "bogus"},

@@ -6,6 +6,11 @@
 #include "v2m/texture/model_writer.h"
 #include "v2m/texture/texture_view.h"
 
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+
 namespace v2m::texture {
 
 namespace fs = std::filesystem;
@@ -13,9 +18,27 @@ using nlohmann::json;
 
 namespace {
 
+// The fraction of the area some view sees (wholly or in part) that is
+// textured from a view (not filled, not grey); the rest of a mesh (ground to
+// the horizon, the far side of an object) is nobody's texture to give.
+// NaN when no view sees any of the mesh.
+double TexturedFractionOfSeenArea(const TexturedModel& m) {
+  double textured = 0, seen = 0;
+  for (std::size_t f = 0; f < m.mesh.faces.size(); ++f) {
+    if (f >= m.face_seen.size() || !m.face_seen[f]) continue;
+    const auto& t = m.mesh.faces[f];
+    const Vec3f a = m.mesh.vertices[t[0]], b = m.mesh.vertices[t[1]], c = m.mesh.vertices[t[2]];
+    const double area = 0.5 * static_cast<double>((b - a).cross(c - a).norm());
+    seen += area;
+    if (m.face_view[f] >= 0) textured += area;
+  }
+  return seen > 0 ? textured / seen : std::numeric_limits<double>::quiet_NaN();
+}
+
 json SummaryJson(const TexturedModel& m, const TextureOptions& o, std::size_t views, const ModelFiles& files) {
   const TexturingStats& s = m.stats;
   return {{"views", views},
+          {"textured_fraction_of_seen_area", TexturedFractionOfSeenArea(m)},
           {"method", ToString(o.selection.method)},
           {"color_adjust", o.color.enabled},
           {"faces", {{"input", s.visibility.input_faces}, {"output", m.mesh.faces.size()},
@@ -49,6 +72,16 @@ json RunTextureJob(const TextureJobOptions& o, const fs::path& out) {
   if (mesh.faces.empty()) throw GeometryError(o.mesh.string() + ": the mesh has no faces");
   const std::vector<TextureView> views = LoadViews(o.images, o.poses, o.depth);
   const TexturedModel model = TextureMesh(mesh, views, o.texture);
+  const double textured = TexturedFractionOfSeenArea(model);
+  if (std::isnan(textured))
+    throw GeometryError(fmt::format("{}: none of the {} views sees the mesh: do the poses match the images, and "
+                                    "does the mesh lie where the cameras look?",
+                                    o.mesh.string(), views.size()));
+  if (textured < o.texture.min_textured_area)
+    throw GeometryError(fmt::format(
+        "{}: only {:.1f} % of the mesh's area that the {} views see is textured from them (at least {:.0f} % "
+        "needed, min_textured_area): do the poses match the images?",
+        o.mesh.string(), 100 * textured, views.size(), 100 * o.texture.min_textured_area));
   const ModelFiles files = WriteTexturedModel(out, model, o.texture.untextured != UntexturedMode::kGrey);
   const json summary = SummaryJson(model, o.texture, views.size(), files);
   WriteFileAtomically(out / "texture.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);

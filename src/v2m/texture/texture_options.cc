@@ -52,6 +52,8 @@ void TextureOptions::Check() const {
   Require(Finite(v.outlier_min_distance) && v.outlier_min_distance >= 0, "outlier_min_distance", ">= 0");
   Require(Finite(v.outlier_mad_factor) && v.outlier_mad_factor > 0, "outlier_mad_factor", "> 0");
   Require(v.max_candidates >= 1 && v.max_candidates <= 65535, "max_candidates", "1 ... 65535");
+  Require(Finite(min_textured_area) && min_textured_area >= 0 && min_textured_area <= 1, "min_textured_area",
+          "a fraction in [0, 1]");
   const RefineOptions& r = refine;
   Require(Finite(r.min_face_px) && r.min_face_px >= 0.5, "min_face_px", "at least 0.5 pixels");
   Require(Finite(r.resolution_ratio) && r.resolution_ratio >= 1, "resolution_ratio", ">= 1");
@@ -59,6 +61,7 @@ void TextureOptions::Check() const {
           "at least 0.5 pixels");
   Require(r.max_level >= 0 && r.max_level <= 30, "max_level", "0 ... 30");
   Require(Finite(r.max_growth) && r.max_growth >= 0, "max_growth", ">= 0");
+  Require(r.max_faces >= 0, "max_faces", ">= 0 (0 = no absolute budget)");
   const ViewSelectionOptions& s = selection;
   Require(Finite(s.neighbour_bonus) && s.neighbour_bonus >= 0, "neighbour_bonus", ">= 0");
   Require(Finite(s.smoothness) && s.smoothness >= 0, "smoothness", ">= 0");

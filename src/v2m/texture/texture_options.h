@@ -3,6 +3,7 @@
 // `video2mesh texture`; TextureOptions::Check() validates all of them.
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace v2m::texture {
@@ -62,8 +63,11 @@ struct RefineOptions {
   double resolution_ratio = 1.5;
   double resolution_min_face_px = 24;
   int max_level = 16;
-  // Refinement stops adding faces beyond input_faces · (1 + max_growth) + 50000.
+  // Refinement stops adding faces beyond input_faces · (1 + max_growth) + 50000,
+  // and beyond max_faces in all when max_faces > 0 (the model's face budget:
+  // `run` decimates below it and leaves the difference to these splits).
   double max_growth = 4;
+  std::int64_t max_faces = 0;
 };
 
 enum class ViewSelectionMethod {
@@ -134,6 +138,11 @@ struct TextureOptions {
   ColorAdjustmentOptions color;
   AtlasOptions atlas;
   UntexturedMode untextured = UntexturedMode::kFill;
+  // The texture job (texture_job.h) fails when less than this fraction of the
+  // mesh's area is textured from the views: a model that is mostly filled or
+  // grey means poses that do not match the images or a mesh where the
+  // cameras do not look, and must not pass for a result (0 = no test).
+  double min_textured_area = 0.5;
 
   // Throws InvalidArgument naming the first field outside its range.
   void Check() const;

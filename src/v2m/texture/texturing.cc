@@ -43,6 +43,9 @@ TexturedModel TextureMesh(const TriangleMesh& mesh, const std::vector<TextureVie
     Labeling labeling = SelectViews(model.mesh, visible.candidates, adjacency, views.size(), options.selection);
     st.labeling = labeling.stats;
     const std::size_t candidates = visible.candidates.entries.size();
+    model.face_seen.resize(model.mesh.faces.size());
+    for (std::size_t f = 0; f < model.face_seen.size(); ++f)
+      model.face_seen[f] = !visible.candidates.of(f).empty() || visible.partly_seen[f];
     visible.candidates = FaceCandidates();  // no longer needed: free before the atlas
 
     ColorAdjustment adjustment;

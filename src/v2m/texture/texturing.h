@@ -55,6 +55,7 @@ struct TexturedModel {
   std::vector<cv::Mat> pages;             // CV_8UC3, BGR
   std::vector<std::int32_t> face_view;    // per face: the view it is textured from, −1 = none
   std::vector<std::uint32_t> source_face; // per face: the input face it lies in
+  std::vector<std::uint8_t> face_seen;    // per face: some view sees it, wholly or in part
   TexturingStats stats;
 };
 

@@ -453,8 +453,8 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
   const double scale = BoundsOf(mesh.vertices).Diagonal().norm();
   const FaceViewTester tester(views, caster, visibility, scale);
   const double ratio = refine.enabled ? refine.resolution_ratio : 0;
-  const std::size_t max_faces =
-      static_cast<std::size_t>(static_cast<double>(F0) * (1 + refine.max_growth)) + 50000;
+  std::size_t max_faces = static_cast<std::size_t>(static_cast<double>(F0) * (1 + refine.max_growth)) + 50000;
+  if (refine.max_faces > 0) max_faces = std::min(max_faces, static_cast<std::size_t>(refine.max_faces));
 
   std::vector<std::vector<ViewCandidate>> cand(F0);
   std::vector<std::uint8_t> partly(F0, 0), level(F0, 0);
@@ -517,11 +517,13 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
     for (std::uint32_t f : work)
       if (split_extent[f] > 0 && level[f] < refine.max_level) red.push_back(f);
     if (red.empty()) break;
-    // Budget: about 5 new faces per split face (4 children + green neighbours).
+    // Budget: at most 6 new faces per split face (3 from its 4 children, 1
+    // per neighbour across each of its edges, split conformingly), so the
+    // budget is a bound, never overshot.
     const std::size_t faces_now = out.mesh.faces.size();
-    if (faces_now + 5 * red.size() > max_faces) {
+    if (faces_now + 6 * red.size() > max_faces) {
       st.budget_reached = true;
-      const std::size_t room = max_faces > faces_now ? (max_faces - faces_now) / 5 : 0;
+      const std::size_t room = max_faces > faces_now ? (max_faces - faces_now) / 6 : 0;
       if (room == 0) break;
       std::stable_sort(red.begin(), red.end(),
                        [&](std::uint32_t x, std::uint32_t y) { return split_extent[x] > split_extent[y]; });

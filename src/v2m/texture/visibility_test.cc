@@ -1,5 +1,6 @@
 #include "v2m/texture/visibility.h"
 
+#include "v2m/core/error.h"
 #include "v2m/texture/test_scene.h"
 
 #include <gtest/gtest.h>
@@ -183,6 +184,32 @@ TEST(Visibility, RefinementSplitsFacesSeenOnlyInPart) {
   RefineOptions off;
   off.enabled = false;
   EXPECT_EQ(ComputeVisibility(f.mesh, f.views, caster, f.options, off).stats.wholly_seen, 0u);
+}
+
+// A grid of faces that all cross the image border: every one wants splits,
+// so only the absolute budget stops the refinement, and it is never exceeded.
+TEST(Visibility, RefinementNeverExceedsTheFaceBudget) {
+  Fixture f;
+  f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
+  for (int i = 0; i < 20; ++i) {
+    const double y = -10 + i;
+    f.Add({-5, y, 10}, {-5, y + 1, 10}, {30, y + 0.5, 10});
+  }
+  RayCaster caster(f.mesh);
+  RefineOptions unbounded;
+  const std::size_t free_faces = ComputeVisibility(f.mesh, f.views, caster, f.options, unbounded).mesh.faces.size();
+  for (const std::int64_t budget : {20, 21, 57, 200}) {
+    RefineOptions refine;
+    refine.max_faces = budget;
+    const VisibleMesh out = ComputeVisibility(f.mesh, f.views, caster, f.options, refine);
+    EXPECT_LE(out.mesh.faces.size(), static_cast<std::size_t>(budget)) << budget;
+    EXPECT_TRUE(out.stats.budget_reached) << budget;
+    EXPECT_NEAR(out.mesh.SurfaceArea(), f.mesh.SurfaceArea(), 1e-3 * f.mesh.SurfaceArea());
+  }
+  ASSERT_GT(free_faces, 200u);  // the budgets above did bind
+  TextureOptions bad;
+  bad.refine.max_faces = -1;
+  EXPECT_THROW(bad.Check(), InvalidArgument);
 }
 
 }  // namespace
