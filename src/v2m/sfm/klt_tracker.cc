@@ -1,0 +1,480 @@
+#include "v2m/sfm/klt_tracker.h"
+
+#include "v2m/core/error.h"
+
+#include "v2m/core/parallel.h"
+
+#include <Eigen/Cholesky>
+#include <opencv2/imgproc.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+namespace v2m::sfm {
+namespace {
+
+void Require(bool ok, const char* field, const std::string& value, const char* expected) {
+  if (!ok) throw InvalidArgument(std::string("TrackerOptions.") + field + " = " + value + ": expected " + expected);
+}
+
+std::string SizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
+
+double Distance(const cv::Point2f& a, const cv::Point2f& b) { return std::hypot(a.x - b.x, a.y - b.y); }
+
+bool Inside(const cv::Point2f& p, int width, int height, double border) {
+  return p.x >= border && p.y >= border && p.x <= width - 1 - border && p.y <= height - 1 - border;
+}
+
+float Median(std::vector<float> v) {
+  if (v.empty()) return 0.f;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
+Rgb8 ColourAt(const cv::Mat& image, const cv::Point2f& p) {
+  const int x = std::clamp(static_cast<int>(std::lround(p.x)), 0, image.cols - 1);
+  const int y = std::clamp(static_cast<int>(std::lround(p.y)), 0, image.rows - 1);
+  if (image.channels() == 1) {
+    const std::uint8_t g = image.at<std::uint8_t>(y, x);
+    return Rgb8(g, g, g);
+  }
+  const std::uint8_t* bgr = image.ptr<std::uint8_t>(y) + static_cast<std::ptrdiff_t>(x) * image.channels();
+  return Rgb8(bgr[2], bgr[1], bgr[0]);
+}
+
+std::uint64_t PairSeed(int a, int b) {
+  return (static_cast<std::uint64_t>(a) << 32) ^ static_cast<std::uint64_t>(static_cast<std::uint32_t>(b)) ^
+         0x5f3759dfull;
+}
+
+// ---- Affine refinement against the first observation's template --------
+//
+// Translational KLT frame to frame is biased where consecutive keyframes
+// rotate, zoom or shear a window (6° per keyframe on the synthetic orbit:
+// 0.4 px median at 640 × 480 even when started at the truth) and the bias
+// accumulates along a track. The refinement fits, at full resolution, an
+// affine warp plus a gain and an offset (exposure changes) of the patch
+// around the track's first observation to the current keyframe (Shi and
+// Tomasi's feature monitoring), so that every observation of a track is the
+// same scene point and an occluded or drifted track fails the correlation.
+
+struct GradientImage {
+  const cv::Mat &value, &gx, &gy;  // CV_32F
+};
+
+// Bilinear samples of value, gx, gy at (x, y); false outside the image.
+bool Sample(const GradientImage& g, double x, double y, double out[3]) {
+  if (!(x >= 0 && y >= 0 && x < g.value.cols - 1 && y < g.value.rows - 1)) return false;
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double fx = x - x0, fy = y - y0;
+  const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
+  const cv::Mat* m[3] = {&g.value, &g.gx, &g.gy};
+  for (int c = 0; c < 3; ++c) {
+    const float* r0 = m[c]->ptr<float>(y0) + x0;
+    const float* r1 = m[c]->ptr<float>(y0 + 1) + x0;
+    out[c] = w00 * r0[0] + w10 * r0[1] + w01 * r1[0] + w11 * r1[1];
+  }
+  return true;
+}
+
+struct AffineFit {
+  bool ok = false;
+  Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
+  Vec2d t = Vec2d::Zero();
+  double ncc = 0;
+};
+
+// Gauss–Newton on I(t + A·d) ≈ gain·T(d) + offset over the template's
+// offsets d; converged when the centre moves by less than 0.002 px.
+AffineFit FitAffine(const GradientImage& image, const std::vector<float>& tmpl, int radius,
+                    const Eigen::Matrix2d& A0, const Vec2d& t0, double min_ncc) {
+  AffineFit fit;
+  fit.A = A0;
+  fit.t = t0;
+  double gain = 1, offset = 0;
+  const int side = 2 * radius + 1;
+  constexpr int kIterations = 15;
+  for (int it = 0; it < kIterations; ++it) {
+    Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
+    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+    int used = 0;
+    for (int j = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i) {
+        const Vec2d d(i - radius, j - radius);
+        const Vec2d w = fit.t + fit.A * d;
+        double s[3];
+        if (!Sample(image, w.x(), w.y(), s)) continue;
+        const double T = tmpl[j * side + i];
+        const double e = s[0] - gain * T - offset;
+        Eigen::Matrix<double, 8, 1> J;
+        J << s[1] * d.x(), s[1] * d.y(), s[2] * d.x(), s[2] * d.y(), s[1], s[2], -T, -1;
+        H.selfadjointView<Eigen::Lower>().rankUpdate(J);
+        b += J * e;
+        ++used;
+      }
+    if (used < side * side * 3 / 4) return fit;
+    const Eigen::Matrix<double, 8, 8> Hf = H.selfadjointView<Eigen::Lower>();
+    const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(Hf);
+    if (ldlt.info() != Eigen::Success) return fit;
+    const Eigen::Matrix<double, 8, 1> delta = -ldlt.solve(b);
+    if (!delta.allFinite()) return fit;
+    fit.A += Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(delta.data());
+    fit.t += delta.segment<2>(4);
+    gain += delta(6);
+    offset += delta(7);
+    if (delta.segment<2>(4).norm() < 0.002) {
+      fit.ok = true;
+      break;
+    }
+  }
+  const double det = fit.A.determinant();
+  if (!fit.ok || !(det > 0.25 && det < 4)) {
+    fit.ok = false;
+    return fit;
+  }
+  // Normalised cross-correlation of the template and the warped patch.
+  double st = 0, si = 0, stt = 0, sii = 0, sti = 0;
+  int n = 0;
+  for (int j = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i) {
+      const Vec2d w = fit.t + fit.A * Vec2d(i - radius, j - radius);
+      double s[3];
+      if (!Sample(image, w.x(), w.y(), s)) continue;
+      const double T = tmpl[j * side + i];
+      st += T, si += s[0], stt += T * T, sii += s[0] * s[0], sti += T * s[0];
+      ++n;
+    }
+  const double vt = stt - st * st / n, vi = sii - si * si / n;
+  fit.ncc = vt > 0 && vi > 0 ? (sti - st * si / n) / std::sqrt(vt * vi) : 0;
+  fit.ok = fit.ncc >= min_ncc;
+  return fit;
+}
+
+std::vector<float> ExtractTemplate(const cv::Mat& grey, const cv::Point2f& centre, int radius) {
+  cv::Mat patch;
+  cv::getRectSubPix(grey, cv::Size(2 * radius + 1, 2 * radius + 1), centre, patch, CV_32F);
+  return std::vector<float>(patch.begin<float>(), patch.end<float>());
+}
+
+}  // namespace
+
+int TrackerOptions::PyramidLevelsFor(int width, int height) const {
+  if (pyramid_levels > 0) return pyramid_levels;
+  int levels = 0;
+  while (levels < 8 && (std::min(width, height) >> (levels + 1)) >= 2 * window_size) ++levels;
+  return levels;
+}
+
+void TrackerOptions::Check() const {
+  detection.Check();
+  reacquisition.Check();
+  Require(window_size >= 5 && window_size % 2 == 1, "window_size", std::to_string(window_size), "odd and >= 5");
+  Require(pyramid_levels >= 0 && pyramid_levels <= 8, "pyramid_levels", std::to_string(pyramid_levels),
+          "in [0, 8] (0 = automatic)");
+  Require(max_iterations >= 1, "max_iterations", std::to_string(max_iterations), ">= 1");
+  Require(std::isfinite(epsilon_px) && epsilon_px > 0, "epsilon_px", std::to_string(epsilon_px), "> 0");
+  Require(std::isfinite(max_forward_backward_px) && max_forward_backward_px > 0, "max_forward_backward_px",
+          std::to_string(max_forward_backward_px), "> 0");
+  Require(affine_window_size >= 5 && affine_window_size % 2 == 1, "affine_window_size",
+          std::to_string(affine_window_size), "odd and >= 5");
+  Require(min_correlation > -1 && min_correlation < 1, "min_correlation", std::to_string(min_correlation),
+          "in (-1, 1)");
+  Require(std::isfinite(max_affine_correction_px) && max_affine_correction_px > 0, "max_affine_correction_px",
+          std::to_string(max_affine_correction_px), "> 0");
+  Require(std::isfinite(border_px) && border_px >= 0, "border_px", std::to_string(border_px), ">= 0");
+  Require(std::isfinite(epipolar_threshold_px) && epipolar_threshold_px >= 0, "epipolar_threshold_px",
+          std::to_string(epipolar_threshold_px), ">= 0 (0 = off)");
+  Require(min_track_length >= 1, "min_track_length", std::to_string(min_track_length), ">= 1");
+}
+
+SequenceTracker::SequenceTracker(const TrackerOptions& options) : options_(options) { options_.Check(); }
+
+SequenceTracker::~SequenceTracker() = default;
+
+void SequenceTracker::CheckFrame(const cv::Mat& image, const std::string& name) const {
+  if (finished_) throw InvalidArgument("SequenceTracker: frame " + name + " given after Finish()");
+  if (image.empty()) throw InvalidArgument("frame " + name + ": empty image");
+  if (image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4))
+    throw InvalidArgument("frame " + name + ": expected an 8-bit grey, BGR or BGRA image, got " +
+                          std::to_string(image.channels()) + " channel(s) of OpenCV depth " +
+                          std::to_string(image.depth()));
+  if (!frame_names_.empty() && (image.cols != width_ || image.rows != height_))
+    throw InvalidArgument("frame " + name + " is " + SizeText(image.cols, image.rows) + " but the sequence is " +
+                          SizeText(width_, height_) + " (frame " + frame_names_.front() + ")");
+}
+
+void SequenceTracker::AddFrame(const cv::Mat& image, const std::string& name) {
+  CheckFrame(image, name);
+  if (frame_names_.empty()) {
+    width_ = image.cols;
+    height_ = image.rows;
+    levels_ = options_.PyramidLevelsFor(width_, height_);
+  }
+  Keyframe cur;
+  cur.index = static_cast<int>(frame_names_.size());
+  if (image.channels() == 1)
+    cur.grey = image.clone();
+  else
+    cv::cvtColor(image, cur.grey, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
+  const cv::Size window(options_.window_size, options_.window_size);
+  cv::buildOpticalFlowPyramid(cur.grey, cur.pyramid, window, levels_, true);
+  cur.grey.convertTo(cur.value, CV_32F);
+  cv::Sobel(cur.value, cur.gx, CV_32F, 1, 0, 1, 0.5);
+  cv::Sobel(cur.value, cur.gy, CV_32F, 0, 1, 1, 0.5);
+  frame_names_.push_back(name);
+
+  FrameTrackStats stats;
+  stats.name = name;
+  if (!recent_.empty()) TrackIntoFrame(recent_.back(), cur, stats);
+  const int gap = options_.reacquisition.max_gap_frames;
+  lost_.erase(std::remove_if(lost_.begin(), lost_.end(), [&](const LostTrack& t) { return t.frame < cur.index - gap; }),
+              lost_.end());
+  StartOrReacquire(cur, image, stats);
+  stats.alive = static_cast<int>(live_.size());
+  stats_.push_back(stats);
+
+  cur.value.release();
+  cur.gx.release();
+  cur.gy.release();
+  recent_.push_back(std::move(cur));
+  const int keep = options_.reacquisition.enabled ? gap : 1;
+  while (static_cast<int>(recent_.size()) > keep) recent_.pop_front();
+}
+
+void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, FrameTrackStats& stats) {
+  if (live_.empty()) return;
+  // Start each track from its own last displacement; tracks without one
+  // (new, re-acquired) from the median of the others.
+  std::vector<float> dx, dy;
+  for (const LiveTrack& t : live_)
+    if (t.has_step) {
+      dx.push_back(t.step.x);
+      dy.push_back(t.step.y);
+    }
+  const cv::Point2f median_step(Median(dx), Median(dy));
+  std::vector<cv::Point2f> from, to, back;
+  for (const LiveTrack& t : live_) {
+    from.push_back(t.pos);
+    to.push_back(t.pos + (t.has_step ? t.step : median_step));
+  }
+  back = from;
+  const cv::Size window(options_.window_size, options_.window_size);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.max_iterations,
+                                  options_.epsilon_px);
+  std::vector<std::uint8_t> status, status_back;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(prev.pyramid, cur.pyramid, from, to, status, error, window, levels_, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(cur.pyramid, prev.pyramid, to, back, status_back, error, window, levels_, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+
+  std::vector<std::uint8_t> refined(live_.size(), 0);
+  ParallelFor(0, static_cast<std::int64_t>(live_.size()), [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t i = b; i < e; ++i)
+      if (status[i] && status_back[i] && Distance(back[i], from[i]) <= options_.max_forward_backward_px)
+        refined[i] = RefineByAppearance(cur, live_[i].appearance, to[i]);
+  });
+  std::vector<int> survivors;
+  for (std::size_t i = 0; i < live_.size(); ++i)
+    if (refined[i] && Inside(to[i], width_, height_, options_.border_px)) survivors.push_back(static_cast<int>(i));
+
+  // The epipolar check needs enough tracks for a meaningful fit; with too
+  // few (or no model) it does not judge.
+  if (options_.epipolar_threshold_px > 0 && static_cast<int>(survivors.size()) >= options_.reacquisition.min_correspondences) {
+    std::vector<cv::Point2f> a, b;
+    for (int i : survivors) {
+      a.push_back(from[i]);
+      b.push_back(to[i]);
+    }
+    const std::vector<bool> inlier = EpipolarInliers(a, b, options_.epipolar_threshold_px, PairSeed(cur.index, prev.index));
+    if (std::find(inlier.begin(), inlier.end(), true) != inlier.end()) {
+      std::vector<int> kept;
+      for (std::size_t k = 0; k < survivors.size(); ++k)
+        if (inlier[k]) kept.push_back(survivors[k]);
+      survivors = std::move(kept);
+    }
+  }
+
+  std::vector<bool> survived(live_.size(), false);
+  std::vector<LiveTrack> next;
+  for (int i : survivors) {
+    survived[i] = true;
+    LiveTrack t = std::move(live_[i]);
+    t.step = to[i] - t.pos;
+    t.has_step = true;
+    t.pos = to[i];
+    tracks_[t.id].observations.push_back({cur.index, Vec2d(t.pos.x, t.pos.y)});
+    next.push_back(t);
+  }
+  stats.tracked = static_cast<int>(next.size());
+  stats.lost = static_cast<int>(live_.size() - next.size());
+
+  if (options_.reacquisition.enabled && stats.lost > 0) {
+    std::vector<cv::Point2f> ends;
+    std::vector<int> ids, lost_rows;
+    for (std::size_t i = 0; i < live_.size(); ++i)
+      if (!survived[i]) {
+        ends.push_back(live_[i].pos);
+        ids.push_back(live_[i].id);
+        lost_rows.push_back(static_cast<int>(i));
+      }
+    std::vector<int> described;
+    const cv::Mat descriptors = DescribePoints(prev.grey, ends, &described);
+    for (int r = 0; r < descriptors.rows; ++r)
+      lost_.push_back({ids[described[r]], prev.index, ends[described[r]], descriptors.row(r).clone(),
+                       std::move(live_[lost_rows[described[r]]].appearance)});
+  }
+  live_ = std::move(next);
+}
+
+bool SequenceTracker::RefineByAppearance(const Keyframe& cur, Appearance& appearance, cv::Point2f& pos) const {
+  const AffineFit fit = FitAffine(GradientImage{cur.value, cur.gx, cur.gy}, appearance.patch,
+                                  options_.affine_window_size / 2, appearance.warp, Vec2d(pos.x, pos.y),
+                                  options_.min_correlation);
+  if (!fit.ok || (fit.t - Vec2d(pos.x, pos.y)).norm() > options_.max_affine_correction_px) return false;
+  appearance.warp = fit.A;
+  pos = cv::Point2f(static_cast<float>(fit.t.x()), static_cast<float>(fit.t.y()));
+  return true;
+}
+
+const SequenceTracker::Keyframe* SequenceTracker::FindKeyframe(int index) const {
+  for (const Keyframe& k : recent_)
+    if (k.index == index) return &k;
+  return nullptr;
+}
+
+void SequenceTracker::StartOrReacquire(const Keyframe& cur, const cv::Mat& image, FrameTrackStats& stats) {
+  std::vector<cv::Point2f> live_pos;
+  for (const LiveTrack& t : live_) live_pos.push_back(t.pos);
+  const std::vector<cv::Point2f> corners = DetectGridCorners(cur.grey, live_pos, options_.detection);
+  const std::vector<int> continued = Reacquire(cur, corners);
+  for (std::size_t c = 0; c < corners.size(); ++c) {
+    if (continued[c] >= 0) {
+      ++stats.reacquired;
+      continue;
+    }
+    const int id = static_cast<int>(tracks_.size());
+    Track track;
+    track.observations.push_back({cur.index, Vec2d(corners[c].x, corners[c].y)});
+    track.color = ColourAt(image, corners[c]);
+    tracks_.push_back(std::move(track));
+    Appearance appearance;
+    appearance.patch = ExtractTemplate(cur.grey, corners[c], options_.affine_window_size / 2);
+    live_.push_back({id, corners[c], cv::Point2f(), false, std::move(appearance)});
+    ++stats.created;
+  }
+}
+
+// For each corner, the id of the lost track it continues, or −1. Continued
+// tracks are appended to live_ and removed from lost_.
+std::vector<int> SequenceTracker::Reacquire(const Keyframe& cur, const std::vector<cv::Point2f>& corners) {
+  std::vector<int> continued(corners.size(), -1);
+  const ReacquisitionOptions& ro = options_.reacquisition;
+  if (!ro.enabled || lost_.empty() || corners.empty()) return continued;
+  std::vector<int> corner_of_row;
+  const cv::Mat corner_descriptors = DescribePoints(cur.grey, corners, &corner_of_row);
+  if (corner_descriptors.empty()) return continued;
+
+  std::vector<bool> taken_lost(lost_.size(), false);
+  const cv::Size window(options_.window_size, options_.window_size);
+  const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.max_iterations,
+                                  options_.epsilon_px);
+  // The most recent keyframe first: the shortest gap is the most reliable.
+  for (int source = cur.index - 1; source >= cur.index - ro.max_gap_frames && source >= 0; --source) {
+    const Keyframe* src = FindKeyframe(source);
+    if (src == nullptr) continue;
+    std::vector<int> lost_rows;
+    cv::Mat query;
+    for (std::size_t i = 0; i < lost_.size(); ++i)
+      if (lost_[i].frame == source) {
+        lost_rows.push_back(static_cast<int>(i));
+        query.push_back(lost_[i].descriptor);
+      }
+    std::vector<int> train_rows;
+    cv::Mat train;
+    for (int r = 0; r < corner_descriptors.rows; ++r)
+      if (continued[corner_of_row[r]] < 0) {
+        train_rows.push_back(r);
+        train.push_back(corner_descriptors.row(r));
+      }
+    const std::vector<DescriptorMatch> matches = MatchDescriptors(query, train, ro);
+    if (matches.empty()) continue;
+
+    // Correspondences source ↔ current: tracks alive in both, then the candidates.
+    std::vector<cv::Point2f> a, b;
+    for (const LiveTrack& t : live_) {
+      const std::vector<Observation>& obs = tracks_[t.id].observations;
+      for (auto it = obs.rbegin(); it != obs.rend() && it->frame >= source; ++it)
+        if (it->frame == source) {
+          a.emplace_back(static_cast<float>(it->pixel.x()), static_cast<float>(it->pixel.y()));
+          b.push_back(t.pos);
+        }
+    }
+    const std::size_t anchors = a.size();
+    for (const DescriptorMatch& m : matches) {
+      a.push_back(lost_[lost_rows[m.query]].pos);
+      b.push_back(corners[corner_of_row[train_rows[m.train]]]);
+    }
+    if (static_cast<int>(a.size()) < ro.min_correspondences) continue;
+    const std::vector<bool> inlier = EpipolarInliers(a, b, ro.epipolar_threshold_px, PairSeed(cur.index, source));
+
+    // KLT from the lost track's keyframe, started at the matched corner.
+    std::vector<cv::Point2f> from, to, back;
+    std::vector<int> match_of;
+    for (std::size_t k = 0; k < matches.size(); ++k)
+      if (inlier[anchors + k]) {
+        from.push_back(a[anchors + k]);
+        to.push_back(b[anchors + k]);
+        match_of.push_back(static_cast<int>(k));
+      }
+    if (from.empty()) continue;
+    const std::vector<cv::Point2f> matched = to;
+    back = from;
+    std::vector<std::uint8_t> status, status_back;
+    std::vector<float> error;
+    const int refine_levels = std::min(levels_, 1);
+    cv::calcOpticalFlowPyrLK(src->pyramid, cur.pyramid, from, to, status, error, window, refine_levels, criteria,
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    cv::calcOpticalFlowPyrLK(cur.pyramid, src->pyramid, to, back, status_back, error, window, refine_levels, criteria,
+                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    for (std::size_t k = 0; k < from.size(); ++k) {
+      if (!status[k] || !status_back[k] || Distance(back[k], from[k]) > options_.max_forward_backward_px) continue;
+      const DescriptorMatch& m = matches[match_of[k]];
+      const int lost_index = lost_rows[m.query];
+      LostTrack& lost = lost_[lost_index];
+      if (!RefineByAppearance(cur, lost.appearance, to[k]) || Distance(to[k], matched[k]) > ro.max_refinement_shift_px ||
+          !Inside(to[k], width_, height_, options_.border_px))
+        continue;
+      continued[corner_of_row[train_rows[m.train]]] = lost.id;
+      taken_lost[lost_index] = true;
+      tracks_[lost.id].observations.push_back({cur.index, Vec2d(to[k].x, to[k].y)});
+      const float gap = static_cast<float>(cur.index - lost.frame);
+      live_.push_back({lost.id, to[k], (to[k] - lost.pos) / gap, true, std::move(lost.appearance)});
+    }
+  }
+  std::vector<LostTrack> still_lost;
+  for (std::size_t i = 0; i < lost_.size(); ++i)
+    if (!taken_lost[i]) still_lost.push_back(std::move(lost_[i]));
+  lost_ = std::move(still_lost);
+  return continued;
+}
+
+TrackSet SequenceTracker::Finish() {
+  TrackSet set;
+  set.width = width_;
+  set.height = height_;
+  set.frame_names = frame_names_;
+  for (Track& t : tracks_)
+    if (static_cast<int>(t.observations.size()) >= options_.min_track_length) set.tracks.push_back(std::move(t));
+  finished_ = true;
+  tracks_.clear();
+  live_.clear();
+  lost_.clear();
+  recent_.clear();
+  return set;
+}
+
+}  // namespace v2m::sfm

@@ -1,0 +1,163 @@
+// Feature tracks along a keyframe sequence (spec §A.3 step 1): Shi–Tomasi
+// corners re-detected per grid cell (corner_grid.h), followed frame to frame
+// by pyramidal Lucas–Kanade (cv::calcOpticalFlowPyrLK) with a
+// forward–backward check, a border check and an epipolar check, and
+// re-acquired after a gap by ORB descriptors (track_reacquisition.h).
+//
+// Streaming: AddFrame() takes the keyframes in order and keeps only the
+// live tracks, the recently lost ones and the image pyramids of the last
+// max_gap_frames + 1 keyframes, so a sequence of any length fits; the
+// observations themselves (the output) grow with the sequence.
+//
+// Pixels only, in the project's convention (pixel centres at integer
+// coordinates): no camera model. Deterministic: no randomness but seeded
+// RANSAC, and OpenCV's KLT and ORB are computed per point.
+//
+// Per keyframe f > 0, in this order:
+//   1. KLT from f−1 to f of every live track, starting from the track's own
+//      last displacement (or the median one) — consecutive keyframes may
+//      move by a quarter of the image width; a track survives when the
+//      backward flow returns within max_forward_backward_px, it stays
+//      border_px inside the image, and it fits the fundamental matrix of
+//      f−1 ↔ f (RANSAC over all surviving tracks) within
+//      epipolar_threshold_px;
+//   2. lost tracks get an ORB descriptor at their last position (in f−1);
+//   3. cells with fewer live tracks than their share get new corners;
+//   4. new corners are matched to the tracks lost in f−G .. f−1; a match
+//      that passes the ratio and epipolar tests is refined by KLT from the
+//      lost track's keyframe and continues that track (same id, a gap in
+//      frames); the other new corners start new tracks.
+#pragma once
+
+#include "v2m/sfm/corner_grid.h"
+#include "v2m/sfm/feature_tracks.h"
+#include "v2m/sfm/track_reacquisition.h"
+
+#include <opencv2/core.hpp>
+
+#include <deque>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace v2m::sfm {
+
+struct TrackerOptions {
+  CornerGridOptions detection;
+  // KLT window side (px, odd). 21 is OpenCV's default and fits the
+  // synthetic flight's textures at 640 × 480.
+  int window_size = 21;
+  // Pyramid levels above the full image; 0 = automatic: the most levels
+  // whose coarsest image is still at least 2 windows high (3 at 640 × 480,
+  // 4 at 1280 × 720). With the motion prediction this follows shifts of a
+  // quarter of the image width.
+  int pyramid_levels = 0;
+  int max_iterations = 30;
+  double epsilon_px = 0.01;  // KLT stops when an update is smaller
+  // Forward–backward check: the track tracked back from f to f−1 must land
+  // within this distance (px) of where it started.
+  double max_forward_backward_px = 1.0;
+  // Affine refinement (klt_tracker.cc): the patch of this side (px, odd)
+  // around a track's first observation is fitted to each later keyframe by
+  // an affine warp with gain and offset; the track ends when the fit does
+  // not converge, its normalised cross-correlation is below
+  // min_correlation, or it moves the KLT position by more than
+  // max_affine_correction_px.
+  int affine_window_size = 15;
+  double min_correlation = 0.85;
+  double max_affine_correction_px = 2.0;
+  // A tracked position closer than this to the image border ends the track.
+  double border_px = 2.0;
+  // Sampson distance (px) to the fundamental matrix between consecutive
+  // keyframes; 0 = no epipolar check.
+  double epipolar_threshold_px = 1.0;
+  ReacquisitionOptions reacquisition;
+  // Tracks with fewer observations are dropped by Finish().
+  int min_track_length = 2;
+
+  // Levels used for an image of this size.
+  int PyramidLevelsFor(int width, int height) const;
+  // Throws InvalidArgument naming the field ("TrackerOptions.window_size").
+  void Check() const;
+};
+
+// What happened to the tracks at one keyframe (counts before Finish()'s
+// length filter).
+struct FrameTrackStats {
+  std::string name;
+  int tracked = 0;     // continued from the previous keyframe by KLT
+  int lost = 0;        // alive in the previous keyframe, not continued into this one
+  int reacquired = 0;  // lost earlier, continued here by descriptor matching
+  int created = 0;     // new tracks started here
+  int alive = 0;       // tracks observed in this keyframe
+};
+
+class SequenceTracker {
+ public:
+  explicit SequenceTracker(const TrackerOptions& options);  // options.Check()
+  ~SequenceTracker();
+  SequenceTracker(const SequenceTracker&) = delete;
+  SequenceTracker& operator=(const SequenceTracker&) = delete;
+
+  // The next keyframe: CV_8UC1 (grey), CV_8UC3 (BGR) or CV_8UC4 (BGRA), the
+  // size of the first one. InvalidArgument naming `name` for an empty image,
+  // another depth or channel count, or another size (both sizes named).
+  void AddFrame(const cv::Mat& image, const std::string& name);
+
+  // The tracks with at least min_track_length observations, in order of
+  // creation (the track id of TrackSet is the index). Ends the sequence:
+  // AddFrame() afterwards is an error.
+  TrackSet Finish();
+
+  int frames() const { return static_cast<int>(frame_names_.size()); }
+  const std::vector<FrameTrackStats>& frame_stats() const { return stats_; }
+
+ private:
+  // The first observation's patch and the affine warp that maps it to the
+  // last observation.
+  struct Appearance {
+    std::vector<float> patch;  // affine_window_size², row-major
+    Eigen::Matrix2d warp = Eigen::Matrix2d::Identity();
+  };
+  struct LiveTrack {
+    int id = 0;
+    cv::Point2f pos;
+    cv::Point2f step;        // displacement over the last keyframe interval
+    bool has_step = false;
+    Appearance appearance;
+  };
+  struct LostTrack {
+    int id = 0;
+    int frame = 0;           // keyframe of the last observation
+    cv::Point2f pos;
+    cv::Mat descriptor;      // one row, ORB at pos in that keyframe
+    Appearance appearance;
+  };
+  struct Keyframe {
+    int index = 0;
+    cv::Mat grey;
+    std::vector<cv::Mat> pyramid;  // cv::buildOpticalFlowPyramid, with derivatives
+    cv::Mat value, gx, gy;         // CV_32F grey and its central differences (this keyframe only)
+  };
+  // Refines `pos` by the affine fit of `appearance` into `cur`; false when
+  // the fit fails (see TrackerOptions::min_correlation).
+  bool RefineByAppearance(const Keyframe& cur, Appearance& appearance, cv::Point2f& pos) const;
+
+  void CheckFrame(const cv::Mat& image, const std::string& name) const;
+  void TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, FrameTrackStats& stats);
+  void StartOrReacquire(const Keyframe& cur, const cv::Mat& image, FrameTrackStats& stats);
+  std::vector<int> Reacquire(const Keyframe& cur, const std::vector<cv::Point2f>& corners);
+  const Keyframe* FindKeyframe(int index) const;
+
+  TrackerOptions options_;
+  int width_ = 0, height_ = 0, levels_ = 0;
+  bool finished_ = false;
+  std::vector<std::string> frame_names_;
+  std::vector<Track> tracks_;
+  std::vector<LiveTrack> live_;
+  std::vector<LostTrack> lost_;
+  std::deque<Keyframe> recent_;
+  std::vector<FrameTrackStats> stats_;
+};
+
+}  // namespace v2m::sfm
