@@ -96,7 +96,7 @@ AffineFit FitAffine(const GradientImage& image, const std::vector<float>& tmpl, 
   fit.t = t0;
   double gain = 1, offset = 0;
   const int side = 2 * radius + 1;
-  constexpr int kIterations = 15;
+  constexpr int kIterations = 20;
   for (int it = 0; it < kIterations; ++it) {
     Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
     Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();

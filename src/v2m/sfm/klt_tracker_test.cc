@@ -5,6 +5,7 @@
 #include "v2m/sfm/klt_tracker.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/parallel.h"
 #include "v2m/synth/flight_path.h"
 #include "v2m/synth/renderer.h"
 #include "v2m/synth/scene.h"
@@ -17,7 +18,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
+#include <functional>
 #include <map>
 
 namespace v2m::sfm {
@@ -44,11 +45,8 @@ std::vector<RenderedFrame> RenderFlight(int count, int width, int height, const 
     RenderedFrame r;
     r.camera = {K, poses[f]};
     synth::RenderOutput out = renderer->Render(r.camera, synth::RenderOptions{});
-    if (effects.Any()) {
-      const Camera& next = f + 1 < 60 ? Camera{K, poses[f + 1]} : r.camera;
-      (void)next;
-      synth::ApplySensorEffects(out.rgb, effects, Vec2d(1, 0), 1, f);
-    }
+    // The orbit moves the image mostly sideways: blur along x.
+    if (effects.Any()) synth::ApplySensorEffects(out.rgb, effects, Vec2d(1, 0), 1, f);
     r.bgr = synth::ToBgr8(out.rgb);
     r.depth = std::move(out.depth);
     frames.push_back(std::move(r));
@@ -116,7 +114,6 @@ TrackErrors ScoreTracks(const TrackSet& set, const std::vector<RenderedFrame>& f
       const bool occluded = c.intrinsics.InImage(p) && frames[o.frame].depth.at(u, v) > 0 &&
                             frames[o.frame].depth.at(u, v) < 0.97 * Xc.z();
       s.errors.push_back(e);
-      if (std::getenv("V2M_DEBUG_TRACKS") && k == 1) std::printf("d %d %.2f %.2f %.3f %.3f\n", o.frame, o0.pixel.x(), o0.pixel.y(), (o.pixel - p).x(), (o.pixel - p).y());
       ++s.observations;
       if (e > wrong_px || occluded) wrong = true;
     }
@@ -125,7 +122,7 @@ TrackErrors ScoreTracks(const TrackSet& set, const std::vector<RenderedFrame>& f
   return s;
 }
 
-TrackSet Track(const std::vector<RenderedFrame>& frames, const TrackerOptions& options,
+TrackSet RunTracker(const std::vector<RenderedFrame>& frames, const TrackerOptions& options,
                std::vector<FrameTrackStats>* stats = nullptr) {
   SequenceTracker tracker(options);
   for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f].bgr, "frame_" + std::to_string(f));
@@ -140,63 +137,297 @@ void Print(const char* what, const TrackErrors& e) {
               e.wrong_tracks, 100.0 * e.wrong_tracks / std::max(1, e.tracks - e.edge_tracks));
 }
 
+// A smooth random texture (the same for a given seed), 8-bit grey.
+cv::Mat NoiseTexture(int width, int height, std::uint64_t seed, double sigma = 1.5) {
+  cv::Mat noise(height, width, CV_32F);
+  cv::RNG rng(seed);
+  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
+  cv::GaussianBlur(noise, noise, cv::Size(0, 0), sigma);
+  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
+  cv::Mat out;
+  noise.convertTo(out, CV_8U);
+  return out;
+}
+
+// The window of `canvas` at integer offset (x, y): an exact translation.
+cv::Mat Window(const cv::Mat& canvas, int x, int y, int width, int height) {
+  return canvas(cv::Rect(x, y, width, height)).clone();
+}
+
 TEST(SequenceTracker, TracksAgreeWithGroundTruthOnTheUrbanFlight) {
-  const std::vector<RenderedFrame> frames = RenderFlight(8, 320, 240, RealisticEffects());
+  // 10 keyframes, 320 × 240, sensor noise, blur, vignetting, exposure jitter.
+  const std::vector<RenderedFrame> frames = RenderFlight(10, 320, 240, RealisticEffects());
   std::vector<FrameTrackStats> stats;
-  const TrackSet set = Track(frames, TrackerOptions{}, &stats);
-  for (const FrameTrackStats& s : stats)
-    std::printf("%s: tracked %d lost %d reacquired %d new %d alive %d\n", s.name.c_str(), s.tracked, s.lost,
-                s.reacquired, s.created, s.alive);
+  const TrackSet set = RunTracker(frames, TrackerOptions{}, &stats);
   const TrackErrors e = ScoreTracks(set, frames);
   Print("urban 320x240", e);
-  EXPECT_LT(e.Quantile(0.5), 0.3);
+  // Measured: median 0.11 px, p95 0.85 px, 3.4 % of the scored tracks have
+  // an observation more than 2 px off.
+  EXPECT_LT(e.Quantile(0.5), 0.2);
   EXPECT_LT(e.Quantile(0.95), 1.0);
+  EXPECT_LT(e.wrong_tracks, 0.06 * (e.tracks - e.edge_tracks));
+  EXPECT_GT(e.observations, 1500);
+  ASSERT_EQ(stats.size(), frames.size());
+  for (std::size_t f = 1; f < stats.size(); ++f) {
+    EXPECT_GT(stats[f].tracked, stats[f].lost) << stats[f].name;
+    EXPECT_EQ(stats[f].alive, stats[f].tracked + stats[f].reacquired + stats[f].created) << stats[f].name;
+    EXPECT_EQ(stats[f - 1].alive, stats[f].tracked + stats[f].lost) << stats[f].name;
+  }
+  // Observations sorted by frame, one per frame; colours from the first frame.
+  for (const Track& t : set.tracks) {
+    ASSERT_GE(t.observations.size(), 2u);
+    for (std::size_t k = 1; k < t.observations.size(); ++k)
+      ASSERT_GT(t.observations[k].frame, t.observations[k - 1].frame);
+  }
+  const Track& t = set.tracks.front();
+  const cv::Vec3b bgr = frames[t.observations[0].frame].bgr.at<cv::Vec3b>(
+      static_cast<int>(t.observations[0].pixel.y()), static_cast<int>(t.observations[0].pixel.x()));
+  EXPECT_EQ(t.color, Rgb8(bgr[2], bgr[1], bgr[0]));
 }
 
-TEST(Explore, KltFromTruth) {
-  const std::vector<RenderedFrame> fr = RenderFlight(2, 640, 480, synth::SensorEffects{});
-  cv::Mat g0, g1;
-  cv::cvtColor(fr[0].bgr, g0, cv::COLOR_BGR2GRAY);
-  cv::cvtColor(fr[1].bgr, g1, cv::COLOR_BGR2GRAY);
-  std::vector<cv::Point2f> corners;
-  cv::goodFeaturesToTrack(g0, corners, 500, 0.01, 8);
-  std::vector<cv::Point2f> from, truth;
-  for (auto& c : corners) {
-    const int x = std::lround(c.x), y = std::lround(c.y);
-    const double z = SmoothDepth(fr[0].depth, x, y);
-    if (z <= 0) continue;
-    const Vec3d X = fr[0].camera.pose.Inverse().Transform(fr[0].camera.intrinsics.Unproject(Vec2d(x, y)) * z);
-    const Vec2d p = fr[1].camera.Project(X);
-    if (!fr[1].camera.intrinsics.InImage(p, 15)) continue;
-    from.emplace_back(x, y);
-    truth.emplace_back(p.x(), p.y());
+TEST(SequenceTracker, EveryCellOfATexturedImageKeepsTracks) {
+  const cv::Mat canvas = NoiseTexture(480, 300, 7);
+  TrackerOptions o;
+  o.min_track_length = 1;  // the corners new in the last frame count too
+  SequenceTracker tracker(o);
+  for (int f = 0; f < 6; ++f) tracker.AddFrame(Window(canvas, 12 * f, 5 * f, 320, 240), "f" + std::to_string(f));
+  const TrackSet set = tracker.Finish();
+  for (int f : {0, 5}) {
+    std::vector<int> per_cell(o.detection.grid_columns * o.detection.grid_rows, 0);
+    for (const Track& t : set.tracks)
+      for (const Observation& ob : t.observations)
+        if (ob.frame == f)
+          ++per_cell[GridCellOf(cv::Point2f(ob.pixel.x(), ob.pixel.y()), 320, 240, o.detection)];
+    for (std::size_t c = 0; c < per_cell.size(); ++c) EXPECT_GT(per_cell[c], 0) << "frame " << f << " cell " << c;
   }
-  for (int win : {11, 21, 31}) {
-    std::vector<cv::Point2f> to = truth;
-    std::vector<uchar> st; std::vector<float> err;
-    cv::calcOpticalFlowPyrLK(g0, g1, from, to, st, err, cv::Size(win, win), 0,
-        cv::TermCriteria(3, 30, 0.01), cv::OPTFLOW_USE_INITIAL_FLOW);
-    std::vector<double> e;
-    for (size_t i = 0; i < to.size(); ++i) if (st[i]) e.push_back(std::hypot(to[i].x - truth[i].x, to[i].y - truth[i].y));
-    std::sort(e.begin(), e.end());
-    std::printf("win %d: n %zu median %.3f p95 %.3f\n", win, e.size(), e[e.size()/2], e[e.size()*95/100]);
+  // A pure translation: every observation moves with the canvas.
+  for (const Track& t : set.tracks)
+    for (const Observation& ob : t.observations) {
+      const Vec2d expected = t.observations[0].pixel - Vec2d(12, 5) * (ob.frame - t.observations[0].frame);
+      EXPECT_LT((ob.pixel - expected).norm(), 0.1);
+    }
+}
+
+// A background translating by (3, 1) px per frame, and an occluding square
+// of another texture sliding over it the other way.
+std::vector<cv::Mat> OcclusionSequence(int frames, cv::Rect* occluder_at_0) {
+  const cv::Mat background = NoiseTexture(400, 300, 11), square = NoiseTexture(90, 90, 12);
+  *occluder_at_0 = cv::Rect(200, 70, 90, 90);
+  std::vector<cv::Mat> out;
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat img = Window(background, 3 * f, f, 320, 240);
+    square.copyTo(img(cv::Rect(200 - 12 * f, 70, 90, 90)));
+    out.push_back(img);
+  }
+  return out;
+}
+
+cv::Rect OccluderAt(int frame) { return cv::Rect(200 - 12 * frame, 70, 90, 90); }
+
+// Background tracks with an observation where the occluder hides their
+// scene point, or off the background's motion (they followed the
+// occluder's edge or jumped onto it). Tracks starting within a window of
+// the occluder's outline are not judged: a corner there belongs to both.
+int TracksThroughOcclusion(const TrackSet& set) {
+  int bad = 0;
+  for (const Track& t : set.tracks) {
+    const Vec2d p0 = t.observations[0].pixel;
+    const cv::Point start(static_cast<int>(p0.x()), static_cast<int>(p0.y()));
+    cv::Rect near = OccluderAt(t.observations[0].frame);
+    near -= cv::Point(10, 10);
+    near += cv::Size(20, 20);
+    if (near.contains(start)) continue;
+    for (const Observation& ob : t.observations) {
+      const Vec2d expected = p0 - Vec2d(3, 1) * (ob.frame - t.observations[0].frame);
+      const bool hidden = OccluderAt(ob.frame).contains(cv::Point(static_cast<int>(expected.x()), static_cast<int>(expected.y())));
+      if (hidden || (ob.pixel - expected).norm() > 1.0) {
+        ++bad;
+        break;
+      }
+    }
+  }
+  return bad;
+}
+
+TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
+  cv::Rect occ;
+  const std::vector<cv::Mat> frames = OcclusionSequence(8, &occ);
+  auto run = [&](const TrackerOptions& o) {
+    SequenceTracker tracker(o);
+    for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f], "f" + std::to_string(f));
+    return tracker.Finish();
+  };
+  // Only the forward–backward check judges: no correlation test, no
+  // epipolar test, no re-acquisition.
+  TrackerOptions fb_only;
+  fb_only.min_correlation = -0.99;
+  fb_only.max_affine_correction_px = 50;
+  fb_only.epipolar_threshold_px = 0;
+  fb_only.reacquisition.enabled = false;
+  TrackerOptions unchecked = fb_only;
+  unchecked.max_forward_backward_px = 1e6;
+  const int without = TracksThroughOcclusion(run(unchecked));
+  const int with_fb = TracksThroughOcclusion(run(fb_only));
+  const int defaults = TracksThroughOcclusion(run(TrackerOptions{}));
+  std::printf("tracks through the occlusion: %d unchecked, %d with the forward-backward check, %d with all checks\n",
+              without, with_fb, defaults);
+  // Measured: 6 unchecked, 1 with the check, 1 with all checks.
+  EXPECT_LE(with_fb, 1);
+  EXPECT_LT(with_fb, without);
+  EXPECT_LE(defaults, 1);
+}
+
+// Tracks with a gap in frames, scored against the ground truth.
+TrackSet TracksWithGap(const TrackSet& set, int before, int after) {
+  TrackSet out = set;
+  out.tracks.clear();
+  for (const Track& t : set.tracks) {
+    bool b = false, a = false;
+    for (const Observation& ob : t.observations) {
+      b |= ob.frame == before;
+      a |= ob.frame == after;
+    }
+    if (b && a) out.tracks.push_back(t);
+  }
+  return out;
+}
+
+void ExpectReacquisitionAcross(const cv::Mat& replacement, const char* what) {
+  std::vector<RenderedFrame> frames = RenderFlight(6, 320, 240, RealisticEffects());
+  frames[3].bgr = replacement;
+  std::vector<FrameTrackStats> stats;
+  const TrackSet set = RunTracker(frames, TrackerOptions{}, &stats);
+  const TrackSet joined = TracksWithGap(set, 2, 4);
+  int in_3 = 0;
+  for (const Track& t : joined.tracks)
+    for (const Observation& ob : t.observations) in_3 += ob.frame == 3;
+  const TrackErrors e = ScoreTracks(joined, frames);
+  std::printf("%s: %d of %d tracks alive in frame 2 continue in frame 4 (%d re-acquired there)\n", what,
+              static_cast<int>(joined.tracks.size()), stats[2].alive, stats[4].reacquired);
+  Print(what, e);
+  // Measured: ~10 % of the tracks of frame 2 (40 of 430) reconnect across
+  // the 12° gap; they must be right.
+  EXPECT_GE(static_cast<int>(joined.tracks.size()), 25);
+  EXPECT_GT(stats[4].reacquired, 0);
+  EXPECT_LT(e.Quantile(0.5), 0.3);
+  EXPECT_LT(e.Quantile(0.95), 1.5);
+  EXPECT_LT(e.wrong_tracks, 0.05 * (e.tracks - e.edge_tracks) + 1);
+  EXPECT_EQ(in_3, 0);  // nothing is observed in the replaced frame
+}
+
+TEST(SequenceTracker, ReacquiresTracksAcrossABlankFrame) {
+  // A dropped frame: uniform grey. No track can be observed in it, so the
+  // tracks of frame 2 that reach frame 4 were re-acquired with their id.
+  ExpectReacquisitionAcross(cv::Mat(240, 320, CV_8UC3, cv::Scalar(128, 128, 128)), "blank frame 3");
+}
+
+TEST(SequenceTracker, ReacquiresTracksAcrossAHeavilyBlurredFrame) {
+  std::vector<RenderedFrame> frames = RenderFlight(4, 320, 240, RealisticEffects());
+  cv::Mat blurred;
+  cv::GaussianBlur(frames[3].bgr, blurred, cv::Size(0, 0), 6);
+  ExpectReacquisitionAcross(blurred, "blurred frame 3");
+}
+
+bool SameTracks(const TrackSet& a, const TrackSet& b) {
+  if (a.tracks.size() != b.tracks.size()) return false;
+  for (std::size_t i = 0; i < a.tracks.size(); ++i) {
+    const Track &s = a.tracks[i], &t = b.tracks[i];
+    if (s.observations.size() != t.observations.size() || s.color != t.color) return false;
+    for (std::size_t k = 0; k < s.observations.size(); ++k)
+      if (s.observations[k].frame != t.observations[k].frame || s.observations[k].pixel != t.observations[k].pixel)
+        return false;
+  }
+  return true;
+}
+
+TEST(SequenceTracker, IsDeterministicForAnyThreadCount) {
+  std::vector<RenderedFrame> frames = RenderFlight(5, 320, 240, RealisticEffects());
+  frames[2].bgr = cv::Mat(240, 320, CV_8UC3, cv::Scalar(90, 90, 90));  // exercise re-acquisition too
+  const int threads = ThreadCount();
+  SetThreadCount(1);
+  const TrackSet one = RunTracker(frames, TrackerOptions{});
+  SetThreadCount(2);
+  const TrackSet two = RunTracker(frames, TrackerOptions{});
+  const TrackSet again = RunTracker(frames, TrackerOptions{});
+  SetThreadCount(threads);
+  EXPECT_GT(one.tracks.size(), 100u);
+  EXPECT_TRUE(SameTracks(one, two));
+  EXPECT_TRUE(SameTracks(two, again));
+}
+
+TEST(SequenceTracker, DropsTracksShorterThanTheMinimumLength) {
+  const cv::Mat canvas = NoiseTexture(480, 300, 3);
+  for (int min_length : {1, 2, 4}) {
+    TrackerOptions o;
+    o.min_track_length = min_length;
+    SequenceTracker tracker(o);
+    for (int f = 0; f < 4; ++f) tracker.AddFrame(Window(canvas, 30 * f, 0, 320, 240), "f" + std::to_string(f));
+    const TrackSet set = tracker.Finish();
+    ASSERT_FALSE(set.tracks.empty());
+    bool has_exact = false;
+    for (const Track& t : set.tracks) {
+      EXPECT_GE(static_cast<int>(t.observations.size()), min_length);
+      has_exact |= static_cast<int>(t.observations.size()) == min_length;
+    }
+    EXPECT_TRUE(has_exact) << min_length;
   }
 }
 
-TEST(Explore, Variants) {
-  for (int win : {11, 15, 21}) {
-    const std::vector<RenderedFrame> fx = RenderFlight(6, 640, 480, RealisticEffects());
-    TrackerOptions o; o.window_size = win;
-    Print(("effects 640 win " + std::to_string(win)).c_str(), ScoreTracks(Track(fx, o), fx));
-    o.epipolar_threshold_px = 0;
-    Print(("effects 640 no epi win " + std::to_string(win)).c_str(), ScoreTracks(Track(fx, o), fx));
+std::string ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const InvalidArgument& e) {
+    return e.what();
   }
-  for (int size : {320, 640}) {
-    const std::vector<RenderedFrame> clean = RenderFlight(6, size, size * 3 / 4, synth::SensorEffects{});
-    Print(("clean " + std::to_string(size)).c_str(), ScoreTracks(Track(clean, TrackerOptions{}), clean));
-    const std::vector<RenderedFrame> fx = RenderFlight(6, size, size * 3 / 4, RealisticEffects());
-    Print(("effects " + std::to_string(size)).c_str(), ScoreTracks(Track(fx, TrackerOptions{}), fx));
-  }
+  return "";
+}
+
+TEST(SequenceTracker, RejectsBadFrames) {
+  const cv::Mat good = NoiseTexture(64, 48, 1);
+  SequenceTracker tracker{TrackerOptions{}};
+  EXPECT_NE(ErrorOf([&] { tracker.AddFrame(cv::Mat(), "a.png"); }).find("a.png: empty image"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { tracker.AddFrame(cv::Mat(48, 64, CV_16UC1, cv::Scalar(1)), "b.png"); }).find("b.png"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf([&] { tracker.AddFrame(cv::Mat(48, 64, CV_32FC3), "c.png"); }).find("8-bit"), std::string::npos);
+  EXPECT_NE(ErrorOf([&] { tracker.AddFrame(cv::Mat(48, 64, CV_8UC2, cv::Scalar(1, 1)), "d.png"); }).find("8-bit"),
+            std::string::npos);
+  tracker.AddFrame(good, "first.png");
+  const std::string size_error = ErrorOf([&] { tracker.AddFrame(NoiseTexture(80, 48, 1), "second.png"); });
+  EXPECT_NE(size_error.find("second.png"), std::string::npos) << size_error;
+  EXPECT_NE(size_error.find("80x48"), std::string::npos) << size_error;
+  EXPECT_NE(size_error.find("64x48"), std::string::npos) << size_error;
+  tracker.Finish();
+  EXPECT_FALSE(ErrorOf([&] { tracker.AddFrame(good, "late.png"); }).empty());
+}
+
+TEST(TrackerOptions, CheckNamesTheField) {
+  auto error = [](const std::function<void(TrackerOptions&)>& set) {
+    TrackerOptions o;
+    set(o);
+    return ErrorOf([&] { o.Check(); });
+  };
+  EXPECT_TRUE(error([](TrackerOptions&) {}).empty());
+  EXPECT_NE(error([](TrackerOptions& o) { o.window_size = 20; }).find("TrackerOptions.window_size"), std::string::npos);
+  EXPECT_NE(error([](TrackerOptions& o) { o.max_forward_backward_px = 0; }).find("max_forward_backward_px"),
+            std::string::npos);
+  EXPECT_NE(error([](TrackerOptions& o) { o.min_track_length = 0; }).find("min_track_length"), std::string::npos);
+  EXPECT_NE(error([](TrackerOptions& o) { o.detection.grid_rows = 0; }).find("CornerGridOptions.grid_rows"),
+            std::string::npos);
+  EXPECT_NE(error([](TrackerOptions& o) { o.reacquisition.ratio = 1.5; }).find("ReacquisitionOptions.ratio"),
+            std::string::npos);
+  EXPECT_THROW(SequenceTracker{[] {
+                 TrackerOptions o;
+                 o.affine_window_size = 4;
+                 return o;
+               }()},
+               InvalidArgument);
+}
+
+TEST(TrackerOptions, AutomaticPyramidFollowsTheImageSize) {
+  const TrackerOptions o;
+  EXPECT_EQ(o.PyramidLevelsFor(640, 480), 3);
+  EXPECT_EQ(o.PyramidLevelsFor(1280, 720), 4);
+  EXPECT_EQ(o.PyramidLevelsFor(320, 240), 2);
 }
 
 }  // namespace

@@ -32,9 +32,9 @@ struct ReacquisitionOptions {
   // k+1 .. k+max_gap_frames (so max_gap_frames − 1 keyframes may be missing).
   int max_gap_frames = 3;
   // Lowe's ratio: best Hamming distance < ratio × second best.
-  double ratio = 0.8;
+  double ratio = 0.85;
   // Absolute bound on the best distance (ORB descriptors have 256 bits).
-  int max_hamming_distance = 64;
+  int max_hamming_distance = 80;
   // Sampson distance (px) of an inlier to the fundamental matrix.
   double epipolar_threshold_px = 1.5;
   // Fewer correspondences than this (candidates + bridging tracks) between
