@@ -350,12 +350,19 @@ void SequenceTracker::StartOrReacquire(const Keyframe& cur, const cv::Mat& image
   std::vector<cv::Point2f> live_pos;
   for (const LiveTrack& t : live_) live_pos.push_back(t.pos);
   const std::vector<cv::Point2f> corners = DetectGridCorners(cur.grey, live_pos, options_.detection);
-  const std::vector<int> continued = Reacquire(cur, corners);
+  std::vector<cv::Point2f> guided;
+  const std::vector<int> continued = Reacquire(cur, corners, guided);
+  stats.reacquired = static_cast<int>(guided.size());
+  const double min_distance = options_.detection.min_distance_px;
   for (std::size_t c = 0; c < corners.size(); ++c) {
     if (continued[c] >= 0) {
       ++stats.reacquired;
       continue;
     }
+    // A corner on a track re-acquired without it would start a duplicate.
+    if (std::any_of(guided.begin(), guided.end(),
+                    [&](const cv::Point2f& g) { return Distance(g, corners[c]) < min_distance; }))
+      continue;
     const int id = static_cast<int>(tracks_.size());
     Track track;
     track.observations.push_back({cur.index, Vec2d(corners[c].x, corners[c].y)});
@@ -368,20 +375,59 @@ void SequenceTracker::StartOrReacquire(const Keyframe& cur, const cv::Mat& image
   }
 }
 
-// For each corner, the id of the lost track it continues, or −1. Continued
-// tracks are appended to live_ and removed from lost_.
-std::vector<int> SequenceTracker::Reacquire(const Keyframe& cur, const std::vector<cv::Point2f>& corners) {
-  std::vector<int> continued(corners.size(), -1);
-  const ReacquisitionOptions& ro = options_.reacquisition;
-  if (!ro.enabled || lost_.empty() || corners.empty()) return continued;
-  std::vector<int> corner_of_row;
-  const cv::Mat corner_descriptors = DescribePoints(cur.grey, corners, &corner_of_row);
-  if (corner_descriptors.empty()) return continued;
-
-  std::vector<bool> taken_lost(lost_.size(), false);
+// KLT from the lost tracks' keyframe `src` to `cur`, started at `guess`,
+// then the forward–backward check and the affine refinement. On success
+// guess[k] holds the refined position and `appearance[k]` the new warp.
+std::vector<bool> SequenceTracker::TrackFrom(const Keyframe& src, const Keyframe& cur,
+                                             const std::vector<cv::Point2f>& from, std::vector<cv::Point2f>& guess,
+                                             std::vector<Appearance>& appearance, int levels) const {
+  std::vector<bool> ok(from.size(), false);
+  if (from.empty()) return ok;
   const cv::Size window(options_.window_size, options_.window_size);
   const cv::TermCriteria criteria(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, options_.max_iterations,
                                   options_.epsilon_px);
+  std::vector<cv::Point2f> back = from;
+  std::vector<std::uint8_t> status, status_back;
+  std::vector<float> error;
+  cv::calcOpticalFlowPyrLK(src.pyramid, cur.pyramid, from, guess, status, error, window, levels, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  cv::calcOpticalFlowPyrLK(cur.pyramid, src.pyramid, guess, back, status_back, error, window, levels, criteria,
+                           cv::OPTFLOW_USE_INITIAL_FLOW);
+  for (std::size_t k = 0; k < from.size(); ++k)
+    ok[k] = status[k] && status_back[k] && Distance(back[k], from[k]) <= options_.max_forward_backward_px &&
+            RefineByAppearance(cur, appearance[k], guess[k]) && Inside(guess[k], width_, height_, options_.border_px);
+  return ok;
+}
+
+void SequenceTracker::ContinueLostTrack(LostTrack& lost, const cv::Point2f& pos, Appearance appearance, int frame) {
+  tracks_[lost.id].observations.push_back({frame, Vec2d(pos.x, pos.y)});
+  const float gap = static_cast<float>(frame - lost.frame);
+  live_.push_back({lost.id, pos, (pos - lost.pos) / gap, true, std::move(appearance)});
+}
+
+// Correspondences source ↔ current of the live tracks observed in both.
+void SequenceTracker::BridgingTracks(int source, std::vector<cv::Point2f>& a, std::vector<cv::Point2f>& b) const {
+  for (const LiveTrack& t : live_) {
+    const std::vector<Observation>& obs = tracks_[t.id].observations;
+    for (auto it = obs.rbegin(); it != obs.rend() && it->frame >= source; ++it)
+      if (it->frame == source) {
+        a.emplace_back(static_cast<float>(it->pixel.x()), static_cast<float>(it->pixel.y()));
+        b.push_back(t.pos);
+      }
+  }
+}
+
+// For each corner, the id of the lost track it continues, or −1; guided
+// continuations (no corner) go to `guided`. Continued tracks are appended
+// to live_ and removed from lost_.
+std::vector<int> SequenceTracker::Reacquire(const Keyframe& cur, const std::vector<cv::Point2f>& corners,
+                                            std::vector<cv::Point2f>& guided) {
+  std::vector<int> continued(corners.size(), -1);
+  const ReacquisitionOptions& ro = options_.reacquisition;
+  if (!ro.enabled || lost_.empty()) return continued;
+  std::vector<int> corner_of_row;
+  const cv::Mat corner_descriptors = DescribePoints(cur.grey, corners, &corner_of_row);
+  std::vector<bool> taken(lost_.size(), false);
   // The most recent keyframe first: the shortest gap is the most reliable.
   for (int source = cur.index - 1; source >= cur.index - ro.max_gap_frames && source >= 0; --source) {
     const Keyframe* src = FindKeyframe(source);
@@ -393,6 +439,7 @@ std::vector<int> SequenceTracker::Reacquire(const Keyframe& cur, const std::vect
         lost_rows.push_back(static_cast<int>(i));
         query.push_back(lost_[i].descriptor);
       }
+    if (lost_rows.empty()) continue;
     std::vector<int> train_rows;
     cv::Mat train;
     for (int r = 0; r < corner_descriptors.rows; ++r)
@@ -401,18 +448,11 @@ std::vector<int> SequenceTracker::Reacquire(const Keyframe& cur, const std::vect
         train.push_back(corner_descriptors.row(r));
       }
     const std::vector<DescriptorMatch> matches = MatchDescriptors(query, train, ro);
-    if (matches.empty()) continue;
 
-    // Correspondences source ↔ current: tracks alive in both, then the candidates.
+    // 1. Descriptor matches that fit the epipolar geometry with the tracks
+    //    bridging the gap, refined from the old keyframe.
     std::vector<cv::Point2f> a, b;
-    for (const LiveTrack& t : live_) {
-      const std::vector<Observation>& obs = tracks_[t.id].observations;
-      for (auto it = obs.rbegin(); it != obs.rend() && it->frame >= source; ++it)
-        if (it->frame == source) {
-          a.emplace_back(static_cast<float>(it->pixel.x()), static_cast<float>(it->pixel.y()));
-          b.push_back(t.pos);
-        }
-    }
+    BridgingTracks(source, a, b);
     const std::size_t anchors = a.size();
     for (const DescriptorMatch& m : matches) {
       a.push_back(lost_[lost_rows[m.query]].pos);
@@ -420,46 +460,92 @@ std::vector<int> SequenceTracker::Reacquire(const Keyframe& cur, const std::vect
     }
     if (static_cast<int>(a.size()) < ro.min_correspondences) continue;
     const std::vector<bool> inlier = EpipolarInliers(a, b, ro.epipolar_threshold_px, PairSeed(cur.index, source));
-
-    // KLT from the lost track's keyframe, started at the matched corner.
-    std::vector<cv::Point2f> from, to, back;
+    std::vector<cv::Point2f> from, to;
+    std::vector<Appearance> appearance;
     std::vector<int> match_of;
     for (std::size_t k = 0; k < matches.size(); ++k)
       if (inlier[anchors + k]) {
         from.push_back(a[anchors + k]);
         to.push_back(b[anchors + k]);
+        appearance.push_back(lost_[lost_rows[matches[k].query]].appearance);
         match_of.push_back(static_cast<int>(k));
       }
-    if (from.empty()) continue;
     const std::vector<cv::Point2f> matched = to;
-    back = from;
-    std::vector<std::uint8_t> status, status_back;
-    std::vector<float> error;
-    const int refine_levels = std::min(levels_, 1);
-    cv::calcOpticalFlowPyrLK(src->pyramid, cur.pyramid, from, to, status, error, window, refine_levels, criteria,
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
-    cv::calcOpticalFlowPyrLK(cur.pyramid, src->pyramid, to, back, status_back, error, window, refine_levels, criteria,
-                             cv::OPTFLOW_USE_INITIAL_FLOW);
+    const std::vector<bool> ok = TrackFrom(*src, cur, from, to, appearance, std::min(levels_, 1));
+    std::vector<cv::Point2f> va(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(anchors));
+    std::vector<cv::Point2f> vb(b.begin(), b.begin() + static_cast<std::ptrdiff_t>(anchors));
     for (std::size_t k = 0; k < from.size(); ++k) {
-      if (!status[k] || !status_back[k] || Distance(back[k], from[k]) > options_.max_forward_backward_px) continue;
+      if (!ok[k] || Distance(to[k], matched[k]) > ro.max_refinement_shift_px) continue;
       const DescriptorMatch& m = matches[match_of[k]];
       const int lost_index = lost_rows[m.query];
-      LostTrack& lost = lost_[lost_index];
-      if (!RefineByAppearance(cur, lost.appearance, to[k]) || Distance(to[k], matched[k]) > ro.max_refinement_shift_px ||
-          !Inside(to[k], width_, height_, options_.border_px))
-        continue;
-      continued[corner_of_row[train_rows[m.train]]] = lost.id;
-      taken_lost[lost_index] = true;
-      tracks_[lost.id].observations.push_back({cur.index, Vec2d(to[k].x, to[k].y)});
-      const float gap = static_cast<float>(cur.index - lost.frame);
-      live_.push_back({lost.id, to[k], (to[k] - lost.pos) / gap, true, std::move(lost.appearance)});
+      continued[corner_of_row[train_rows[m.train]]] = lost_[lost_index].id;
+      taken[lost_index] = true;
+      ContinueLostTrack(lost_[lost_index], to[k], std::move(appearance[k]), cur.index);
+      va.push_back(from[k]);
+      vb.push_back(to[k]);
     }
+    // 2. The other lost tracks of this keyframe, where their verified
+    //    neighbours say they went.
+    GuidedReacquire(*src, cur, lost_rows, va, vb, taken, guided);
   }
   std::vector<LostTrack> still_lost;
   for (std::size_t i = 0; i < lost_.size(); ++i)
-    if (!taken_lost[i]) still_lost.push_back(std::move(lost_[i]));
+    if (!taken[i]) still_lost.push_back(std::move(lost_[i]));
   lost_ = std::move(still_lost);
   return continued;
+}
+
+// Guided re-acquisition: a lost track is looked for at its position moved
+// by the median displacement of its nearest verified correspondences
+// (va ↔ vb: bridging tracks and descriptor re-acquisitions), tracked from
+// its keyframe like a live track, and kept if it fits the epipolar
+// geometry of the verified correspondences.
+void SequenceTracker::GuidedReacquire(const Keyframe& src, const Keyframe& cur, const std::vector<int>& lost_rows,
+                                      const std::vector<cv::Point2f>& va, const std::vector<cv::Point2f>& vb,
+                                      std::vector<bool>& taken, std::vector<cv::Point2f>& guided) {
+  const ReacquisitionOptions& ro = options_.reacquisition;
+  if (static_cast<int>(va.size()) < ro.min_correspondences) return;
+  constexpr int kNeighbours = 8;
+  std::vector<int> rows;
+  std::vector<cv::Point2f> from, to;
+  std::vector<Appearance> appearance;
+  std::vector<std::pair<float, int>> near(va.size());
+  for (int row : lost_rows) {
+    if (taken[row]) continue;
+    const cv::Point2f p = lost_[row].pos;
+    for (std::size_t k = 0; k < va.size(); ++k) near[k] = {static_cast<float>(Distance(p, va[k])), static_cast<int>(k)};
+    const int n = std::min<int>(kNeighbours, static_cast<int>(near.size()));
+    std::partial_sort(near.begin(), near.begin() + n, near.end());
+    std::vector<float> dx, dy;
+    for (int k = 0; k < n; ++k) {
+      dx.push_back(vb[near[k].second].x - va[near[k].second].x);
+      dy.push_back(vb[near[k].second].y - va[near[k].second].y);
+    }
+    const cv::Point2f guess = p + cv::Point2f(Median(dx), Median(dy));
+    if (!Inside(guess, width_, height_, options_.border_px)) continue;
+    rows.push_back(row);
+    from.push_back(p);
+    to.push_back(guess);
+    appearance.push_back(lost_[row].appearance);
+  }
+  const std::vector<bool> ok = TrackFrom(src, cur, from, to, appearance, std::min(levels_, 2));
+  std::vector<cv::Point2f> a = va, b = vb;
+  std::vector<int> candidate;
+  for (std::size_t k = 0; k < rows.size(); ++k)
+    if (ok[k]) {
+      a.push_back(from[k]);
+      b.push_back(to[k]);
+      candidate.push_back(static_cast<int>(k));
+    }
+  if (candidate.empty()) return;
+  const std::vector<bool> inlier = EpipolarInliers(a, b, ro.epipolar_threshold_px, PairSeed(cur.index, src.index) + 1);
+  for (std::size_t c = 0; c < candidate.size(); ++c) {
+    if (!inlier[va.size() + c]) continue;
+    const int k = candidate[c];
+    taken[rows[k]] = true;
+    ContinueLostTrack(lost_[rows[k]], to[k], std::move(appearance[k]), cur.index);
+    guided.push_back(to[k]);
+  }
 }
 
 TrackSet SequenceTracker::Finish() {

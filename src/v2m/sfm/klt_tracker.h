@@ -26,7 +26,13 @@
 //   4. new corners are matched to the tracks lost in f−G .. f−1; a match
 //      that passes the ratio and epipolar tests is refined by KLT from the
 //      lost track's keyframe and continues that track (same id, a gap in
-//      frames); the other new corners start new tracks.
+//      frames); the other lost tracks of that keyframe are then looked for
+//      where their verified neighbours moved (guided), tracked from their
+//      keyframe and kept if they fit the epipolar geometry; the other new
+//      corners start new tracks.
+// Every observation is finally refined by an affine fit of the patch of the
+// track's first observation (see affine_window_size), so a track does not
+// drift along the sequence.
 #pragma once
 
 #include "v2m/sfm/corner_grid.h"
@@ -146,7 +152,16 @@ class SequenceTracker {
   void CheckFrame(const cv::Mat& image, const std::string& name) const;
   void TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, FrameTrackStats& stats);
   void StartOrReacquire(const Keyframe& cur, const cv::Mat& image, FrameTrackStats& stats);
-  std::vector<int> Reacquire(const Keyframe& cur, const std::vector<cv::Point2f>& corners);
+  std::vector<int> Reacquire(const Keyframe& cur, const std::vector<cv::Point2f>& corners,
+                             std::vector<cv::Point2f>& guided);
+  void GuidedReacquire(const Keyframe& src, const Keyframe& cur, const std::vector<int>& lost_rows,
+                       const std::vector<cv::Point2f>& va, const std::vector<cv::Point2f>& vb,
+                       std::vector<bool>& taken, std::vector<cv::Point2f>& guided);
+  std::vector<bool> TrackFrom(const Keyframe& src, const Keyframe& cur, const std::vector<cv::Point2f>& from,
+                              std::vector<cv::Point2f>& guess, std::vector<Appearance>& appearance,
+                              int levels) const;
+  void ContinueLostTrack(LostTrack& lost, const cv::Point2f& pos, Appearance appearance, int frame);
+  void BridgingTracks(int source, std::vector<cv::Point2f>& a, std::vector<cv::Point2f>& b) const;
   const Keyframe* FindKeyframe(int index) const;
 
   TrackerOptions options_;

@@ -161,8 +161,8 @@ TEST(SequenceTracker, TracksAgreeWithGroundTruthOnTheUrbanFlight) {
   const TrackSet set = RunTracker(frames, TrackerOptions{}, &stats);
   const TrackErrors e = ScoreTracks(set, frames);
   Print("urban 320x240", e);
-  // Measured: median 0.11 px, p95 0.85 px, 3.4 % of the scored tracks have
-  // an observation more than 2 px off.
+  // Measured: median 0.115 px, p95 0.88 px, 4.1 % of the scored tracks
+  // have an observation more than 2 px off.
   EXPECT_LT(e.Quantile(0.5), 0.2);
   EXPECT_LT(e.Quantile(0.95), 1.0);
   EXPECT_LT(e.wrong_tracks, 0.06 * (e.tracks - e.edge_tracks));
@@ -305,9 +305,10 @@ void ExpectReacquisitionAcross(const cv::Mat& replacement, const char* what) {
   std::printf("%s: %d of %d tracks alive in frame 2 continue in frame 4 (%d re-acquired there)\n", what,
               static_cast<int>(joined.tracks.size()), stats[2].alive, stats[4].reacquired);
   Print(what, e);
-  // Measured: ~10 % of the tracks of frame 2 (40 of 430) reconnect across
-  // the 12° gap; they must be right.
-  EXPECT_GE(static_cast<int>(joined.tracks.size()), 25);
+  // Measured: 42 % of the tracks of frame 2 (180 of 433) reconnect across
+  // the 12° gap (40 by descriptors, the rest guided by those); they must be
+  // right (1.4 % with an observation > 2 px off).
+  EXPECT_GT(static_cast<int>(joined.tracks.size()), 0.3 * stats[2].alive);
   EXPECT_GT(stats[4].reacquired, 0);
   EXPECT_LT(e.Quantile(0.5), 0.3);
   EXPECT_LT(e.Quantile(0.95), 1.5);
