@@ -40,9 +40,12 @@ struct AbsolutePose {
 AbsolutePose EstimateAbsolutePose(const std::vector<Vec3d>& bearings, const std::vector<Vec3d>& points,
                                   const AbsolutePoseOptions& options);
 
-// OpenGV's non-linear refinement of a world→camera pose on all the given
-// correspondences (no outlier test: pass inliers). Returns `start` when fewer
-// than 4 correspondences are given or the result is not finite.
-Pose RefineAbsolutePose(const std::vector<Vec3d>& bearings, const std::vector<Vec3d>& points, const Pose& start);
+// Gauss–Newton (with backtracking) on the angular residuals of all the
+// given correspondences (no outlier test: pass inliers), from `start`.
+// Analytic Jacobians: OpenGV's optimize_nonlinear (numeric differences)
+// cost 40 % of the local reconstruction's time. Returns `start` when fewer
+// than 4 correspondences are given.
+Pose RefineAbsolutePose(const std::vector<Vec3d>& bearings, const std::vector<Vec3d>& points, const Pose& start,
+                        int iterations = 10);
 
 }  // namespace v2m::sfm

@@ -8,6 +8,8 @@
 #include <opengv/sac_problems/relative_pose/CentralRelativePoseSacProblem.hpp>
 #include <opengv/sac_problems/relative_pose/RotationOnlySacProblem.hpp>
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <cmath>
 
@@ -22,6 +24,13 @@ Pose FromOpenGv(const opengv::transformation_t& T) {
   const Mat3d R12 = T.block<3, 3>(0, 0);
   const Vec3d t12 = T.col(3).normalized();
   return {R12.transpose(), -R12.transpose() * t12};
+}
+
+opengv::transformation_t ToOpenGv(const Pose& pose) {
+  opengv::transformation_t T;
+  T.block<3, 3>(0, 0) = pose.R.transpose();
+  T.col(3) = pose.Center();
+  return T;
 }
 
 double Median(std::vector<double> v) {
@@ -55,7 +64,70 @@ std::vector<double> CheiralInliers(const std::vector<Vec3d>& b1, const std::vect
   return angles;
 }
 
+// The angular Sampson error of f1 ↔ f2 under E = [t]× R (f2ᵀ E f1 = 0 for
+// X2 = R X1 + t): the epipolar residual over its gradient in the tangent
+// planes of both bearings — to first order the angle by which the rays miss
+// each other, the error of an optimal two-view triangulation.
+double SampsonAngle(const Mat3d& E, const Vec3d& f1, const Vec3d& f2) {
+  const Vec3d Ef1 = E * f1, Etf2 = E.transpose() * f2;
+  const double e = f2.dot(Ef1);
+  const double g = (Ef1 - f2.dot(Ef1) * f2).squaredNorm() + (Etf2 - f1.dot(Etf2) * f1).squaredNorm();
+  return g > 0 ? e / std::sqrt(g) : 0;
+}
+
+Mat3d Skew(const Vec3d& v) {
+  Mat3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+// The pose moved by δ = (ω, a, b): R ← exp(ω) R, t ← t + a e1 + b e2 (then
+// normalised), with e1, e2 ⟂ t: five degrees of freedom.
+Pose Perturbed(const Pose& pose, const Eigen::Matrix<double, 5, 1>& d) {
+  const Vec3d w = d.head<3>();
+  const Mat3d dR = w.norm() > 0 ? Mat3d(Eigen::AngleAxisd(w.norm(), w.normalized())) : Mat3d::Identity();
+  const Vec3d e1 = pose.t.unitOrthogonal(), e2 = pose.t.normalized().cross(e1);
+  return {dR * pose.R, (pose.t.normalized() + d(3) * e1 + d(4) * e2).normalized()};
+}
+
+Eigen::VectorXd SampsonResiduals(const std::vector<Vec3d>& b1, const std::vector<Vec3d>& b2,
+                                 const std::vector<int>& inliers, const Pose& pose) {
+  const Mat3d E = Skew(pose.t) * pose.R;
+  Eigen::VectorXd r(inliers.size());
+  for (std::size_t k = 0; k < inliers.size(); ++k) r(k) = SampsonAngle(E, b1[inliers[k]], b2[inliers[k]]);
+  return r;
+}
+
 }  // namespace
+
+Pose RefineRelativePose(const std::vector<Vec3d>& bearings1, const std::vector<Vec3d>& bearings2,
+                        const std::vector<int>& inliers, const Pose& start, int iterations) {
+  if (inliers.size() < 6 || !(start.t.norm() > 0)) return start;
+  Pose pose{start.R, start.t.normalized()};
+  Eigen::VectorXd r = SampsonResiduals(bearings1, bearings2, inliers, pose);
+  double cost = r.squaredNorm();
+  for (int it = 0; it < iterations; ++it) {
+    // Central differences: five parameters, cheap residuals.
+    Eigen::MatrixXd J(r.size(), 5);
+    const double h = 1e-7;
+    for (int j = 0; j < 5; ++j) {
+      Eigen::Matrix<double, 5, 1> d = Eigen::Matrix<double, 5, 1>::Zero();
+      d(j) = h;
+      J.col(j) = (SampsonResiduals(bearings1, bearings2, inliers, Perturbed(pose, d)) -
+                  SampsonResiduals(bearings1, bearings2, inliers, Perturbed(pose, -d))) / (2 * h);
+    }
+    const Eigen::Matrix<double, 5, 1> step = (J.transpose() * J).ldlt().solve(-J.transpose() * r);
+    if (!step.allFinite()) break;
+    bool improved = false;
+    for (double scale = 1; scale > 1e-3 && !improved; scale *= 0.5) {
+      const Pose candidate = Perturbed(pose, scale * step);
+      const Eigen::VectorXd rc = SampsonResiduals(bearings1, bearings2, inliers, candidate);
+      if (rc.squaredNorm() < cost) pose = candidate, r = rc, cost = rc.squaredNorm(), improved = true;
+    }
+    if (!improved || step.norm() < 1e-12) break;
+  }
+  return pose;
+}
 
 void RelativePoseOptions::Check() const {
   ransac.Check();
@@ -108,14 +180,11 @@ RelativePose EstimateRelativePose(const std::vector<Vec3d>& bearings1, const std
     return out;
   }
   // Refine on the inliers, re-select, refine once more.
-  for (int round = 0; round < 2 && static_cast<int>(inliers.size()) >= 8; ++round) {
-    opengv::transformation_t refined;
-    problem->optimizeModelCoefficients(inliers, model, refined);
-    if (!refined.allFinite() || !(refined.col(3).norm() > 0)) break;
-    model = refined;
-    problem->selectWithinDistance(model, threshold, inliers);
-  }
   out.pose = FromOpenGv(model);
+  for (int round = 0; round < 2 && static_cast<int>(inliers.size()) >= 8; ++round) {
+    out.pose = RefineRelativePose(bearings1, bearings2, inliers, out.pose);
+    problem->selectWithinDistance(ToOpenGv(out.pose), threshold, inliers);
+  }
   const std::vector<double> angles = CheiralInliers(bearings1, bearings2, out.pose, std::sqrt(2.0) * angle, inliers);
   out.inliers = inliers;
   out.median_parallax_deg = Median(angles);

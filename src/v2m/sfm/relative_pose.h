@@ -1,6 +1,8 @@
 // Relative pose of two frames from bearing-vector correspondences (§A.3
 // step 1): the 5-point solver (Stewénius or Nistér, OpenGV) in a seeded
-// RANSAC, non-linear refinement on the inliers (OpenGV optimize_nonlinear),
+// RANSAC, non-linear refinement on the inliers (Gauss–Newton on the angular
+// Sampson error; OpenGV's optimize_nonlinear, with numeric differences, was
+// a fifth of the local reconstruction's time),
 // cheirality (inliers must triangulate in front of both cameras), and a
 // degeneracy check — a pure rotation or a baseline too small for the depth
 // is reported as such, never as a pose:
@@ -55,5 +57,12 @@ struct RelativePose {
 // the degenerate cases are reported in the status.
 RelativePose EstimateRelativePose(const std::vector<Vec3d>& bearings1, const std::vector<Vec3d>& bearings2,
                                   const RelativePoseOptions& options);
+
+// Minimises the squared angular Sampson errors of the inlier correspondences
+// over the 5 degrees of freedom of the pose (rotation, direction of t), from
+// `start` (frame 1 = identity). Returns the pose with |t| = 1; `start` when
+// fewer than 6 inliers are given.
+Pose RefineRelativePose(const std::vector<Vec3d>& bearings1, const std::vector<Vec3d>& bearings2,
+                        const std::vector<int>& inliers, const Pose& start, int iterations = 10);
 
 }  // namespace v2m::sfm

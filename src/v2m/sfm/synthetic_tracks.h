@@ -37,7 +37,7 @@
 namespace v2m::sfm {
 
 struct SyntheticTrackOptions {
-  std::int64_t surface_points = 20000;  // samples before the visibility test
+  std::int64_t surface_points = 5000;   // samples before the visibility test
   double noise_px = 0.5;
   double outlier_fraction = 0.05;       // of the tracks
   double loss_probability = 0.08;
