@@ -171,6 +171,8 @@ class WindowBuilder {
 
   // Every track with ≥ 2 observations in registered frames, from scratch.
   void TriangulateTracks() {
+    window_pose_.assign(run_.frames.size(), nullptr);
+    for (const auto& [frame, pose] : poses()) window_pose_[frame - run_.first_frame] = &pose;
     std::vector<int> ids;
     for (const auto& [frame, pose] : poses())
       for (const TrackRef& r : view_.frame_refs[frame]) ids.push_back(r.track);
@@ -183,9 +185,9 @@ class WindowBuilder {
       std::vector<ViewRay> rays;
       std::vector<int> ks;
       for (int k = 0; k < static_cast<int>(obs.size()); ++k) {
-        auto it = poses().find(obs[k].frame);
-        if (it == poses().end()) continue;
-        rays.push_back(MakeRay(it->second, view_.bearings[t][k]));
+        const int w = obs[k].frame - run_.first_frame;
+        if (w < 0 || w >= static_cast<int>(window_pose_.size()) || !window_pose_[w]) continue;
+        rays.push_back(MakeRay(*window_pose_[w], view_.bearings[t][k]));
         ks.push_back(k);
       }
       if (rays.size() < 2) continue;
@@ -228,6 +230,7 @@ class WindowBuilder {
   const LocalReconstructionOptions& options_;
   SubReconstruction run_;
   std::map<int, double> angle_deg_;  // per track, of its last triangulation
+  std::vector<const Pose*> window_pose_;  // per window frame: its pose, null when not registered
 };
 
 // First frames of the windows: every (frames_per_run − run_overlap) frames,

@@ -52,7 +52,7 @@ struct LocalReconstructionOptions {
   int frames_per_run = 3;
   int run_overlap = 2;
   int max_base_gap = 2;
-  int refinement_rounds = 2;
+  int refinement_rounds = 1;
   // The noise angles and seeds of these are set from noise_px and seed.
   RelativePoseOptions relative;
   AbsolutePoseOptions absolute;

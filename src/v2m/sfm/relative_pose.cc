@@ -11,6 +11,7 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 
 namespace v2m::sfm {
@@ -24,13 +25,6 @@ Pose FromOpenGv(const opengv::transformation_t& T) {
   const Mat3d R12 = T.block<3, 3>(0, 0);
   const Vec3d t12 = T.col(3).normalized();
   return {R12.transpose(), -R12.transpose() * t12};
-}
-
-opengv::transformation_t ToOpenGv(const Pose& pose) {
-  opengv::transformation_t T;
-  T.block<3, 3>(0, 0) = pose.R.transpose();
-  T.col(3) = pose.Center();
-  return T;
 }
 
 double Median(std::vector<double> v) {
@@ -96,6 +90,67 @@ Eigen::VectorXd SampsonResiduals(const std::vector<Vec3d>& b1, const std::vector
   Eigen::VectorXd r(inliers.size());
   for (std::size_t k = 0; k < inliers.size(); ++k) r(k) = SampsonAngle(E, b1[inliers[k]], b2[inliers[k]]);
   return r;
+}
+
+std::vector<int> SampsonInliers(const std::vector<Vec3d>& b1, const std::vector<Vec3d>& b2, const Pose& pose,
+                                double threshold) {
+  const Mat3d E = Skew(pose.t) * pose.R;
+  std::vector<int> inliers;
+  for (int i = 0; i < static_cast<int>(b1.size()); ++i)
+    if (std::abs(SampsonAngle(E, b1[i], b2[i])) <= threshold) inliers.push_back(i);
+  return inliers;
+}
+
+// MSAC over OpenGV's 5-point hypotheses (each disambiguated on 3 more
+// correspondences by OpenGV's computeModelCoefficients): the score is the sum
+// of the squared Sampson angles truncated at the threshold, so that among
+// models with similar inlier counts the one that fits better wins (with a
+// focal length 10 % off, plain inlier counting stopped at a wrong model that
+// explained 95 % of a near-planar aerial scene). At least kMinIterations
+// hypotheses, then the usual adaptive count. Samples come from a SplitMix64
+// stream of the seed.
+constexpr int kMinIterations = 50;
+
+bool SampleEssential(EssentialProblem& problem, const std::vector<Vec3d>& b1, const std::vector<Vec3d>& b2,
+                     double threshold, const RansacOptions& options, Pose& best_pose, std::vector<int>& inliers) {
+  const int n = static_cast<int>(b1.size());
+  const int sample_size = problem.getSampleSize();
+  std::uint64_t state = options.seed;
+  auto next = [&state] {
+    std::uint64_t z = (state += 0x9e3779b97f4a7c15ull);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+    return z ^ (z >> 31);
+  };
+  std::vector<int> order(n);
+  for (int i = 0; i < n; ++i) order[i] = i;
+  const double t2 = threshold * threshold;
+  double best_score = std::numeric_limits<double>::infinity();
+  int best_inliers = 0;
+  double needed = options.max_iterations;
+  for (int it = 0; it < options.max_iterations && (it < kMinIterations || it < needed); ++it) {
+    for (int k = 0; k < sample_size; ++k) std::swap(order[k], order[k + static_cast<int>(next() % (n - k))]);
+    const std::vector<int> sample(order.begin(), order.begin() + sample_size);
+    opengv::transformation_t model;
+    if (!problem.computeModelCoefficients(sample, model) || !model.allFinite()) continue;
+    const Pose pose = FromOpenGv(model);
+    const Mat3d E = Skew(pose.t) * pose.R;
+    double score = 0;
+    int count = 0;
+    for (int i = 0; i < n && score < best_score; ++i) {
+      const double e2 = std::pow(SampsonAngle(E, b1[i], b2[i]), 2);
+      score += std::min(e2, t2);
+      count += e2 <= t2;
+    }
+    if (!(score < best_score)) continue;
+    best_score = score, best_pose = pose, best_inliers = count;
+    const double w = static_cast<double>(count) / n;
+    const double p_bad = std::clamp(1 - std::pow(w, sample_size), 1e-12, 1 - 1e-12);
+    needed = std::log(1 - options.probability) / std::log(p_bad);
+  }
+  if (best_inliers < sample_size) return false;
+  inliers = SampsonInliers(b1, b2, best_pose, threshold);
+  return true;
 }
 
 }  // namespace
@@ -168,24 +223,30 @@ RelativePose EstimateRelativePose(const std::vector<Vec3d>& bearings1, const std
   const opengv::bearingVectors_t f1(bearings1.begin(), bearings1.end()), f2(bearings2.begin(), bearings2.end());
   opengv::relative_pose::CentralRelativeAdapter adapter(f1, f2);
   const double angle = options.ransac.InlierAngle();
-  const double threshold = 2 * CosineDistance(angle);
 
   auto problem = std::make_shared<EssentialProblem>(
       adapter, options.solver == FivePointSolver::kNister ? EssentialProblem::NISTER : EssentialProblem::STEWENIUS);
-  opengv::transformation_t model;
+  // The Sampson angle is the combined miss of both rays: √2 k σ_ang.
+  const double sampson_threshold = std::sqrt(2.0) * angle;
   std::vector<int> inliers;
-  if (!RunRansac(problem, threshold, options.ransac, model, inliers)) {
+  if (!SampleEssential(*problem, bearings1, bearings2, sampson_threshold, options.ransac, out.pose, inliers)) {
     out.status = RelativePoseStatus::kNoModel;
     out.message = "the 5-point RANSAC found no essential matrix";
     return out;
   }
   // Refine on the inliers, re-select, refine once more.
-  out.pose = FromOpenGv(model);
   for (int round = 0; round < 2 && static_cast<int>(inliers.size()) >= 8; ++round) {
     out.pose = RefineRelativePose(bearings1, bearings2, inliers, out.pose);
-    problem->selectWithinDistance(ToOpenGv(out.pose), threshold, inliers);
+    inliers = SampsonInliers(bearings1, bearings2, out.pose, sampson_threshold);
   }
-  const std::vector<double> angles = CheiralInliers(bearings1, bearings2, out.pose, std::sqrt(2.0) * angle, inliers);
+  // Cheirality: the Sampson error does not see the sign of t; keep the sign
+  // that puts more inliers in front of both cameras.
+  std::vector<int> flipped_inliers = inliers;
+  const Pose flipped{out.pose.R, -out.pose.t};
+  std::vector<double> angles = CheiralInliers(bearings1, bearings2, out.pose, sampson_threshold, inliers);
+  const std::vector<double> flipped_angles =
+      CheiralInliers(bearings1, bearings2, flipped, sampson_threshold, flipped_inliers);
+  if (flipped_inliers.size() > inliers.size()) out.pose = flipped, inliers = flipped_inliers, angles = flipped_angles;
   out.inliers = inliers;
   out.median_parallax_deg = Median(angles);
   const int n_inliers = static_cast<int>(inliers.size());
@@ -201,18 +262,16 @@ RelativePose EstimateRelativePose(const std::vector<Vec3d>& bearings1, const std
   if (RunRansac(rotation, CosineDistance(std::sqrt(2.0) * angle), rotation_ransac, R, rotation_inliers))
     out.rotation_inliers = static_cast<int>(rotation_inliers.size());
 
+  const bool rotation_explains = out.rotation_inliers >= options.max_rotation_inlier_ratio * n_inliers;
   if (n_inliers < options.min_inliers) {
     out.status = RelativePoseStatus::kTooFewInliers;
     out.message = std::to_string(n_inliers) + " of " + std::to_string(n) + " correspondences are inliers, at least " +
                   std::to_string(options.min_inliers) + " needed";
-  } else if (out.rotation_inliers >= options.max_rotation_inlier_ratio * n_inliers) {
-    out.status = RelativePoseStatus::kPureRotation;
-    out.message = "a rotation alone explains " + std::to_string(out.rotation_inliers) + " correspondences, the pose " +
-                  std::to_string(n_inliers);
   } else if (out.median_parallax_deg < options.min_median_parallax_deg) {
-    out.status = RelativePoseStatus::kSmallBaseline;
+    out.status = rotation_explains ? RelativePoseStatus::kPureRotation : RelativePoseStatus::kSmallBaseline;
     out.message = "median triangulation angle " + std::to_string(out.median_parallax_deg) + " deg, at least " +
-                  std::to_string(options.min_median_parallax_deg) + " needed";
+                  std::to_string(options.min_median_parallax_deg) + " needed; a rotation alone explains " +
+                  std::to_string(out.rotation_inliers) + " correspondences, the pose " + std::to_string(n_inliers);
   } else {
     out.status = RelativePoseStatus::kOk;
   }

@@ -1,20 +1,19 @@
 // Relative pose of two frames from bearing-vector correspondences (§A.3
-// step 1): the 5-point solver (Stewénius or Nistér, OpenGV) in a seeded
-// RANSAC, non-linear refinement on the inliers (Gauss–Newton on the angular
-// Sampson error; OpenGV's optimize_nonlinear, with numeric differences, was
-// a fifth of the local reconstruction's time),
-// cheirality (inliers must triangulate in front of both cameras), and a
-// degeneracy check — a pure rotation or a baseline too small for the depth
-// is reported as such, never as a pose:
-//   pure rotation   a rotation-only model (OpenGV 2-point RANSAC) explains at
-//                   least max_rotation_inlier_ratio of the essential inliers;
-//   small baseline  the median triangulation angle of the inliers is below
-//                   min_median_parallax_deg.
+// step 1): OpenGV's 5-point solver (Stewénius or Nistér; each hypothesis
+// disambiguated on 3 more correspondences by OpenGV) in a seeded MSAC loop,
+// Gauss–Newton refinement of the angular Sampson error on the inliers,
+// cheirality (the sign of t that puts more inliers in front of both cameras;
+// inliers must triangulate in front), and a degeneracy check — a pure
+// rotation or a baseline too small for the depth is reported as such, never
+// as a pose: the median triangulation angle of the inliers is below
+// min_median_parallax_deg; it is called a pure rotation when a rotation-only
+// model (OpenGV 2-point RANSAC) also explains max_rotation_inlier_ratio of
+// the inliers, a small baseline otherwise. (The rotation ratio alone is no
+// test: over a distant, nearly planar aerial scene a rotation explains most
+// of a good translation's flow within a few pixels.)
 //
-// Inlier test: OpenGV triangulates each correspondence and scores
-// (1 − cos α1) + (1 − cos α2) with αi the angular reprojection errors; a
-// correspondence is an inlier when that sum is below 2·(1 − cos(k σ_ang)),
-// i.e. both errors about k σ_ang (k = ransac.inlier_sigmas).
+// Inlier test: the angular Sampson error (the first-order angle by which the
+// two rays miss each other) at most √2 k σ_ang, k = ransac.inlier_sigmas.
 #pragma once
 
 #include "v2m/core/pose.h"
@@ -29,7 +28,7 @@ namespace v2m::sfm {
 enum class FivePointSolver { kStewenius, kNister };
 
 struct RelativePoseOptions {
-  RansacOptions ransac;
+  RansacOptions ransac;  // max_iterations, probability, seed of the MSAC loop
   FivePointSolver solver = FivePointSolver::kStewenius;
   int min_inliers = 30;
   double min_median_parallax_deg = 1.0;
