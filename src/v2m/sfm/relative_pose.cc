@@ -1,6 +1,7 @@
 #include "v2m/sfm/relative_pose.h"
 
 #include "v2m/core/error.h"
+#include "v2m/sfm/bearing_vectors.h"
 #include "v2m/sfm/triangulation.h"
 
 #include <opengv/relative_pose/CentralRelativeAdapter.hpp>
@@ -45,13 +46,16 @@ std::vector<double> CheiralInliers(const std::vector<Vec3d>& b1, const std::vect
   std::vector<int> kept;
   std::vector<double> angles;
   for (int i : inliers) {
-    const TriangulatedPoint p = TriangulatePoint({MakeRay(Pose{}, b1[i]), MakeRay(pose, b2[i])}, tri);
-    if (p.status == TriangulationStatus::kOk && p.inlier_views.size() == 2) {
+    const ViewRay r1 = MakeRay(Pose{}, b1[i]), r2 = MakeRay(pose, b2[i]);
+    if (AngleBetween(r1.direction, r2.direction) <= max_error_rad) {
+      kept.push_back(i);  // parallel within the noise: at infinity, consistent with the pose
+      angles.push_back(AngleBetween(r1.direction, r2.direction) * 180 / 3.14159265358979323846);
+      continue;
+    }
+    const TriangulatedPoint p = TriangulatePoint({r1, r2}, tri);
+    if (p.ok() && p.inlier_views.size() == 2) {
       kept.push_back(i);
       angles.push_back(p.angle_deg);
-    } else if (p.status == TriangulationStatus::kSmallAngle && p.inlier_views.size() == 2) {
-      kept.push_back(i);  // rays (numerically) parallel: at infinity, consistent with the pose
-      angles.push_back(0);
     }
   }
   inliers = kept;
