@@ -1,0 +1,128 @@
+#include "v2m/sfm/camera_model.h"
+
+#include "v2m/core/error.h"
+#include "v2m/synth/random.h"
+
+#include <ceres/autodiff_cost_function.h>
+#include <ceres/rotation.h>
+#include <gtest/gtest.h>
+
+namespace v2m::sfm {
+namespace {
+
+Intrinsics TestCamera() {
+  Intrinsics in;
+  in.width = 640;
+  in.height = 480;
+  in.fx = in.fy = 520;
+  in.cx = 321.5;
+  in.cy = 238.25;
+  in.distortion.k1 = -0.12;
+  in.distortion.k2 = 0.03;
+  return in;
+}
+
+TEST(PerspectiveRadial, ProjectionEqualsIntrinsicsProject) {
+  const Intrinsics in = TestCamera();
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  const std::vector<double> params = model->ParamsFromIntrinsics(in);
+  synth::Rng rng(7);
+  for (int i = 0; i < 200; ++i) {
+    const Vec3d X(rng.Uniform(-2, 2), rng.Uniform(-1.5, 1.5), rng.Uniform(2, 10));
+    Vec2d pixel;
+    PerspectiveRadial::Project(params.data(), X.data(), pixel.data());
+    EXPECT_LT((pixel - in.Project(X)).norm(), 1e-10) << X.transpose();
+  }
+}
+
+TEST(PerspectiveRadial, IntrinsicsRoundTrip) {
+  const Intrinsics in = TestCamera();
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  const Intrinsics back = model->IntrinsicsFromParams(model->ParamsFromIntrinsics(in), in);
+  EXPECT_EQ(back.width, in.width);
+  EXPECT_EQ(back.height, in.height);
+  EXPECT_EQ(back.fx, in.fx);
+  EXPECT_EQ(back.fy, in.fy);
+  EXPECT_EQ(back.cx, in.cx);
+  EXPECT_EQ(back.cy, in.cy);
+  EXPECT_EQ(back.distortion.k1, in.distortion.k1);
+  EXPECT_EQ(back.distortion.k2, in.distortion.k2);
+}
+
+TEST(PerspectiveRadial, RejectsIntrinsicsItCannotRepresent) {
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  Intrinsics in = TestCamera();
+  in.fy = 530;
+  EXPECT_THROW(model->ParamsFromIntrinsics(in), InvalidArgument);
+  in = TestCamera();
+  in.distortion.p1 = 1e-3;
+  EXPECT_THROW(model->ParamsFromIntrinsics(in), InvalidArgument);
+  in = TestCamera();
+  in.fx = in.fy = -1;
+  EXPECT_THROW(model->ParamsFromIntrinsics(in), GeometryError);
+  EXPECT_THROW(ParseCameraModelId("fisheye"), InvalidArgument);
+}
+
+// The model's reprojection cost: autodiff Jacobians against central
+// differences of the same residual, for every parameter block.
+TEST(PerspectiveRadial, CostJacobianMatchesNumericDifferentiation) {
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  std::vector<double> cam = model->ParamsFromIntrinsics(TestCamera());
+  std::unique_ptr<ceres::CostFunction> cost(model->NewReprojectionCost(Vec2d(300, 200)));
+  synth::Rng rng(11);
+  for (int trial = 0; trial < 20; ++trial) {
+    double q[4] = {1, rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2)};
+    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
+    for (double& v : q) v /= n;
+    double t[3] = {rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)};
+    double X[3] = {rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(6, 10)};
+    std::vector<double*> blocks = {q, t, X, cam.data()};
+    const std::vector<int> sizes = {4, 3, 3, 5};
+    double residual[2];
+    std::vector<std::vector<double>> jac(4);
+    std::vector<double*> jac_ptr(4);
+    for (int b = 0; b < 4; ++b) {
+      jac[b].resize(2 * sizes[b]);
+      jac_ptr[b] = jac[b].data();
+    }
+    ASSERT_TRUE(cost->Evaluate(blocks.data(), residual, jac_ptr.data()));
+    for (int b = 0; b < 4; ++b) {
+      for (int k = 0; k < sizes[b]; ++k) {
+        const double h = 1e-6 * std::max(1.0, std::abs(blocks[b][k]));
+        const double saved = blocks[b][k];
+        double rp[2], rm[2];
+        blocks[b][k] = saved + h;
+        cost->Evaluate(blocks.data(), rp, nullptr);
+        blocks[b][k] = saved - h;
+        cost->Evaluate(blocks.data(), rm, nullptr);
+        blocks[b][k] = saved;
+        for (int r = 0; r < 2; ++r) {
+          const double numeric = (rp[r] - rm[r]) / (2 * h);
+          const double analytic = jac[b][r * sizes[b] + k];
+          EXPECT_NEAR(analytic, numeric, 1e-5 * std::max(1.0, std::abs(numeric)))
+              << "block " << b << " param " << k << " residual " << r;
+        }
+      }
+    }
+  }
+}
+
+// The point block of the cost against core's analytic ProjectJacobian.
+TEST(PerspectiveRadial, PointJacobianMatchesIntrinsicsProjectJacobian) {
+  const Intrinsics in = TestCamera();
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  std::vector<double> cam = model->ParamsFromIntrinsics(in);
+  std::unique_ptr<ceres::CostFunction> cost(model->NewReprojectionCost(Vec2d(0, 0)));
+  double q[4] = {1, 0, 0, 0}, t[3] = {0, 0, 0};
+  double X[3] = {0.7, -0.4, 3.0};
+  std::vector<double*> blocks = {q, t, X, cam.data()};
+  double residual[2], jq[8], jt[6], jx[6], jc[10];
+  double* jac[4] = {jq, jt, jx, jc};
+  ASSERT_TRUE(cost->Evaluate(blocks.data(), residual, jac));
+  const Mat23d expected = in.ProjectJacobian(Vec3d(X[0], X[1], X[2]));
+  for (int r = 0; r < 2; ++r)
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(jx[r * 3 + k], expected(r, k), 1e-9);
+}
+
+}  // namespace
+}  // namespace v2m::sfm
