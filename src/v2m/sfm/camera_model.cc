@@ -11,15 +11,16 @@
 namespace v2m::sfm {
 namespace {
 
-// r = Project(R(q)·X + t) − observed, for any model with a templated Project.
+// r = Project(R(q)·X + t) − observed, pose = (q, t), for any model with a templated Project.
 template <class Model>
 struct ReprojectionResidual {
   explicit ReprojectionResidual(const Vec2d& observed) : observed(observed) {}
 
   template <typename T>
-  bool operator()(const T* q, const T* t, const T* point, const T* params, T* residual) const {
+  bool operator()(const T* pose, const T* point, const T* params, T* residual) const {
+    const T* t = pose + 4;
     T p[3];
-    ceres::UnitQuaternionRotatePoint(q, point, p);
+    ceres::UnitQuaternionRotatePoint(pose, point, p);
     p[0] += t[0];
     p[1] += t[1];
     p[2] += t[2];
@@ -71,7 +72,7 @@ class PerspectiveRadialModel final : public CameraModel {
   }
 
   ceres::CostFunction* NewReprojectionCost(const Vec2d& observed) const override {
-    return new ceres::AutoDiffCostFunction<ReprojectionResidual<PerspectiveRadial>, 2, 4, 3, 3,
+    return new ceres::AutoDiffCostFunction<ReprojectionResidual<PerspectiveRadial>, 2, 7, 3,
                                            PerspectiveRadial::kNumParams>(
         new ReprojectionResidual<PerspectiveRadial>(observed));
   }

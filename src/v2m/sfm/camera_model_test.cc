@@ -71,22 +71,22 @@ TEST(PerspectiveRadial, CostJacobianMatchesNumericDifferentiation) {
   std::unique_ptr<ceres::CostFunction> cost(model->NewReprojectionCost(Vec2d(300, 200)));
   synth::Rng rng(11);
   for (int trial = 0; trial < 20; ++trial) {
-    double q[4] = {1, rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2)};
-    const double n = std::sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3]);
-    for (double& v : q) v /= n;
-    double t[3] = {rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)};
+    double pose[7] = {1, rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2), rng.Uniform(-0.2, 0.2),
+                      rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)};
+    const double n = std::sqrt(pose[0] * pose[0] + pose[1] * pose[1] + pose[2] * pose[2] + pose[3] * pose[3]);
+    for (int k = 0; k < 4; ++k) pose[k] /= n;
     double X[3] = {rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(6, 10)};
-    std::vector<double*> blocks = {q, t, X, cam.data()};
-    const std::vector<int> sizes = {4, 3, 3, 5};
+    std::vector<double*> blocks = {pose, X, cam.data()};
+    const std::vector<int> sizes = {7, 3, 5};
     double residual[2];
-    std::vector<std::vector<double>> jac(4);
-    std::vector<double*> jac_ptr(4);
-    for (int b = 0; b < 4; ++b) {
+    std::vector<std::vector<double>> jac(3);
+    std::vector<double*> jac_ptr(3);
+    for (int b = 0; b < 3; ++b) {
       jac[b].resize(2 * sizes[b]);
       jac_ptr[b] = jac[b].data();
     }
     ASSERT_TRUE(cost->Evaluate(blocks.data(), residual, jac_ptr.data()));
-    for (int b = 0; b < 4; ++b) {
+    for (int b = 0; b < 3; ++b) {
       for (int k = 0; k < sizes[b]; ++k) {
         const double h = 1e-6 * std::max(1.0, std::abs(blocks[b][k]));
         const double saved = blocks[b][k];
@@ -113,11 +113,11 @@ TEST(PerspectiveRadial, PointJacobianMatchesIntrinsicsProjectJacobian) {
   const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
   std::vector<double> cam = model->ParamsFromIntrinsics(in);
   std::unique_ptr<ceres::CostFunction> cost(model->NewReprojectionCost(Vec2d(0, 0)));
-  double q[4] = {1, 0, 0, 0}, t[3] = {0, 0, 0};
+  double pose[7] = {1, 0, 0, 0, 0, 0, 0};
   double X[3] = {0.7, -0.4, 3.0};
-  std::vector<double*> blocks = {q, t, X, cam.data()};
-  double residual[2], jq[8], jt[6], jx[6], jc[10];
-  double* jac[4] = {jq, jt, jx, jc};
+  std::vector<double*> blocks = {pose, X, cam.data()};
+  double residual[2], jp[14], jx[6], jc[10];
+  double* jac[3] = {jp, jx, jc};
   ASSERT_TRUE(cost->Evaluate(blocks.data(), residual, jac));
   const Mat23d expected = in.ProjectJacobian(Vec3d(X[0], X[1], X[2]));
   for (int r = 0; r < 2; ++r)
