@@ -1,0 +1,172 @@
+#include "v2m/sfm/hierarchical_sfm.h"
+
+#include "v2m/core/error.h"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <set>
+
+namespace v2m::sfm {
+namespace {
+
+std::set<int> Frames(const Reconstruction& r) {
+  std::set<int> f;
+  for (const auto& [frame, pose] : r.poses) f.insert(frame);
+  return f;
+}
+
+// The frames of every BA the run will do (merges level by level, then two
+// over everything), from the parts' frame sets: the progress weights.
+std::vector<double> PlannedWork(const std::vector<Reconstruction>& parts) {
+  std::vector<std::set<int>> level;
+  for (const Reconstruction& p : parts) level.push_back(Frames(p));
+  std::vector<double> work;
+  while (level.size() > 1) {
+    std::vector<std::set<int>> next;
+    for (std::size_t i = 0; i < level.size(); i += 2) {
+      if (i + 1 == level.size()) {
+        next.push_back(level[i]);
+        continue;
+      }
+      std::set<int> u = level[i];
+      u.insert(level[i + 1].begin(), level[i + 1].end());
+      work.push_back(static_cast<double>(u.size()));
+      next.push_back(std::move(u));
+    }
+    level = std::move(next);
+  }
+  const double all = static_cast<double>(level.front().size());
+  work.push_back(all);  // step 3
+  work.push_back(all);  // step 4
+  return work;
+}
+
+void CheckNeighboursOverlap(const std::vector<Reconstruction>& parts) {
+  for (std::size_t i = 0; i + 1 < parts.size(); ++i) {
+    const std::set<int> a = Frames(parts[i]);
+    bool shared = false;
+    for (const auto& [f, pose] : parts[i + 1].poses) shared |= a.count(f) > 0;
+    if (!shared)
+      throw GeometryError(fmt::format("hierarchical SfM: sub-reconstructions {} and {} share no frame (consecutive "
+                                      "sub-sequences must overlap by at least one frame)",
+                                      i, i + 1));
+  }
+}
+
+SelfCalibration Calibration(const BundleAdjustmentSummary& ba, const Reconstruction& rec,
+                            const HierarchicalSfmOptions& o) {
+  SelfCalibration c;
+  c.names = ba.intrinsic_names;
+  c.values = ba.intrinsic_values;
+  c.stddev = ba.intrinsic_stddev;
+  c.focal = rec.intrinsics.fx;
+  const int fi = MakeCameraModel(o.ba.camera_model)->focal_param();
+  if (!o.refine_intrinsics) {
+    c.note = "intrinsics not refined (given camera kept)";
+    return c;
+  }
+  if (!ba.covariance_error.empty() || c.stddev.empty()) {
+    c.note = "focal length not determined: " + (ba.covariance_error.empty() ? "no covariance" : ba.covariance_error);
+    return c;
+  }
+  c.focal_stddev = c.stddev[fi];
+  const bool held = std::count(o.constant_intrinsics.begin(), o.constant_intrinsics.end(), c.names[fi]) > 0;
+  if (held) {
+    c.note = "focal length held constant";
+    return c;
+  }
+  c.focal_well_determined = 3 * c.focal_stddev <= o.focal_accuracy * c.focal;
+  c.note = fmt::format("focal length {:.2f} px ± {:.2f} (1σ, {:.3f} %): {}", c.focal, c.focal_stddev,
+                       100 * c.focal_stddev / c.focal,
+                       c.focal_well_determined
+                           ? "well determined"
+                           : fmt::format("poorly determined (3σ above {:.2f} %): too little rotation or depth "
+                                         "variation; give --focal",
+                                         100 * o.focal_accuracy));
+  return c;
+}
+
+}  // namespace
+
+std::string HierarchicalSfmSummary::ToString() const {
+  std::string s = fmt::format("hierarchical SfM: {} parts, {} levels, {} merges, {:.2f} s\n", parts, levels,
+                              merges.size(), time_s);
+  for (const MergeRecord& m : merges)
+    s += fmt::format("  level {} merge → {} frames, {} common frames, {} common points: {}\n", m.level, m.frames,
+                     m.merge.similarity.common_frames, m.merge.common_points, m.merge.ba.ToString());
+  s += "  step 3 (intrinsics, budget): " + refine_with_budget.ToString() + "\n";
+  s += "  step 4 (intrinsics, all points): " + refine_all.ToString() + "\n";
+  s += "  self-calibration: " + calibration.note;
+  return s;
+}
+
+Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const HierarchicalSfmOptions& o,
+                               HierarchicalSfmSummary* summary) {
+  const auto start = std::chrono::steady_clock::now();
+  if (parts.empty()) throw InvalidArgument("hierarchical SfM: no sub-reconstructions given");
+  if (o.feature_budget < 0)
+    throw InvalidArgument(fmt::format("hierarchical SfM: feature_budget = {} must be >= 0", o.feature_budget));
+  o.ba.Check();
+  CheckNeighboursOverlap(parts);
+  HierarchicalSfmSummary local;
+  HierarchicalSfmSummary& s = summary ? *summary : local;
+  s = HierarchicalSfmSummary{};
+  s.parts = static_cast<int>(parts.size());
+
+  const std::vector<double> work = PlannedWork(parts);
+  double total = 0, done = 0;
+  for (double w : work) total += w;
+  std::size_t step = 0;
+  const auto advance = [&] {
+    done += work[step++];
+    if (o.progress) o.progress(done / total);
+  };
+  std::uint64_t stream = 0;
+
+  // Step 2: pairs, then pairs of pairs.
+  while (parts.size() > 1) {
+    std::vector<Reconstruction> next;
+    for (std::size_t i = 0; i < parts.size(); i += 2) {
+      if (i + 1 == parts.size()) {
+        next.push_back(std::move(parts[i]));
+        continue;
+      }
+      MergeOptions mo;
+      mo.ba = o.ba;
+      mo.ba.refine_intrinsics = false;
+      mo.ba.compute_intrinsics_covariance = false;
+      mo.ba.feature_budget = o.feature_budget;
+      mo.ba.budget_seed = o.seed + stream++;
+      MergeRecord record;
+      record.level = s.levels;
+      next.push_back(MergeReconstructions(parts[i], parts[i + 1], mo, &record.merge));
+      record.frames = static_cast<int>(next.back().poses.size());
+      s.merges.push_back(std::move(record));
+      advance();
+    }
+    parts = std::move(next);
+    ++s.levels;
+  }
+  Reconstruction rec = std::move(parts.front());
+
+  // Steps 3 and 4: the intrinsics with everything, with and without the budget.
+  BundleAdjustmentOptions refine = o.ba;
+  refine.refine_intrinsics = o.refine_intrinsics;
+  refine.constant_intrinsics = o.constant_intrinsics;
+  refine.feature_budget = o.feature_budget;
+  refine.budget_seed = o.seed + stream++;
+  refine.compute_intrinsics_covariance = false;
+  s.refine_with_budget = BundleAdjust(rec, refine);
+  advance();
+  refine.feature_budget = 0;
+  refine.compute_intrinsics_covariance = o.refine_intrinsics;
+  s.refine_all = BundleAdjust(rec, refine);
+  advance();
+  s.calibration = Calibration(s.refine_all, rec, o);
+  s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return rec;
+}
+
+}  // namespace v2m::sfm

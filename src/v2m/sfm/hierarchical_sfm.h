@@ -1,0 +1,72 @@
+// Whole-sequence geometry from consecutive sub-reconstructions (spec §A.3
+// steps 2–4) and the self-calibration report.
+//
+// Step 2: the ordered sub-reconstructions (each in its own frame and scale,
+// consecutive ones sharing at least one frame) are merged pairwise, level by
+// level — (0,1), (2,3), … then pairs of pairs — with a bundle adjustment at
+// each merge (intrinsics fixed, feature budget n0). A balanced tree keeps
+// every BA's input already adjusted on both sides, and the total work at
+// O(frames · log(parts)) observations instead of the O(frames²) of growing
+// one model frame by frame.
+// Step 3: a BA of everything refining the shared intrinsics too (budget on).
+// Step 4: the same without the budget; the covariance of the intrinsics at
+// its solution (bundle_adjustment.h) says how well the camera is determined.
+//
+// The result is in the frame of the first sub-reconstruction.
+#pragma once
+
+#include "v2m/sfm/bundle_adjustment.h"
+#include "v2m/sfm/reconstruction.h"
+#include "v2m/sfm/similarity_merge.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace v2m::sfm {
+
+struct HierarchicalSfmOptions {
+  // Loss, thresholds, iterations, threads, solver of every BA; its
+  // feature_budget, refine_intrinsics and covariance flags are set per step.
+  BundleAdjustmentOptions ba;
+  int feature_budget = 500;  // n0 of steps 2–3 (§A.9); 0 = none
+  std::uint64_t seed = 0;    // of the budget's random order (one stream per BA)
+  bool refine_intrinsics = true;            // steps 3–4; false: the camera stays as given
+  std::vector<std::string> constant_intrinsics;  // held in steps 3–4 (e.g. {"k2"})
+  // The focal length is "well determined" when 3σ_f is within this fraction
+  // of f (0.5 %: the accuracy target of the SfM stage).
+  double focal_accuracy = 0.005;
+  // Called with the fraction of the work done (0..1), weighted by the frames
+  // of each BA, after each merge and each final BA.
+  std::function<void(double)> progress;
+};
+
+struct SelfCalibration {
+  std::vector<std::string> names;
+  std::vector<double> values, stddev;
+  double focal = 0, focal_stddev = 0;
+  bool focal_well_determined = false;
+  std::string note;  // one sentence for the user
+};
+
+struct MergeRecord {
+  int level = 0;
+  int frames = 0;  // of the merged reconstruction
+  MergeSummary merge;
+};
+
+struct HierarchicalSfmSummary {
+  int parts = 0, levels = 0;
+  std::vector<MergeRecord> merges;
+  BundleAdjustmentSummary refine_with_budget, refine_all;  // steps 3 and 4
+  SelfCalibration calibration;
+  double time_s = 0;
+  std::string ToString() const;
+};
+
+// Throws InvalidArgument for no parts; GeometryError when neighbours share no
+// frame (naming them) or a BA has nothing to adjust.
+Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const HierarchicalSfmOptions& options,
+                               HierarchicalSfmSummary* summary = nullptr);
+
+}  // namespace v2m::sfm
