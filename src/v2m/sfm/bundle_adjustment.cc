@@ -312,7 +312,7 @@ Eigen::MatrixXd InverseColumnsBySchur(const Eigen::SparseMatrix<double>& H, int 
 // (robustified) Jacobian at the solution with the gauge fixed, σ̂² = 2·cost /
 // (residuals − free parameters), through the Schur complement on the
 // cameras. (ceres::Covariance's SPARSE_QR on Eigen's SparseQR took 130 s on
-// 40 frames × 2400 points, a sparse LDLᵀ of the whole JᵀJ 30 s.)
+// 40 frames × 2400 points, a sparse LDLᵀ of the whole JᵀJ with AMD 30 s.)
 void ComputeIntrinsicsCovariance(const Reconstruction& rec, const BundleAdjustmentOptions& o,
                                  const CameraModel& model, BundleAdjustmentSummary& s) {
   Parameters params(rec, model);
@@ -344,6 +344,23 @@ void ComputeIntrinsicsCovariance(const Reconstruction& rec, const BundleAdjustme
     return;
   }
   const double sigma2 = 2 * cost / dof;
+  if (o.covariance_method == BundleAdjustmentOptions::CovarianceMethod::kCeres) {
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::SPARSE_QR;
+    co.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    co.num_threads = o.num_threads;
+    ceres::Covariance covariance(co);
+    const std::vector<std::pair<const double*, const double*>> wanted = {{camera, camera}};
+    if (!covariance.Compute(wanted, ba.problem.get())) {
+      s.covariance_error = "ceres::Covariance failed: the Jacobian is rank deficient";
+      return;
+    }
+    const int n = model.num_params();
+    std::vector<double> c(n * n);
+    covariance.GetCovarianceBlock(camera, camera, c.data());
+    for (int i = 0; i < n; ++i) s.intrinsic_stddev[i] = std::sqrt(std::max(0.0, c[i * n + i]) * sigma2);
+    return;
+  }
   const Eigen::Map<const Eigen::SparseMatrix<double, Eigen::RowMajor, int>> J(
       crs.num_rows, crs.num_cols, static_cast<int>(crs.values.size()), crs.rows.data(), crs.cols.data(),
       crs.values.data());

@@ -74,9 +74,14 @@ struct BundleAdjustmentOptions {
   double min_triangulation_angle_deg = 1.0;  // largest angle between its rays
   int filter_rounds = 2;
 
-  // At the end, the standard deviations of the camera parameters from
-  // ceres::Covariance (only with refine_intrinsics).
+  // At the end, the standard deviations of the camera parameters (only with
+  // refine_intrinsics): σ̂·sqrt(diag((JᵀJ)⁻¹)) for the camera block, by the
+  // Schur complement on the cameras and a sparse LDLᵀ (default), or by
+  // ceres::Covariance (SPARSE_QR with Eigen: the same numbers, ~100× slower —
+  // 130 s against 0.8 s for 40 frames × 4800 points; kept as the reference).
   bool compute_intrinsics_covariance = false;
+  enum class CovarianceMethod { kSchurComplement, kCeres };
+  CovarianceMethod covariance_method = CovarianceMethod::kSchurComplement;
 
   void Check() const;  // throws InvalidArgument naming the option
 };

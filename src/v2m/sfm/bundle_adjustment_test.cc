@@ -106,6 +106,33 @@ TEST(BundleAdjustment, RecoversAFocalLengthFivePercentOff) {
   EXPECT_LT(c.median_centre_fraction, 3e-4);
 }
 
+// The Schur-complement σ of the camera against ceres::Covariance on a small
+// problem, with a held parameter.
+TEST(BundleAdjustment, IntrinsicsStddevEqualsCeresCovariance) {
+  BaTestSceneOptions so;
+  so.frames = 8;
+  so.points_per_m2 = 0.5;
+  const BaTestScene scene = MakeBaTestScene(so);
+  BundleAdjustmentOptions o;
+  o.refine_intrinsics = true;
+  o.constant_intrinsics = {"k2"};
+  o.compute_intrinsics_covariance = true;
+  Reconstruction a = scene.truth, b = scene.truth;
+  const BundleAdjustmentSummary sa = BundleAdjust(a, o);
+  o.covariance_method = BundleAdjustmentOptions::CovarianceMethod::kCeres;
+  const BundleAdjustmentSummary sb = BundleAdjust(b, o);
+  ASSERT_TRUE(sa.covariance_error.empty()) << sa.covariance_error;
+  ASSERT_TRUE(sb.covariance_error.empty()) << sb.covariance_error;
+  for (int i = 0; i < 5; ++i) {
+    if (i == 4) {
+      EXPECT_EQ(sa.intrinsic_stddev[i], 0);
+      continue;
+    }
+    EXPECT_GT(sa.intrinsic_stddev[i], 0);
+    EXPECT_NEAR(sa.intrinsic_stddev[i], sb.intrinsic_stddev[i], 1e-6 * sb.intrinsic_stddev[i]) << i;
+  }
+}
+
 TEST(BundleAdjustment, ConstantIntrinsicParametersStayConstant) {
   const BaTestScene scene = Scene(20);
   Reconstruction rec = scene.truth;
