@@ -110,6 +110,19 @@ TEST(RelativePose, ExactDataIsRecoveredExactly) {
   EXPECT_EQ(r.inliers.size(), 100u);
 }
 
+TEST(RelativePose, RefinementConvergesFromAPerturbedPose) {
+  const TwoViews v = MakeTwoViews(100, Rotation(10, Vec3d(0, 0, 1)), Vec3d(0.5, -0.5, 0.2), 0, 0, 10);
+  Pose start = v.pose2;
+  start.R = Rotation(1, Vec3d(1, 1, 0)) * start.R;
+  start.t = (start.t.normalized() + Vec3d(0.05, 0.03, -0.04)).normalized();
+  std::vector<int> all(100);
+  for (int i = 0; i < 100; ++i) all[i] = i;
+  const Pose refined = RefineRelativePose(v.b1, v.b2, all, start);
+  EXPECT_LT(RotationErrorDeg(refined.R, v.pose2.R), 1e-6);
+  EXPECT_LT(AngleBetween(refined.t, v.pose2.t), 1e-7);
+  EXPECT_NEAR(refined.t.norm(), 1, 1e-12);
+}
+
 TEST(RelativePose, PureRotationIsDegenerate) {
   const TwoViews v = MakeTwoViews(300, Rotation(6, Vec3d(0.3, 1, 0)), Vec3d::Zero(), 0.5, 0.1, 4);
   const RelativePose r = EstimateRelativePose(v.b1, v.b2, Options(0.5));
