@@ -97,7 +97,7 @@ class WindowBuilder {
   FrameRegistration& Reg(int frame) { return run_.frames[frame - run_.first_frame]; }
   std::map<int, Pose>& poses() { return run_.reconstruction.poses; }
 
-  // Tracks seen in both frames: bearings and the track references.
+  // The bearings of the tracks seen in both frames, in corresponding order.
   void Common(int a, int b, std::vector<Vec3d>& ba, std::vector<Vec3d>& bb) const {
     const auto& ra = view_.frame_refs[a];
     const auto& rb = view_.frame_refs[b];
@@ -219,11 +219,21 @@ class WindowBuilder {
 
   void Summarize() {
     std::vector<double> angles;
+    double sum2 = 0;
+    std::int64_t count = 0;
     for (const auto& [t, p] : run_.reconstruction.points) {
       angles.push_back(angle_deg_[t]);
-      for (const Observation& o : p.observations) ++Reg(o.frame).observations;
+      const auto& obs = view_.tracks.tracks[t].observations;
+      for (const Observation& o : p.observations) {
+        ++Reg(o.frame).observations;
+        const auto k = std::find_if(obs.begin(), obs.end(), [&](const Observation& x) { return x.frame == o.frame; }) -
+                       obs.begin();
+        sum2 += std::pow(AngularError(MakeRay(poses().at(o.frame), view_.bearings[t][k]), p.xyz), 2);
+        ++count;
+      }
     }
     run_.median_triangulation_angle_deg = Median(angles);
+    run_.rms_error_rad = count > 0 ? std::sqrt(sum2 / static_cast<double>(count)) : 0;
   }
 
   const SequenceView& view_;

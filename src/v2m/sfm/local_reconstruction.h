@@ -79,6 +79,7 @@ struct SubReconstruction {
   std::vector<std::string> rejected_base_pairs;  // "i-j: reason", in the order tried
   std::vector<FrameRegistration> frames;         // every frame of the window, ascending
   double median_triangulation_angle_deg = 0;     // over the points
+  double rms_error_rad = 0;  // angular error of the inlier observations (× focal length ≈ pixels)
   bool ok() const { return reconstruction.poses.size() >= 2; }
 };
 

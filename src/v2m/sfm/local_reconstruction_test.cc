@@ -114,6 +114,9 @@ TEST(LocalReconstruction, ReportsAndRejectsOutliers) {
     EXPECT_EQ(run.base_frame2, run.first_frame + 1);
     EXPECT_GT(run.median_triangulation_angle_deg, 1.5);
     EXPECT_GT(run.reconstruction.points.size(), 300u);
+    // σ = 0.5 px per coordinate: an RMS angular error of about 0.7 px / f.
+    EXPECT_GT(run.rms_error_rad * st.intrinsics.fx, 0.4);
+    EXPECT_LT(run.rms_error_rad * st.intrinsics.fx, 0.9);
     for (const FrameRegistration& f : run.frames) {
       EXPECT_TRUE(f.registered) << f.failure;
       EXPECT_GT(f.inliers, 0.7 * f.correspondences);
