@@ -8,6 +8,11 @@
 // i, i+1, i+2 for every i, as the 3-view geometries of the paper; each pair
 // of consecutive triplets shares two frames, whose baseline fixes the
 // relative scale of the merge). The last window ends at the last frame.
+// Longer windows are cheaper per frame but, with no BA inside a window,
+// less accurate: on the 80-frame urban orbit with the focal length 10 % off,
+// 4-frame windows sharing 2 frames gave a median rotation error of 0.27°
+// against 0.24° for triplets (centres 0.050 m against 0.029 m), at 15
+// against 24 ms of CPU per keyframe.
 // Windows are independent (reconstructed in parallel, each with its own
 // seed), so the output does not depend on the thread count.
 //
