@@ -35,8 +35,9 @@ TEST(DetectGridCorners, FillsEveryCellToItsShareOfATexturedImage) {
       const int n = per_cell[row * o.grid_columns + col];
       EXPECT_GE(n, 1) << row << " " << col;
       EXPECT_LE(n, o.ShareOfCell()) << row << " " << col;
-      if (row > 0 && col > 0 && row + 1 < o.grid_rows && col + 1 < o.grid_columns)
+      if (row > 0 && col > 0 && row + 1 < o.grid_rows && col + 1 < o.grid_columns) {
         EXPECT_EQ(n, o.ShareOfCell()) << row << " " << col;
+      }
     }
 }
 

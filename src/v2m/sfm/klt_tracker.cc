@@ -61,22 +61,26 @@ std::uint64_t PairSeed(int a, int b) {
 // Tomasi's feature monitoring), so that every observation of a track is the
 // same scene point and an occluded or drifted track fails the correlation.
 
-struct GradientImage {
-  const cv::Mat &value, &gx, &gy;  // CV_32F
-};
+// Grey value and its central differences, interleaved (CV_32FC3), so that
+// one bilinear look-up reads all three.
+cv::Mat GradientImage(const cv::Mat& grey) {
+  cv::Mat value, gx, gy, out;
+  grey.convertTo(value, CV_32F);
+  cv::Sobel(value, gx, CV_32F, 1, 0, 1, 0.5);
+  cv::Sobel(value, gy, CV_32F, 0, 1, 1, 0.5);
+  cv::merge(std::vector<cv::Mat>{value, gx, gy}, out);
+  return out;
+}
 
 // Bilinear samples of value, gx, gy at (x, y); false outside the image.
-bool Sample(const GradientImage& g, double x, double y, double out[3]) {
-  if (!(x >= 0 && y >= 0 && x < g.value.cols - 1 && y < g.value.rows - 1)) return false;
+bool Sample(const cv::Mat& g, double x, double y, double out[3]) {
+  if (!(x >= 0 && y >= 0 && x < g.cols - 1 && y < g.rows - 1)) return false;
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   const double fx = x - x0, fy = y - y0;
   const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-  const cv::Mat* m[3] = {&g.value, &g.gx, &g.gy};
-  for (int c = 0; c < 3; ++c) {
-    const float* r0 = m[c]->ptr<float>(y0) + x0;
-    const float* r1 = m[c]->ptr<float>(y0 + 1) + x0;
-    out[c] = w00 * r0[0] + w10 * r0[1] + w01 * r1[0] + w11 * r1[1];
-  }
+  const float* r0 = g.ptr<float>(y0) + 3 * x0;
+  const float* r1 = g.ptr<float>(y0 + 1) + 3 * x0;
+  for (int c = 0; c < 3; ++c) out[c] = w00 * r0[c] + w10 * r0[c + 3] + w01 * r1[c] + w11 * r1[c + 3];
   return true;
 }
 
@@ -89,7 +93,7 @@ struct AffineFit {
 
 // Gauss–Newton on I(t + A·d) ≈ gain·T(d) + offset over the template's
 // offsets d; converged when the centre moves by less than 0.002 px.
-AffineFit FitAffine(const GradientImage& image, const std::vector<float>& tmpl, int radius,
+AffineFit FitAffine(const cv::Mat& image, const std::vector<float>& tmpl, int radius,
                     const Eigen::Matrix2d& A0, const Vec2d& t0, double min_ncc) {
   AffineFit fit;
   fit.A = A0;
@@ -98,8 +102,9 @@ AffineFit FitAffine(const GradientImage& image, const std::vector<float>& tmpl, 
   const int side = 2 * radius + 1;
   constexpr int kIterations = 20;
   for (int it = 0; it < kIterations; ++it) {
-    Eigen::Matrix<double, 8, 8> H = Eigen::Matrix<double, 8, 8>::Zero();
-    Eigen::Matrix<double, 8, 1> b = Eigen::Matrix<double, 8, 1>::Zero();
+    // JᵀJ and Jᵀe in float, the whole square: the inner loops vectorise
+    // (sums of ≤ 441 terms: float's precision is ample for a Gauss–Newton step).
+    alignas(32) float h[8][8] = {}, g[8] = {};
     int used = 0;
     for (int j = 0; j < side; ++j)
       for (int i = 0; i < side; ++i) {
@@ -109,14 +114,24 @@ AffineFit FitAffine(const GradientImage& image, const std::vector<float>& tmpl, 
         if (!Sample(image, w.x(), w.y(), s)) continue;
         const double T = tmpl[j * side + i];
         const double e = s[0] - gain * T - offset;
-        Eigen::Matrix<double, 8, 1> J;
-        J << s[1] * d.x(), s[1] * d.y(), s[2] * d.x(), s[2] * d.y(), s[1], s[2], -T, -1;
-        H.selfadjointView<Eigen::Lower>().rankUpdate(J);
-        b += J * e;
+        alignas(32) const float J[8] = {static_cast<float>(s[1] * d.x()), static_cast<float>(s[1] * d.y()),
+                                        static_cast<float>(s[2] * d.x()), static_cast<float>(s[2] * d.y()),
+                                        static_cast<float>(s[1]),         static_cast<float>(s[2]),
+                                        static_cast<float>(-T),           -1.f};
+        const float ef = static_cast<float>(e);
+        for (int r = 0; r < 8; ++r) {
+          for (int q = 0; q < 8; ++q) h[r][q] += J[r] * J[q];
+          g[r] += J[r] * ef;
+        }
         ++used;
       }
     if (used < side * side * 3 / 4) return fit;
-    const Eigen::Matrix<double, 8, 8> Hf = H.selfadjointView<Eigen::Lower>();
+    Eigen::Matrix<double, 8, 8> Hf;
+    Eigen::Matrix<double, 8, 1> b;
+    for (int r = 0; r < 8; ++r) {
+      b(r) = g[r];
+      for (int q = 0; q < 8; ++q) Hf(r, q) = h[r][q];
+    }
     const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(Hf);
     if (ldlt.info() != Eigen::Success) return fit;
     const Eigen::Matrix<double, 8, 1> delta = -ldlt.solve(b);
@@ -221,9 +236,7 @@ void SequenceTracker::AddFrame(const cv::Mat& image, const std::string& name) {
     cv::cvtColor(image, cur.grey, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
   const cv::Size window(options_.window_size, options_.window_size);
   cv::buildOpticalFlowPyramid(cur.grey, cur.pyramid, window, levels_, true);
-  cur.grey.convertTo(cur.value, CV_32F);
-  cv::Sobel(cur.value, cur.gx, CV_32F, 1, 0, 1, 0.5);
-  cv::Sobel(cur.value, cur.gy, CV_32F, 0, 1, 1, 0.5);
+  cur.gradients = GradientImage(cur.grey);
   frame_names_.push_back(name);
 
   FrameTrackStats stats;
@@ -236,9 +249,7 @@ void SequenceTracker::AddFrame(const cv::Mat& image, const std::string& name) {
   stats.alive = static_cast<int>(live_.size());
   stats_.push_back(stats);
 
-  cur.value.release();
-  cur.gx.release();
-  cur.gy.release();
+  cur.gradients.release();
   recent_.push_back(std::move(cur));
   const int keep = options_.reacquisition.enabled ? gap : 1;
   while (static_cast<int>(recent_.size()) > keep) recent_.pop_front();
@@ -331,7 +342,7 @@ void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, 
 }
 
 bool SequenceTracker::RefineByAppearance(const Keyframe& cur, Appearance& appearance, cv::Point2f& pos) const {
-  const AffineFit fit = FitAffine(GradientImage{cur.value, cur.gx, cur.gy}, appearance.patch,
+  const AffineFit fit = FitAffine(cur.gradients, appearance.patch,
                                   options_.affine_window_size / 2, appearance.warp, Vec2d(pos.x, pos.y),
                                   options_.min_correlation);
   if (!fit.ok || (fit.t - Vec2d(pos.x, pos.y)).norm() > options_.max_affine_correction_px) return false;

@@ -143,7 +143,7 @@ class SequenceTracker {
     int index = 0;
     cv::Mat grey;
     std::vector<cv::Mat> pyramid;  // cv::buildOpticalFlowPyramid, with derivatives
-    cv::Mat value, gx, gy;         // CV_32F grey and its central differences (this keyframe only)
+    cv::Mat gradients;             // CV_32FC3: grey, d/dx, d/dy (this keyframe only)
   };
   // Refines `pos` by the affine fit of `appearance` into `cur`; false when
   // the fit fails (see TrackerOptions::min_correlation).

@@ -137,6 +137,12 @@ void Print(const char* what, const TrackErrors& e) {
               e.wrong_tracks, 100.0 * e.wrong_tracks / std::max(1, e.tracks - e.edge_tracks));
 }
 
+std::string FrameName(std::size_t f) {
+  std::string name = "f";  // (not "f" + to_string: GCC 12 warns falsely)
+  name += std::to_string(f);
+  return name;
+}
+
 // A smooth random texture (the same for a given seed), 8-bit grey.
 cv::Mat NoiseTexture(int width, int height, std::uint64_t seed, double sigma = 1.5) {
   cv::Mat noise(height, width, CV_32F);
@@ -190,7 +196,7 @@ TEST(SequenceTracker, EveryCellOfATexturedImageKeepsTracks) {
   TrackerOptions o;
   o.min_track_length = 1;  // the corners new in the last frame count too
   SequenceTracker tracker(o);
-  for (int f = 0; f < 6; ++f) tracker.AddFrame(Window(canvas, 12 * f, 5 * f, 320, 240), "f" + std::to_string(f));
+  for (int f = 0; f < 6; ++f) tracker.AddFrame(Window(canvas, 12 * f, 5 * f, 320, 240), FrameName(f));
   const TrackSet set = tracker.Finish();
   for (int f : {0, 5}) {
     std::vector<int> per_cell(o.detection.grid_columns * o.detection.grid_rows, 0);
@@ -254,7 +260,7 @@ TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
   const std::vector<cv::Mat> frames = OcclusionSequence(8, &occ);
   auto run = [&](const TrackerOptions& o) {
     SequenceTracker tracker(o);
-    for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f], "f" + std::to_string(f));
+    for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f], FrameName(f));
     return tracker.Finish();
   };
   // Only the forward–backward check judges: no correlation test, no
@@ -362,7 +368,7 @@ TEST(SequenceTracker, DropsTracksShorterThanTheMinimumLength) {
     TrackerOptions o;
     o.min_track_length = min_length;
     SequenceTracker tracker(o);
-    for (int f = 0; f < 4; ++f) tracker.AddFrame(Window(canvas, 30 * f, 0, 320, 240), "f" + std::to_string(f));
+    for (int f = 0; f < 4; ++f) tracker.AddFrame(Window(canvas, 30 * f, 0, 320, 240), FrameName(f));
     const TrackSet set = tracker.Finish();
     ASSERT_FALSE(set.tracks.empty());
     bool has_exact = false;

@@ -57,7 +57,9 @@ TEST(EpipolarInliers, SeparatesOutliersFromAFundamentalMatrix) {
   int far_accepted = 0, far = 0;
   for (std::size_t i = 0; i < v.a.size(); ++i) {
     const double d = EpipolarDistance(v.F, v.a[i], v.b[i]);
-    if (!is_outlier[i]) EXPECT_TRUE(inlier[i]) << i;
+    if (!is_outlier[i]) {
+      EXPECT_TRUE(inlier[i]) << i;
+    }
     if (d > 4) {
       ++far;
       far_accepted += inlier[i];
