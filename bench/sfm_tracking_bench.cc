@@ -9,7 +9,10 @@
 //   v2m_bench_sfm_tracking [--size 640x480] [--frames 30] [--threads N] [--json]
 //
 // The default orbit has 60 keyframes per circle (6° apart, ~10 % of the
-// image width of motion between keyframes). --json prints one object.
+// image width of motion between keyframes); more than 60 frames fly the
+// circle again (the 60 renderings are cached), which shows the tracker's
+// memory: the peak resident size grows with the observations only.
+// --json prints one object.
 #include "v2m/core/parallel.h"
 #include "v2m/sfm/klt_tracker.h"
 #include "v2m/synth/flight_path.h"
@@ -62,7 +65,7 @@ Score ScoreTracks(const sfm::TrackSet& set, const std::vector<Frame>& frames) {
   Score s;
   for (const sfm::Track& t : set.tracks) {
     const sfm::Observation& o0 = t.observations.front();
-    const Frame& f0 = frames[o0.frame];
+    const Frame& f0 = frames[o0.frame % frames.size()];
     const double z = SmoothDepth(f0.depth, static_cast<int>(std::lround(o0.pixel.x())),
                                  static_cast<int>(std::lround(o0.pixel.y())));
     if (z <= 0) continue;
@@ -70,13 +73,26 @@ Score ScoreTracks(const sfm::TrackSet& set, const std::vector<Frame>& frames) {
     ++s.scored_tracks;
     bool wrong = false;
     for (std::size_t k = 1; k < t.observations.size(); ++k) {
-      const double e = (frames[t.observations[k].frame].camera.Project(X) - t.observations[k].pixel).norm();
+      const Camera& camera = frames[t.observations[k].frame % frames.size()].camera;
+      const double e = (camera.Project(X) - t.observations[k].pixel).norm();
       s.errors.push_back(e);
       wrong |= e > 2.0;
     }
     s.wrong_tracks += wrong;
   }
   return s;
+}
+
+// Peak resident set size of this process (VmHWM), MiB; 0 when unknown.
+double PeakRssMiB() {
+  std::FILE* f = std::fopen("/proc/self/status", "r");
+  if (!f) return 0;
+  char line[256];
+  double kib = 0;
+  while (std::fgets(line, sizeof line, f))
+    if (std::sscanf(line, "VmHWM: %lf kB", &kib) == 1) break;
+  std::fclose(f);
+  return kib / 1024;
 }
 
 }  // namespace
@@ -98,8 +114,8 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
-  if (frames < 2 || frames > 60 || width < 64 || height < 64) {
-    std::fprintf(stderr, "--frames must be in [2, 60] (one orbit), the size at least 64x64\n");
+  if (frames < 2 || width < 64 || height < 64) {
+    std::fprintf(stderr, "--frames must be at least 2, the size at least 64x64\n");
     return 2;
   }
   SetThreadCount(threads);
@@ -116,13 +132,18 @@ int main(int argc, char** argv) {
   effects.exposure_jitter = 0.05;
 
   sfm::SequenceTracker tracker{sfm::TrackerOptions{}};
-  std::vector<Frame> truth;
+  std::vector<Frame> truth;  // per frame of the orbit
+  std::vector<cv::Mat> images;
   std::vector<double> ms, cpu_ms;
   for (int f = 0; f < frames; ++f) {
-    synth::RenderOutput out = renderer.Render({K, poses[f]}, synth::RenderOptions{});
-    synth::ApplySensorEffects(out.rgb, effects, Vec2d(1, 0), 1, f);
-    const cv::Mat bgr = synth::ToBgr8(out.rgb);
-    truth.push_back({{K, poses[f]}, std::move(out.depth)});
+    const int o = f % 60;
+    if (o == static_cast<int>(images.size())) {
+      synth::RenderOutput out = renderer.Render({K, poses[o]}, synth::RenderOptions{});
+      synth::ApplySensorEffects(out.rgb, effects, Vec2d(1, 0), 1, o);
+      images.push_back(synth::ToBgr8(out.rgb));
+      truth.push_back({{K, poses[o]}, std::move(out.depth)});
+    }
+    const cv::Mat& bgr = images[o];
     const auto t0 = std::chrono::steady_clock::now();
     const std::clock_t c0 = std::clock();
     tracker.AddFrame(bgr, "frame_" + std::to_string(f));
@@ -152,11 +173,11 @@ int main(int argc, char** argv) {
                 "\"mean_track_length\":%.2f,\"median_alive\":%.0f,\"median_lost\":%.0f,\"median_reacquired\":%.0f,"
                 "\"median_created\":%.0f,\"error_median_px\":%.3f,\"error_p95_px\":%.3f,\"error_p99_px\":%.3f,"
                 "\"wrong_track_percent\":%.2f,\"ms_per_frame_median\":%.1f,\"ms_per_frame_p90\":%.1f,"
-                "\"cpu_ms_per_frame_median\":%.1f,\"finish_ms\":%.1f}\n",
+                "\"cpu_ms_per_frame_median\":%.1f,\"finish_ms\":%.1f,\"peak_rss_mib\":%.0f}\n",
                 width, height, frames, ThreadCount(), set.tracks.size(), per_frame, mean_length, Quantile(alive, 0.5),
                 Quantile(lost, 0.5), Quantile(reacquired, 0.5), Quantile(created, 0.5), Quantile(score.errors, 0.5),
                 Quantile(score.errors, 0.95), Quantile(score.errors, 0.99), wrong, Quantile(ms, 0.5), Quantile(ms, 0.9),
-                Quantile(cpu_ms, 0.5), finish_ms);
+                Quantile(cpu_ms, 0.5), finish_ms, PeakRssMiB());
     return 0;
   }
   std::printf("urban orbit %dx%d, %d keyframes, %d threads, sensor effects on\n", width, height, frames, ThreadCount());
@@ -171,5 +192,6 @@ int main(int argc, char** argv) {
   std::printf("  time per keyframe      median %.1f ms, p90 %.1f ms wall; median %.1f ms CPU (all threads); "
               "Finish %.1f ms\n",
               Quantile(ms, 0.5), Quantile(ms, 0.9), Quantile(cpu_ms, 0.5), finish_ms);
+  std::printf("  peak resident size     %.0f MiB (process, with the cached renderings)\n", PeakRssMiB());
   return 0;
 }

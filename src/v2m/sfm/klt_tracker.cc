@@ -318,7 +318,7 @@ void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, 
     t.has_step = true;
     t.pos = to[i];
     tracks_[t.id].observations.push_back({cur.index, Vec2d(t.pos.x, t.pos.y)});
-    next.push_back(t);
+    next.push_back(std::move(t));
   }
   stats.tracked = static_cast<int>(next.size());
   stats.lost = static_cast<int>(live_.size() - next.size());
@@ -540,10 +540,17 @@ void SequenceTracker::GuidedReacquire(const Keyframe& src, const Keyframe& cur, 
     appearance.push_back(lost_[row].appearance);
   }
   const std::vector<bool> ok = TrackFrom(src, cur, from, to, appearance, std::min(levels_, 2));
+  // A lost track that a live one already follows again (a corner started
+  // on it after the loss) is not continued: that would duplicate the point.
+  // (Half the corner distance: neighbouring points may come that close.)
+  const double min_distance = 0.5 * options_.detection.min_distance_px;
+  auto followed = [&](const cv::Point2f& p) {
+    return std::any_of(live_.begin(), live_.end(), [&](const LiveTrack& t) { return Distance(t.pos, p) < min_distance; });
+  };
   std::vector<cv::Point2f> a = va, b = vb;
   std::vector<int> candidate;
   for (std::size_t k = 0; k < rows.size(); ++k)
-    if (ok[k]) {
+    if (ok[k] && !followed(to[k])) {
       a.push_back(from[k]);
       b.push_back(to[k]);
       candidate.push_back(static_cast<int>(k));

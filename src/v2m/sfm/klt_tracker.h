@@ -41,8 +41,8 @@
 
 #include <opencv2/core.hpp>
 
-#include <deque>
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -75,7 +75,8 @@ struct TrackerOptions {
   // A tracked position closer than this to the image border ends the track.
   double border_px = 2.0;
   // Sampson distance (px) to the fundamental matrix between consecutive
-  // keyframes; 0 = no epipolar check.
+  // keyframes; 0 = no epipolar check. Skipped when fewer than
+  // reacquisition.min_correspondences tracks survive the other checks.
   double epipolar_threshold_px = 1.0;
   ReacquisitionOptions reacquisition;
   // Tracks with fewer observations are dropped by Finish().
@@ -93,7 +94,7 @@ struct FrameTrackStats {
   std::string name;
   int tracked = 0;     // continued from the previous keyframe by KLT
   int lost = 0;        // alive in the previous keyframe, not continued into this one
-  int reacquired = 0;  // lost earlier, continued here by descriptor matching
+  int reacquired = 0;  // lost earlier, continued here (descriptor match or guided)
   int created = 0;     // new tracks started here
   int alive = 0;       // tracks observed in this keyframe
 };
