@@ -77,10 +77,19 @@ void CornerGridOptions::Check() const {
   Require(border_px >= 0, "border_px", std::to_string(border_px), ">= 0");
 }
 
+namespace {
+
+// The cell of the nearest pixel, the same as CellRange's pixel ranges: the
+// largest i with floor(i·size/n) <= x, i.e. ceil((x + 1)·n/size) − 1.
+int CellIndex(float coordinate, int n, int size) {
+  const long long x = std::clamp(static_cast<long long>(std::lround(coordinate)), 0LL, size - 1LL);
+  return static_cast<int>(((x + 1) * n - 1) / size);
+}
+
+}  // namespace
+
 int GridCellOf(const cv::Point2f& p, int width, int height, const CornerGridOptions& o) {
-  const int cx = std::clamp(static_cast<int>(std::floor((p.x + 0.5) * o.grid_columns / width)), 0, o.grid_columns - 1);
-  const int cy = std::clamp(static_cast<int>(std::floor((p.y + 0.5) * o.grid_rows / height)), 0, o.grid_rows - 1);
-  return cy * o.grid_columns + cx;
+  return CellIndex(p.y, o.grid_rows, height) * o.grid_columns + CellIndex(p.x, o.grid_columns, width);
 }
 
 std::vector<cv::Point2f> DetectGridCorners(const cv::Mat& grey, const std::vector<cv::Point2f>& live,

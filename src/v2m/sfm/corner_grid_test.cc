@@ -85,6 +85,20 @@ TEST(DetectGridCorners, FindsTheCornersOfASquare) {
   }
 }
 
+TEST(GridCellOf, AgreesWithTheCellsTheDetectorScans) {
+  // 100 px over 3 cells: pixels 0..32, 33..65, 66..99 (floor(i·100/3)).
+  CornerGridOptions o;
+  o.grid_columns = 3;
+  o.grid_rows = 1;
+  EXPECT_EQ(GridCellOf(cv::Point2f(32, 0), 100, 10, o), 0);
+  EXPECT_EQ(GridCellOf(cv::Point2f(33, 0), 100, 10, o), 1);
+  EXPECT_EQ(GridCellOf(cv::Point2f(65, 0), 100, 10, o), 1);
+  EXPECT_EQ(GridCellOf(cv::Point2f(66, 0), 100, 10, o), 2);
+  EXPECT_EQ(GridCellOf(cv::Point2f(99, 0), 100, 10, o), 2);
+  EXPECT_EQ(GridCellOf(cv::Point2f(-5, 0), 100, 10, o), 0);
+  EXPECT_EQ(GridCellOf(cv::Point2f(150, 0), 100, 10, o), 2);
+}
+
 TEST(CornerGridOptions, CheckNamesTheField) {
   CornerGridOptions o;
   o.quality_level = 0;

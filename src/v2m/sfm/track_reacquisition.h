@@ -14,7 +14,9 @@
 //      blank frame, the candidates alone); a candidate must be an inlier.
 // The tracker then refines each surviving match by KLT from the old
 // keyframe (klt_tracker.cc), so that the continued track follows the same
-// scene point to sub-pixel precision, not merely a nearby corner.
+// scene point to sub-pixel precision, not merely a nearby corner, and looks
+// for the remaining lost tracks where these verified matches say they went
+// (guided re-acquisition, checked by the same epipolar test).
 //
 // Pixels only: no camera model (the fundamental matrix needs none).
 #pragma once
