@@ -4,7 +4,7 @@
 
 #include "v2m/core/parallel.h"
 
-#include <Eigen/Cholesky>
+#include <Eigen/LU>
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video/tracking.hpp>
 
@@ -61,26 +61,14 @@ std::uint64_t PairSeed(int a, int b) {
 // Tomasi's feature monitoring), so that every observation of a track is the
 // same scene point and an occluded or drifted track fails the correlation.
 
-// Grey value and its central differences, interleaved (CV_32FC3), so that
-// one bilinear look-up reads all three.
-cv::Mat GradientImage(const cv::Mat& grey) {
-  cv::Mat value, gx, gy, out;
-  grey.convertTo(value, CV_32F);
-  cv::Sobel(value, gx, CV_32F, 1, 0, 1, 0.5);
-  cv::Sobel(value, gy, CV_32F, 0, 1, 1, 0.5);
-  cv::merge(std::vector<cv::Mat>{value, gx, gy}, out);
-  return out;
-}
-
-// Bilinear samples of value, gx, gy at (x, y); false outside the image.
-bool Sample(const cv::Mat& g, double x, double y, double out[3]) {
-  if (!(x >= 0 && y >= 0 && x < g.cols - 1 && y < g.rows - 1)) return false;
+// Bilinear sample of a CV_8UC1 image at (x, y); false outside the image.
+bool Sample(const cv::Mat& grey, double x, double y, double* out) {
+  if (!(x >= 0 && y >= 0 && x < grey.cols - 1 && y < grey.rows - 1)) return false;
   const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
   const double fx = x - x0, fy = y - y0;
-  const double w00 = (1 - fx) * (1 - fy), w10 = fx * (1 - fy), w01 = (1 - fx) * fy, w11 = fx * fy;
-  const float* r0 = g.ptr<float>(y0) + 3 * x0;
-  const float* r1 = g.ptr<float>(y0 + 1) + 3 * x0;
-  for (int c = 0; c < 3; ++c) out[c] = w00 * r0[c] + w10 * r0[c + 3] + w01 * r1[c] + w11 * r1[c + 3];
+  const std::uint8_t* r0 = grey.ptr<std::uint8_t>(y0) + x0;
+  const std::uint8_t* r1 = grey.ptr<std::uint8_t>(y0 + 1) + x0;
+  *out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
   return true;
 }
 
@@ -91,59 +79,90 @@ struct AffineFit {
   double ncc = 0;
 };
 
-// Gauss–Newton on I(t + A·d) ≈ gain·T(d) + offset over the template's
-// offsets d; converged when the centre moves by less than 0.002 px.
-AffineFit FitAffine(const cv::Mat& image, const std::vector<float>& tmpl, int radius,
-                    const Eigen::Matrix2d& A0, const Vec2d& t0, double min_ncc) {
+// The patch around `centre` with its steepest-descent images for the affine
+// warp (central differences of a patch one pixel larger), gain and offset
+// projected out, and the inverse of their Hessian.
+AffineTemplate MakeTemplate(const cv::Mat& grey, const cv::Point2f& centre, int radius) {
+  const int side = 2 * radius + 1, n = side * side;
+  cv::Mat big;
+  cv::getRectSubPix(grey, cv::Size(side + 2, side + 2), centre, big, CV_32F);
+  AffineTemplate tf;
+  tf.patch.resize(n);
+  std::vector<double> sd(6 * static_cast<std::size_t>(n));
+  double mean = 0;
+  for (int j = 0, k = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i, ++k) {
+      tf.patch[k] = big.at<float>(j + 1, i + 1);
+      mean += tf.patch[k];
+      const double gx = 0.5 * (big.at<float>(j + 1, i + 2) - big.at<float>(j + 1, i));
+      const double gy = 0.5 * (big.at<float>(j + 2, i + 1) - big.at<float>(j, i + 1));
+      const double dx = i - radius, dy = j - radius;
+      const double row[6] = {gx * dx, gx * dy, gy * dx, gy * dy, gx, gy};
+      std::copy(row, row + 6, sd.begin() + 6 * k);
+    }
+  mean /= n;
+  // Orthonormal appearance basis: the constant and the centred template.
+  std::vector<double> e2(n);
+  double norm2 = 0;
+  for (int k = 0; k < n; ++k) norm2 += (e2[k] = tf.patch[k] - mean) * e2[k];
+  if (!(norm2 > 0)) return tf;
+  for (double& v : e2) v /= std::sqrt(norm2);
+  const double e1 = 1 / std::sqrt(static_cast<double>(n));
+  for (int q = 0; q < 6; ++q) {
+    double d1 = 0, d2 = 0;
+    for (int k = 0; k < n; ++k) {
+      d1 += sd[6 * k + q] * e1;
+      d2 += sd[6 * k + q] * e2[k];
+    }
+    for (int k = 0; k < n; ++k) sd[6 * k + q] -= d1 * e1 + d2 * e2[k];
+  }
+  Eigen::Matrix<double, 6, 6> H = Eigen::Matrix<double, 6, 6>::Zero();
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Map<const Eigen::Matrix<double, 6, 1>> s(sd.data() + 6 * k);
+    H += s * s.transpose();
+  }
+  const Eigen::FullPivLU<Eigen::Matrix<double, 6, 6>> lu(H);
+  if (!lu.isInvertible()) return tf;
+  tf.inverse_hessian = lu.inverse();
+  tf.sd.assign(sd.begin(), sd.end());
+  tf.valid = tf.inverse_hessian.allFinite();
+  return tf;
+}
+
+// Inverse compositional Gauss–Newton with the appearance projected out
+// (Baker & Matthews, "Lucas–Kanade 20 years on", §4.4 and part 3): the
+// steepest-descent images of the template are made orthogonal to the
+// constant and to the template itself, so gain and offset drop out, and the
+// Hessian is the template's own (MakeTemplate, computed once per track).
+// Per iteration: sample the image at the warped offsets, Δp = H⁻¹ Σ SD·e,
+// W ← W ∘ W(Δp)⁻¹. Converged when the centre moves by less than 0.002 px.
+AffineFit FitAffine(const cv::Mat& grey, const AffineTemplate& tf, int radius, const Eigen::Matrix2d& A0,
+                    const Vec2d& t0, double min_ncc) {
   AffineFit fit;
   fit.A = A0;
   fit.t = t0;
-  double gain = 1, offset = 0;
-  const int side = 2 * radius + 1;
+  const int side = 2 * radius + 1, n = side * side;
+  std::vector<double> warped(n);
   constexpr int kIterations = 20;
-  for (int it = 0; it < kIterations; ++it) {
-    // JᵀJ and Jᵀe in float, the whole square: the inner loops vectorise
-    // (sums of ≤ 441 terms: float's precision is ample for a Gauss–Newton step).
-    alignas(32) float h[8][8] = {}, g[8] = {};
-    int used = 0;
-    for (int j = 0; j < side; ++j)
-      for (int i = 0; i < side; ++i) {
-        const Vec2d d(i - radius, j - radius);
-        const Vec2d w = fit.t + fit.A * d;
-        double s[3];
-        if (!Sample(image, w.x(), w.y(), s)) continue;
-        const double T = tmpl[j * side + i];
-        const double e = s[0] - gain * T - offset;
-        alignas(32) const float J[8] = {static_cast<float>(s[1] * d.x()), static_cast<float>(s[1] * d.y()),
-                                        static_cast<float>(s[2] * d.x()), static_cast<float>(s[2] * d.y()),
-                                        static_cast<float>(s[1]),         static_cast<float>(s[2]),
-                                        static_cast<float>(-T),           -1.f};
-        const float ef = static_cast<float>(e);
-        for (int r = 0; r < 8; ++r) {
-          for (int q = 0; q < 8; ++q) h[r][q] += J[r] * J[q];
-          g[r] += J[r] * ef;
-        }
-        ++used;
+  if (!tf.valid) return fit;
+  for (int it = 0; it < kIterations && !fit.ok; ++it) {
+    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+    for (int j = 0, k = 0; j < side; ++j)
+      for (int i = 0; i < side; ++i, ++k) {
+        const Vec2d w = fit.t + fit.A * Vec2d(i - radius, j - radius);
+        if (!Sample(grey, w.x(), w.y(), &warped[k])) return fit;
+        const double e = warped[k] - tf.patch[k];
+        for (int q = 0; q < 6; ++q) b(q) += tf.sd[6 * k + q] * e;
       }
-    if (used < side * side * 3 / 4) return fit;
-    Eigen::Matrix<double, 8, 8> Hf;
-    Eigen::Matrix<double, 8, 1> b;
-    for (int r = 0; r < 8; ++r) {
-      b(r) = g[r];
-      for (int q = 0; q < 8; ++q) Hf(r, q) = h[r][q];
-    }
-    const Eigen::LDLT<Eigen::Matrix<double, 8, 8>> ldlt(Hf);
-    if (ldlt.info() != Eigen::Success) return fit;
-    const Eigen::Matrix<double, 8, 1> delta = -ldlt.solve(b);
-    if (!delta.allFinite()) return fit;
-    fit.A += Eigen::Map<const Eigen::Matrix<double, 2, 2, Eigen::RowMajor>>(delta.data());
-    fit.t += delta.segment<2>(4);
-    gain += delta(6);
-    offset += delta(7);
-    if (delta.segment<2>(4).norm() < 0.002) {
-      fit.ok = true;
-      break;
-    }
+    const Eigen::Matrix<double, 6, 1> dp = tf.inverse_hessian * b;
+    if (!dp.allFinite()) return fit;
+    Eigen::Matrix2d Md;
+    Md << 1 + dp(0), dp(1), dp(2), 1 + dp(3);
+    const Eigen::Matrix2d Mi = Md.inverse();
+    const Vec2d old_t = fit.t;
+    fit.A = fit.A * Mi;
+    fit.t = fit.t - fit.A * dp.segment<2>(4);
+    fit.ok = (fit.t - old_t).norm() < 0.002;
   }
   const double det = fit.A.determinant();
   if (!fit.ok || !(det > 0.25 && det < 4)) {
@@ -152,26 +171,21 @@ AffineFit FitAffine(const cv::Mat& image, const std::vector<float>& tmpl, int ra
   }
   // Normalised cross-correlation of the template and the warped patch.
   double st = 0, si = 0, stt = 0, sii = 0, sti = 0;
-  int n = 0;
-  for (int j = 0; j < side; ++j)
-    for (int i = 0; i < side; ++i) {
+  for (int j = 0, k = 0; j < side; ++j)
+    for (int i = 0; i < side; ++i, ++k) {
       const Vec2d w = fit.t + fit.A * Vec2d(i - radius, j - radius);
-      double s[3];
-      if (!Sample(image, w.x(), w.y(), s)) continue;
-      const double T = tmpl[j * side + i];
-      st += T, si += s[0], stt += T * T, sii += s[0] * s[0], sti += T * s[0];
-      ++n;
+      double s;
+      if (!Sample(grey, w.x(), w.y(), &s)) {
+        fit.ok = false;
+        return fit;
+      }
+      const double T = tf.patch[k];
+      st += T, si += s, stt += T * T, sii += s * s, sti += T * s;
     }
   const double vt = stt - st * st / n, vi = sii - si * si / n;
   fit.ncc = vt > 0 && vi > 0 ? (sti - st * si / n) / std::sqrt(vt * vi) : 0;
   fit.ok = fit.ncc >= min_ncc;
   return fit;
-}
-
-std::vector<float> ExtractTemplate(const cv::Mat& grey, const cv::Point2f& centre, int radius) {
-  cv::Mat patch;
-  cv::getRectSubPix(grey, cv::Size(2 * radius + 1, 2 * radius + 1), centre, patch, CV_32F);
-  return std::vector<float>(patch.begin<float>(), patch.end<float>());
 }
 
 }  // namespace
@@ -236,7 +250,6 @@ void SequenceTracker::AddFrame(const cv::Mat& image, const std::string& name) {
     cv::cvtColor(image, cur.grey, image.channels() == 3 ? cv::COLOR_BGR2GRAY : cv::COLOR_BGRA2GRAY);
   const cv::Size window(options_.window_size, options_.window_size);
   cv::buildOpticalFlowPyramid(cur.grey, cur.pyramid, window, levels_, true);
-  cur.gradients = GradientImage(cur.grey);
   frame_names_.push_back(name);
 
   FrameTrackStats stats;
@@ -249,7 +262,6 @@ void SequenceTracker::AddFrame(const cv::Mat& image, const std::string& name) {
   stats.alive = static_cast<int>(live_.size());
   stats_.push_back(stats);
 
-  cur.gradients.release();
   recent_.push_back(std::move(cur));
   const int keep = options_.reacquisition.enabled ? gap : 1;
   while (static_cast<int>(recent_.size()) > keep) recent_.pop_front();
@@ -342,7 +354,8 @@ void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, 
 }
 
 bool SequenceTracker::RefineByAppearance(const Keyframe& cur, Appearance& appearance, cv::Point2f& pos) const {
-  const AffineFit fit = FitAffine(cur.gradients, appearance.patch,
+  if (!options_.refine_affine) return true;
+  const AffineFit fit = FitAffine(cur.grey, appearance.fit,
                                   options_.affine_window_size / 2, appearance.warp, Vec2d(pos.x, pos.y),
                                   options_.min_correlation);
   if (!fit.ok || (fit.t - Vec2d(pos.x, pos.y)).norm() > options_.max_affine_correction_px) return false;
@@ -380,7 +393,7 @@ void SequenceTracker::StartOrReacquire(const Keyframe& cur, const cv::Mat& image
     track.color = ColourAt(image, corners[c]);
     tracks_.push_back(std::move(track));
     Appearance appearance;
-    appearance.patch = ExtractTemplate(cur.grey, corners[c], options_.affine_window_size / 2);
+    if (options_.refine_affine) appearance.fit = MakeTemplate(cur.grey, corners[c], options_.affine_window_size / 2);
     live_.push_back({id, corners[c], cv::Point2f(), false, std::move(appearance)});
     ++stats.created;
   }

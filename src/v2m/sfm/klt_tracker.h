@@ -69,6 +69,7 @@ struct TrackerOptions {
   // not converge, its normalised cross-correlation is below
   // min_correlation, or it moves the KLT position by more than
   // max_affine_correction_px.
+  bool refine_affine = true;  // false: KLT positions as they are (for comparison)
   int affine_window_size = 15;
   double min_correlation = 0.85;
   double max_affine_correction_px = 2.0;
@@ -99,6 +100,15 @@ struct FrameTrackStats {
   int alive = 0;       // tracks observed in this keyframe
 };
 
+// The patch of a track's first observation prepared for the affine fit
+// (klt_tracker.cc): part of SequenceTracker's state, not of its interface.
+struct AffineTemplate {
+  std::vector<float> patch;  // affine_window_size², row-major
+  std::vector<float> sd;     // 6 per pixel: steepest-descent images, gain and offset projected out
+  Eigen::Matrix<double, 6, 6> inverse_hessian = Eigen::Matrix<double, 6, 6>::Zero();
+  bool valid = false;        // false for a flat patch
+};
+
 class SequenceTracker {
  public:
   explicit SequenceTracker(const TrackerOptions& options);  // options.Check()
@@ -123,7 +133,7 @@ class SequenceTracker {
   // The first observation's patch and the affine warp that maps it to the
   // last observation.
   struct Appearance {
-    std::vector<float> patch;  // affine_window_size², row-major
+    AffineTemplate fit;
     Eigen::Matrix2d warp = Eigen::Matrix2d::Identity();
   };
   struct LiveTrack {
@@ -144,7 +154,6 @@ class SequenceTracker {
     int index = 0;
     cv::Mat grey;
     std::vector<cv::Mat> pyramid;  // cv::buildOpticalFlowPyramid, with derivatives
-    cv::Mat gradients;             // CV_32FC3: grey, d/dx, d/dy (this keyframe only)
   };
   // Refines `pos` by the affine fit of `appearance` into `cur`; false when
   // the fit fails (see TrackerOptions::min_correlation).

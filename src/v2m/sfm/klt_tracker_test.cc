@@ -263,11 +263,10 @@ TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
     for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f], FrameName(f));
     return tracker.Finish();
   };
-  // Only the forward–backward check judges: no correlation test, no
-  // epipolar test, no re-acquisition.
+  // Only the forward–backward check judges: no affine refinement (nor its
+  // correlation test), no epipolar test, no re-acquisition.
   TrackerOptions fb_only;
-  fb_only.min_correlation = -0.99;
-  fb_only.max_affine_correction_px = 50;
+  fb_only.refine_affine = false;
   fb_only.epipolar_threshold_px = 0;
   fb_only.reacquisition.enabled = false;
   TrackerOptions unchecked = fb_only;
@@ -277,9 +276,12 @@ TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
   const int defaults = TracksThroughOcclusion(run(TrackerOptions{}));
   std::printf("tracks through the occlusion: %d unchecked, %d with the forward-backward check, %d with all checks\n",
               without, with_fb, defaults);
-  // Measured: 6 unchecked, 1 with the check, 1 with all checks.
-  EXPECT_LE(with_fb, 1);
-  EXPECT_LT(with_fb, without);
+  // Measured: 53 unchecked, 13 with the check (tracks whose window the
+  // square's edge enters drift by a pixel or two, which the round trip
+  // does not see), 1 with all checks (the affine fit's correlation and the
+  // epipolar test catch those).
+  EXPECT_GE(without, 20);
+  EXPECT_LT(3 * with_fb, without);
   EXPECT_LE(defaults, 1);
 }
 
