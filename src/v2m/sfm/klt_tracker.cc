@@ -1,7 +1,6 @@
 #include "v2m/sfm/klt_tracker.h"
 
 #include "v2m/core/error.h"
-
 #include "v2m/core/parallel.h"
 
 #include <Eigen/LU>
@@ -355,7 +354,7 @@ void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, 
 
 bool SequenceTracker::RefineByAppearance(const Keyframe& cur, Appearance& appearance, cv::Point2f& pos) const {
   if (!options_.refine_affine) return true;
-  const AffineFit fit = FitAffine(cur.grey, appearance.fit,
+  const AffineFit fit = FitAffine(cur.grey, appearance.reference,
                                   options_.affine_window_size / 2, appearance.warp, Vec2d(pos.x, pos.y),
                                   options_.min_correlation);
   if (!fit.ok || (fit.t - Vec2d(pos.x, pos.y)).norm() > options_.max_affine_correction_px) return false;
@@ -393,7 +392,8 @@ void SequenceTracker::StartOrReacquire(const Keyframe& cur, const cv::Mat& image
     track.color = ColourAt(image, corners[c]);
     tracks_.push_back(std::move(track));
     Appearance appearance;
-    if (options_.refine_affine) appearance.fit = MakeTemplate(cur.grey, corners[c], options_.affine_window_size / 2);
+    if (options_.refine_affine)
+      appearance.reference = MakeTemplate(cur.grey, corners[c], options_.affine_window_size / 2);
     live_.push_back({id, corners[c], cv::Point2f(), false, std::move(appearance)});
     ++stats.created;
   }

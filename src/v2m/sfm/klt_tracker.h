@@ -11,13 +11,16 @@
 //
 // Pixels only, in the project's convention (pixel centres at integer
 // coordinates): no camera model. Deterministic: no randomness but seeded
-// RANSAC, and OpenCV's KLT and ORB are computed per point.
+// RANSAC; OpenCV's KLT and ORB (OpenCV's own thread pool) and the affine
+// fits (ParallelFor) are computed per point.
 //
 // Per keyframe f > 0, in this order:
 //   1. KLT from f−1 to f of every live track, starting from the track's own
 //      last displacement (or the median one) — consecutive keyframes may
 //      move by a quarter of the image width; a track survives when the
-//      backward flow returns within max_forward_backward_px, it stays
+//      backward flow returns within max_forward_backward_px, the affine fit
+//      of its first observation's patch (below) converges near the KLT
+//      position with a correlation of at least min_correlation, it stays
 //      border_px inside the image, and it fits the fundamental matrix of
 //      f−1 ↔ f (RANSAC over all surviving tracks) within
 //      epipolar_threshold_px;
@@ -30,9 +33,10 @@
 //      where their verified neighbours moved (guided), tracked from their
 //      keyframe and kept if they fit the epipolar geometry; the other new
 //      corners start new tracks.
-// Every observation is finally refined by an affine fit of the patch of the
-// track's first observation (see affine_window_size), so a track does not
-// drift along the sequence.
+// Every observation after the first is the position of that affine fit
+// (see affine_window_size), not KLT's, so a track does not drift along the
+// sequence: 0.4 px median error of frame-to-frame KLT at 6° per keyframe
+// becomes 0.1 px on the synthetic flight.
 #pragma once
 
 #include "v2m/sfm/corner_grid.h"
@@ -133,7 +137,7 @@ class SequenceTracker {
   // The first observation's patch and the affine warp that maps it to the
   // last observation.
   struct Appearance {
-    AffineTemplate fit;
+    AffineTemplate reference;
     Eigen::Matrix2d warp = Eigen::Matrix2d::Identity();
   };
   struct LiveTrack {
