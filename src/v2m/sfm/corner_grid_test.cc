@@ -35,8 +35,9 @@ TEST(DetectGridCorners, FillsEveryCellToItsShareOfATexturedImage) {
       const int n = per_cell[row * o.grid_columns + col];
       EXPECT_GE(n, 1) << row << " " << col;
       EXPECT_LE(n, o.ShareOfCell()) << row << " " << col;
-      if (row > 0 && col > 0 && row + 1 < o.grid_rows && col + 1 < o.grid_columns)
+      if (row > 0 && col > 0 && row + 1 < o.grid_rows && col + 1 < o.grid_columns) {
         EXPECT_EQ(n, o.ShareOfCell()) << row << " " << col;
+      }
     }
 }
 
@@ -82,6 +83,20 @@ TEST(DetectGridCorners, FindsTheCornersOfASquare) {
     const double dy = std::min(std::abs(p.y - 39.5), std::abs(p.y - 79.5));
     EXPECT_LE(std::hypot(dx, dy), 1.5) << p;
   }
+}
+
+TEST(GridCellOf, AgreesWithTheCellsTheDetectorScans) {
+  // 100 px over 3 cells: pixels 0..32, 33..65, 66..99 (floor(i·100/3)).
+  CornerGridOptions o;
+  o.grid_columns = 3;
+  o.grid_rows = 1;
+  EXPECT_EQ(GridCellOf(cv::Point2f(32, 0), 100, 10, o), 0);
+  EXPECT_EQ(GridCellOf(cv::Point2f(33, 0), 100, 10, o), 1);
+  EXPECT_EQ(GridCellOf(cv::Point2f(65, 0), 100, 10, o), 1);
+  EXPECT_EQ(GridCellOf(cv::Point2f(66, 0), 100, 10, o), 2);
+  EXPECT_EQ(GridCellOf(cv::Point2f(99, 0), 100, 10, o), 2);
+  EXPECT_EQ(GridCellOf(cv::Point2f(-5, 0), 100, 10, o), 0);
+  EXPECT_EQ(GridCellOf(cv::Point2f(150, 0), 100, 10, o), 2);
 }
 
 TEST(CornerGridOptions, CheckNamesTheField) {

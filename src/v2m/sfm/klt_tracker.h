@@ -11,13 +11,16 @@
 //
 // Pixels only, in the project's convention (pixel centres at integer
 // coordinates): no camera model. Deterministic: no randomness but seeded
-// RANSAC, and OpenCV's KLT and ORB are computed per point.
+// RANSAC; OpenCV's KLT and ORB (OpenCV's own thread pool) and the affine
+// fits (ParallelFor) are computed per point.
 //
 // Per keyframe f > 0, in this order:
 //   1. KLT from f−1 to f of every live track, starting from the track's own
 //      last displacement (or the median one) — consecutive keyframes may
 //      move by a quarter of the image width; a track survives when the
-//      backward flow returns within max_forward_backward_px, it stays
+//      backward flow returns within max_forward_backward_px, the affine fit
+//      of its first observation's patch (below) converges near the KLT
+//      position with a correlation of at least min_correlation, it stays
 //      border_px inside the image, and it fits the fundamental matrix of
 //      f−1 ↔ f (RANSAC over all surviving tracks) within
 //      epipolar_threshold_px;
@@ -30,9 +33,10 @@
 //      where their verified neighbours moved (guided), tracked from their
 //      keyframe and kept if they fit the epipolar geometry; the other new
 //      corners start new tracks.
-// Every observation is finally refined by an affine fit of the patch of the
-// track's first observation (see affine_window_size), so a track does not
-// drift along the sequence.
+// Every observation after the first is the position of that affine fit
+// (see affine_window_size), not KLT's, so a track does not drift along the
+// sequence: 0.4 px median error of frame-to-frame KLT at 6° per keyframe
+// becomes 0.1 px on the synthetic flight.
 #pragma once
 
 #include "v2m/sfm/corner_grid.h"
@@ -41,8 +45,8 @@
 
 #include <opencv2/core.hpp>
 
-#include <deque>
 #include <cstdint>
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -69,13 +73,15 @@ struct TrackerOptions {
   // not converge, its normalised cross-correlation is below
   // min_correlation, or it moves the KLT position by more than
   // max_affine_correction_px.
+  bool refine_affine = true;  // false: KLT positions as they are (for comparison)
   int affine_window_size = 15;
   double min_correlation = 0.85;
   double max_affine_correction_px = 2.0;
   // A tracked position closer than this to the image border ends the track.
   double border_px = 2.0;
   // Sampson distance (px) to the fundamental matrix between consecutive
-  // keyframes; 0 = no epipolar check.
+  // keyframes; 0 = no epipolar check. Skipped when fewer than
+  // reacquisition.min_correspondences tracks survive the other checks.
   double epipolar_threshold_px = 1.0;
   ReacquisitionOptions reacquisition;
   // Tracks with fewer observations are dropped by Finish().
@@ -93,9 +99,18 @@ struct FrameTrackStats {
   std::string name;
   int tracked = 0;     // continued from the previous keyframe by KLT
   int lost = 0;        // alive in the previous keyframe, not continued into this one
-  int reacquired = 0;  // lost earlier, continued here by descriptor matching
+  int reacquired = 0;  // lost earlier, continued here (descriptor match or guided)
   int created = 0;     // new tracks started here
   int alive = 0;       // tracks observed in this keyframe
+};
+
+// The patch of a track's first observation prepared for the affine fit
+// (klt_tracker.cc): part of SequenceTracker's state, not of its interface.
+struct AffineTemplate {
+  std::vector<float> patch;  // affine_window_size², row-major
+  std::vector<float> sd;     // 6 per pixel: steepest-descent images, gain and offset projected out
+  Eigen::Matrix<double, 6, 6> inverse_hessian = Eigen::Matrix<double, 6, 6>::Zero();
+  bool valid = false;        // false for a flat patch
 };
 
 class SequenceTracker {
@@ -122,7 +137,7 @@ class SequenceTracker {
   // The first observation's patch and the affine warp that maps it to the
   // last observation.
   struct Appearance {
-    std::vector<float> patch;  // affine_window_size², row-major
+    AffineTemplate reference;
     Eigen::Matrix2d warp = Eigen::Matrix2d::Identity();
   };
   struct LiveTrack {
@@ -143,7 +158,6 @@ class SequenceTracker {
     int index = 0;
     cv::Mat grey;
     std::vector<cv::Mat> pyramid;  // cv::buildOpticalFlowPyramid, with derivatives
-    cv::Mat value, gx, gy;         // CV_32F grey and its central differences (this keyframe only)
   };
   // Refines `pos` by the affine fit of `appearance` into `cur`; false when
   // the fit fails (see TrackerOptions::min_correlation).

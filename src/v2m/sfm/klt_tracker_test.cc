@@ -137,6 +137,12 @@ void Print(const char* what, const TrackErrors& e) {
               e.wrong_tracks, 100.0 * e.wrong_tracks / std::max(1, e.tracks - e.edge_tracks));
 }
 
+std::string FrameName(std::size_t f) {
+  std::string name = "f";  // (not "f" + to_string: GCC 12 warns falsely)
+  name += std::to_string(f);
+  return name;
+}
+
 // A smooth random texture (the same for a given seed), 8-bit grey.
 cv::Mat NoiseTexture(int width, int height, std::uint64_t seed, double sigma = 1.5) {
   cv::Mat noise(height, width, CV_32F);
@@ -190,7 +196,7 @@ TEST(SequenceTracker, EveryCellOfATexturedImageKeepsTracks) {
   TrackerOptions o;
   o.min_track_length = 1;  // the corners new in the last frame count too
   SequenceTracker tracker(o);
-  for (int f = 0; f < 6; ++f) tracker.AddFrame(Window(canvas, 12 * f, 5 * f, 320, 240), "f" + std::to_string(f));
+  for (int f = 0; f < 6; ++f) tracker.AddFrame(Window(canvas, 12 * f, 5 * f, 320, 240), FrameName(f));
   const TrackSet set = tracker.Finish();
   for (int f : {0, 5}) {
     std::vector<int> per_cell(o.detection.grid_columns * o.detection.grid_rows, 0);
@@ -254,14 +260,13 @@ TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
   const std::vector<cv::Mat> frames = OcclusionSequence(8, &occ);
   auto run = [&](const TrackerOptions& o) {
     SequenceTracker tracker(o);
-    for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f], "f" + std::to_string(f));
+    for (std::size_t f = 0; f < frames.size(); ++f) tracker.AddFrame(frames[f], FrameName(f));
     return tracker.Finish();
   };
-  // Only the forward–backward check judges: no correlation test, no
-  // epipolar test, no re-acquisition.
+  // Only the forward–backward check judges: no affine refinement (nor its
+  // correlation test), no epipolar test, no re-acquisition.
   TrackerOptions fb_only;
-  fb_only.min_correlation = -0.99;
-  fb_only.max_affine_correction_px = 50;
+  fb_only.refine_affine = false;
   fb_only.epipolar_threshold_px = 0;
   fb_only.reacquisition.enabled = false;
   TrackerOptions unchecked = fb_only;
@@ -271,9 +276,12 @@ TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
   const int defaults = TracksThroughOcclusion(run(TrackerOptions{}));
   std::printf("tracks through the occlusion: %d unchecked, %d with the forward-backward check, %d with all checks\n",
               without, with_fb, defaults);
-  // Measured: 6 unchecked, 1 with the check, 1 with all checks.
-  EXPECT_LE(with_fb, 1);
-  EXPECT_LT(with_fb, without);
+  // Measured: 53 unchecked, 13 with the check (tracks whose window the
+  // square's edge enters drift by a pixel or two, which the round trip
+  // does not see), 1 with all checks (the affine fit's correlation and the
+  // epipolar test catch those).
+  EXPECT_GE(without, 20);
+  EXPECT_LT(3 * with_fb, without);
   EXPECT_LE(defaults, 1);
 }
 
@@ -362,7 +370,7 @@ TEST(SequenceTracker, DropsTracksShorterThanTheMinimumLength) {
     TrackerOptions o;
     o.min_track_length = min_length;
     SequenceTracker tracker(o);
-    for (int f = 0; f < 4; ++f) tracker.AddFrame(Window(canvas, 30 * f, 0, 320, 240), "f" + std::to_string(f));
+    for (int f = 0; f < 4; ++f) tracker.AddFrame(Window(canvas, 30 * f, 0, 320, 240), FrameName(f));
     const TrackSet set = tracker.Finish();
     ASSERT_FALSE(set.tracks.empty());
     bool has_exact = false;
