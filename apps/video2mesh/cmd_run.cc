@@ -1,8 +1,10 @@
 // `video2mesh run`: the resumable pipeline (src/v2m/pipeline, docs/pipeline.md):
 // frames (keyframes from images or a video) → sparse (the given poses as a
-// COLMAP text model) → depth → tessellate (+ fusion) → model (texturing) →
-// report (src/v2m/report; scored against --gt when given).
-// Without poses it stops after frames: structure from motion is not there yet.
+// COLMAP text model, or without --poses structure from motion of the
+// keyframes, src/v2m/sfm) → depth → tessellate (+ fusion) → model
+// (texturing) → report (src/v2m/report; scored against --gt when given: the
+// SfM model is then aligned to the ground-truth cameras, which gives it
+// their frame and scale).
 // --holdout K puts every K-th keyframe aside (WORK/frames/holdout, poses in
 // WORK/sparse/holdout): the report renders the model from those cameras too
 // and scores them as novel views (also `video2mesh eval --model`).
@@ -107,15 +109,16 @@ void RemoveIfNothingCompleted(const fs::path& out) {
   fs::remove_all(out, ec);
 }
 
-// frames, then — with poses — sparse, depth, tessellate, model and report.
+// frames, sparse (the poses given, or structure from motion), depth,
+// tessellate, model and report.
 void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner& runner) {
   runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, pipeline::KeyframeOptionsFromJson(config["keyframes"]),
                                        o.holdout));
   if (o.poses.empty()) {
-    V2M_LOG_WARN("run: without --poses the pipeline stops after the keyframes (structure from motion is not there yet)");
-    return;
+    runner.Add(run::MakeSfmStage(config["sfm"], o.gt.empty() ? "" : "colmap:" + (o.gt / "sparse").string()));
+  } else {
+    runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
   }
-  runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
   runner.Add(run::MakeDepthStage(config["depth"]));
   runner.Add(run::MakeTessellateStage(config["tessellate"], config["depth"]));
   runner.Add(run::MakeModelStage(config["texture"]));
@@ -130,7 +133,8 @@ void Run(const RunCliOptions& o) {
   if (!o.video.empty() && !o.poses.empty()) {
     throw InvalidArgument("run: --poses with --video is not supported yet (poses are paired with image files)");
   }
-  if (!o.gt.empty() && o.poses.empty()) throw InvalidArgument("run: --gt needs --poses (the report scores the model)");
+  if (o.holdout > 0 && o.poses.empty())
+    throw InvalidArgument("run: --holdout needs --poses (held-out keyframes need poses to be scored)");
   const json config = RunConfig(o);
   // Fail fast: poses that do not load or do not match the frames are
   // reported before any stage runs (the sparse stage loads them again).
@@ -156,7 +160,7 @@ void Run(const RunCliOptions& o) {
     std::printf("%-10s %-12s %s\n", outcome.name.c_str(), ActionName(outcome.action), outcome.reason.c_str());
   }
   std::printf("workspace: %s (manifest.json)\n", o.out.string().c_str());
-  if (!o.poses.empty() && fs::exists(o.out / "model" / "model.glb"))
+  if (fs::exists(o.out / "model" / "model.glb"))
     std::printf("model: %s (also model.obj, model.ply)\n", (o.out / "model" / "model.glb").string().c_str());
   if (fs::exists(o.out / "report" / "report.json")) PrintReportHeadline(o.out / "report");
   PrintHoldout(o);
@@ -168,11 +172,15 @@ Command RegisterRun(CLI::App& app) {
   auto o = std::make_shared<RunCliOptions>();
   app.add_option("--images", o->images, "Folder of frames");
   app.add_option("--video", o->video, "Video file (keyframes are selected from it)");
-  app.add_option("--poses", o->poses, "Pose source: colmap:DIR, par:FILE or projmatrix:DIR (with --images)");
+  app.add_option("--poses", o->poses,
+                 "Pose source: colmap:DIR, par:FILE or projmatrix:DIR (with --images); without it, structure "
+                 "from motion finds the cameras");
   app.add_option("--out", o->out, "Workspace folder (created; reruns resume)")->required();
   app.add_option("--preset", o->preset, "Option preset: fast, default or quality")->capture_default_str();
   app.add_option("--config", o->config, "JSON file overriding preset fields, by section (docs/pipeline.md)");
-  app.add_option("--gt", o->gt, "Ground truth (a `video2mesh synth` dataset): the report scores depth and model");
+  app.add_option("--gt", o->gt,
+                 "Ground truth (a `video2mesh synth` dataset): the report scores depth and model; without --poses "
+                 "the SfM model is aligned to its cameras first");
   app.add_option("--from", o->from, "Rerun from this stage (frames, sparse, depth, tessellate, model, report)");
   app.add_option("--until", o->until, "Stop after this stage");
   app.add_option("--holdout", o->holdout,

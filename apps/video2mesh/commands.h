@@ -20,5 +20,6 @@ Command RegisterTexture(CLI::App& app);
 Command RegisterTessellate(CLI::App& app);
 Command RegisterDepth(CLI::App& app);
 Command RegisterRun(CLI::App& app);
+Command RegisterSfm(CLI::App& app);
 
 }  // namespace v2m::cli

@@ -43,6 +43,8 @@ int main(int argc, char** argv) {
   add("texture", "Texture a mesh from posed images; export OBJ+MTL+PNG, binary glTF and a coloured PLY",
       v2m::cli::RegisterTexture);
   add("tessellate", "Mesh depth maps (RTDQT) and fuse them (LIFT or view-centred filtering)", v2m::cli::RegisterTessellate);
+  add("sfm", "Structure from motion: cameras, poses and sparse points of an image sequence (COLMAP model)",
+      v2m::cli::RegisterSfm);
   add("depth", "Multi-view depth maps of reference frames (plane sweep, triangulation prior, SGM)",
       v2m::cli::RegisterDepth);
   add("run", "Frames + poses to a textured model, in a resumable workspace",

@@ -1,9 +1,18 @@
 #include "v2m/run/reconstruction_stages.h"
 
+#include "v2m/core/error.h"
 #include "v2m/dense/depth_job.h"
+#include "v2m/io/image_io.h"
+#include "v2m/io/pose_source.h"
 #include "v2m/run/run_config.h"
 #include "v2m/tessellate/tessellate_job.h"
 #include "v2m/texture/texture_job.h"
+
+#include <cctype>
+#include <filesystem>
+#include <map>
+#include <string>
+#include <vector>
 
 namespace v2m::run {
 
@@ -11,7 +20,55 @@ namespace {
 
 std::string SparsePoses(const pipeline::StageContext& ctx) { return "colmap:" + ctx.workspace.folder("sparse").string(); }
 
+// The frame number in a file name: the last run of digits of its stem; -1 = none.
+long long FrameNumber(const std::string& name) {
+  const std::string stem = std::filesystem::path(name).stem().string();
+  const std::size_t end = stem.find_last_of("0123456789");
+  if (end == std::string::npos) return -1;
+  std::size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  return std::stoll(stem.substr(begin, end - begin + 1));
+}
+
+// Reference poses by keyframe file name (see MakeSfmStage).
+std::map<std::string, Pose> ReferencePoses(const std::string& source, const std::vector<std::filesystem::path>& frames) {
+  const SparseModel model = io::LoadPoses(io::PoseSource::Parse(source), {});
+  std::map<std::string, Pose> by_stem;
+  std::map<long long, Pose> by_number;
+  for (const auto& [id, image] : model.images) {
+    by_stem[std::filesystem::path(image.name).stem().string()] = image.pose();
+    by_number[FrameNumber(image.name)] = image.pose();
+  }
+  std::map<std::string, Pose> poses;
+  for (const auto& f : frames) {
+    const std::string name = f.filename().string();
+    if (const auto it = by_stem.find(f.stem().string()); it != by_stem.end()) poses[name] = it->second;
+    else if (const auto jt = by_number.find(FrameNumber(name)); jt != by_number.end() && jt->first >= 0)
+      poses[name] = jt->second;
+  }
+  if (poses.size() < 3)
+    throw InvalidArgument(source + ": " + std::to_string(poses.size()) + " of the " + std::to_string(frames.size()) +
+                          " keyframes have a reference pose (pairing by file stem or frame number); at least 3 needed");
+  return poses;
+}
+
 }  // namespace
+
+pipeline::Stage MakeSfmStage(const nlohmann::json& section, const std::string& reference) {
+  SfmOptionsFromJson(section);
+  pipeline::Stage stage;
+  stage.name = "sparse";
+  stage.reads = {"frames"};
+  stage.options = {{"sfm", section}, {"reference", reference}};
+  if (!reference.empty()) stage.input_paths.push_back(io::PoseSource::Parse(reference).path);  // hashed
+  stage.run = [section, reference](const pipeline::StageContext& ctx) {
+    sfm::SfmJobOptions o = SfmOptionsFromJson(section);
+    const std::vector<std::filesystem::path> frames = io::ListImages(ctx.workspace.folder("frames"));
+    if (!reference.empty()) o.reference_poses = ReferencePoses(reference, frames);
+    sfm::RunSfmJob(frames, o, ctx.output_dir);
+  };
+  return stage;
+}
 
 pipeline::Stage MakeDepthStage(const nlohmann::json& section) {
   DepthOptionsFromJson(section);  // refuse bad options before any stage runs

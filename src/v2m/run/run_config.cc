@@ -82,8 +82,19 @@ json DefaultTexture() {
           {"texel_scale", o.atlas.texel_scale}};
 }
 
+// Structure from motion, when no poses are given (sfm/sfm_job.h).
+json DefaultSfm() {
+  const sfm::SfmJobOptions o;
+  return {{"focal_px", 0.0},  // 0 = the default guess
+          {"refine_intrinsics", o.global.refine_intrinsics},
+          {"refine_principal_point", false},
+          {"feature_budget", o.global.feature_budget},
+          {"seed", static_cast<std::int64_t>(o.local.seed)}};
+}
+
 json DefaultConfig() {
   return {{"keyframes", pipeline::ToJson(pipeline::KeyframeOptions{})},
+          {"sfm", DefaultSfm()},
           {"depth", DefaultDepth()},
           {"tessellate", DefaultTessellate()},
           {"texture", DefaultTexture()}};
@@ -109,7 +120,7 @@ void Overlay(json& into, const json& given, const std::string& where) {
   if (!given.is_object()) throw InvalidArgument(where + ": expected a JSON object of sections");
   for (const auto& [section, fields] : given.items()) {
     if (!into.contains(section))
-      throw InvalidArgument(where + ": unknown section '" + section + "' (keyframes, depth, tessellate, texture)");
+      throw InvalidArgument(where + ": unknown section '" + section + "' (keyframes, sfm, depth, tessellate, texture)");
     if (!fields.is_object()) throw InvalidArgument(where + ": section '" + section + "' must be an object");
     for (const auto& [key, value] : fields.items()) {
       const std::string name = where + ": " + section + "." + key;
@@ -165,6 +176,7 @@ json LoadRunConfig(const std::string& preset, const fs::path& config_file) {
   // Parse every section now so a bad value is reported before any stage runs.
   try {
     pipeline::KeyframeOptionsFromJson(config["keyframes"]);
+    SfmOptionsFromJson(config["sfm"]);
     DepthOptionsFromJson(config["depth"]);
     TessellateOptionsFromJson(config["tessellate"]);
     TextureOptionsFromJson(config["texture"]);
@@ -203,6 +215,22 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
 }
 
 int ReferenceEvery(const json& depth_section) { return depth_section.at("every"); }
+
+sfm::SfmJobOptions SfmOptionsFromJson(const json& s) {
+  sfm::SfmJobOptions o;
+  const double focal = s.at("focal_px");
+  if (!(focal >= 0)) throw InvalidArgument("sfm.focal_px: expected a focal length in pixels > 0, or 0 for the guess");
+  if (focal > 0) o.focal_px = focal;
+  o.global.refine_intrinsics = s.at("refine_intrinsics");
+  if (s.at("refine_principal_point").get<bool>()) o.global.constant_intrinsics.clear();
+  o.global.feature_budget = s.at("feature_budget");
+  if (o.global.feature_budget < 0) throw InvalidArgument("sfm.feature_budget: expected >= 0 (0 = no budget)");
+  const std::int64_t seed = s.at("seed");
+  if (seed < 0) throw InvalidArgument("sfm.seed: expected >= 0");
+  o.local.seed = o.global.seed = static_cast<std::uint64_t>(seed);
+  o.Check();
+  return o;
+}
 
 tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   tessellate::SequenceOptions o;

@@ -1,6 +1,6 @@
 // The options of `video2mesh run` as one JSON document, one section per stage:
 //
-//   { "keyframes": {...}, "depth": {...}, "tessellate": {...}, "texture": {...} }
+//   { "keyframes": {...}, "sfm": {...}, "depth": {...}, "tessellate": {...}, "texture": {...} }
 //
 // A preset (fast | default | quality) gives every field; a --config file
 // (JSON) overrides any of them, section by section. Each stage's section is
@@ -10,6 +10,7 @@
 
 #include "v2m/dense/depth_job.h"
 #include "v2m/pipeline/keyframes.h"
+#include "v2m/sfm/sfm_job.h"
 #include "v2m/tessellate/sequence.h"
 #include "v2m/texture/texture_options.h"
 
@@ -33,6 +34,7 @@ nlohmann::json PresetConfig(const std::string& preset);
 nlohmann::json LoadRunConfig(const std::string& preset, const std::filesystem::path& config_file);
 
 // A section as the stage's options (validated: InvalidArgument naming the field).
+sfm::SfmJobOptions SfmOptionsFromJson(const nlohmann::json& section);
 dense::DepthJobOptions DepthOptionsFromJson(const nlohmann::json& section);
 tessellate::SequenceOptions TessellateOptionsFromJson(const nlohmann::json& section);
 texture::TextureOptions TextureOptionsFromJson(const nlohmann::json& section);

@@ -6,5 +6,5 @@
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc video features2d)
 find_package(Ceres REQUIRED)
 find_package(opengv REQUIRED)
-v2m_module(sfm DEPS v2m_core v2m_io v2m_synth ${OpenCV_LIBS} Ceres::ceres opengv
+v2m_module(sfm DEPS v2m_core v2m_io v2m_eval v2m_synth ${OpenCV_LIBS} Ceres::ceres opengv
            TEST_DEPS v2m_synth v2m_eval)

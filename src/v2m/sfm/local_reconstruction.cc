@@ -34,12 +34,13 @@ struct TrackRef {
 // observations sorted by track id.
 struct SequenceView {
   const TrackSet& tracks;
+  Intrinsics intrinsics;  // the camera every window's reconstruction starts with
   std::vector<std::vector<Vec3d>> bearings;
   std::vector<std::vector<TrackRef>> frame_refs;
 };
 
 SequenceView MakeSequenceView(const TrackSet& tracks, const Intrinsics& intrinsics) {
-  SequenceView view{tracks, TrackBearings(tracks, intrinsics), {}};
+  SequenceView view{tracks, intrinsics, TrackBearings(tracks, intrinsics), {}};
   view.frame_refs.resize(tracks.frame_names.size());
   for (int t = 0; t < static_cast<int>(tracks.tracks.size()); ++t) {
     const auto& obs = tracks.tracks[t].observations;
@@ -73,6 +74,7 @@ class WindowBuilder {
       : view_(view), options_(options) {
     run_.first_frame = first;
     run_.last_frame = last;
+    run_.reconstruction.intrinsics = view.intrinsics;
     for (int f = first; f <= last; ++f) {
       FrameRegistration reg;
       reg.frame = f;

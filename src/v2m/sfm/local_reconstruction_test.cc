@@ -83,6 +83,10 @@ TEST(LocalReconstruction, UrbanFlightExactFocal) {
   const LocalReconstruction lr = Reconstruct(st.tracks, st.intrinsics.fx);
   EXPECT_TRUE(lr.unregistered.empty());
   EXPECT_EQ(lr.runs.size(), 78u);  // triplets i, i+1, i+2
+  for (const SubReconstruction& run : lr.runs) {  // the camera they start from, for the merge's BA
+    EXPECT_EQ(run.reconstruction.intrinsics.width, st.tracks.width);
+    EXPECT_EQ(run.reconstruction.intrinsics.fx, st.intrinsics.fx);
+  }
   const Accuracy a = Evaluate(lr, st.poses);
   std::printf("exact focal: median rotation error %.4f deg, median centre error %.5f %% of the trajectory\n",
               a.rotation_deg, a.centre_percent);

@@ -1,0 +1,104 @@
+// End-to-end tests of `video2mesh sfm` (the binary) on a synthetic flight (a line):
+// every frame registered, poses matching the ground truth after alignment,
+// a COLMAP model that `info` reads; and bad input (exit 2, the problem named).
+#include "v2m/io/image_io.h"
+#include "v2m/testing/testing.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+
+namespace v2m {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::RunCommand;
+
+class SfmCli : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new testing::ScratchDir;
+    std::string out;
+    ASSERT_EQ(RunCommand(Cli() + " --log-level warn synth --frames 16 --size 320x240 --gt-points 1000 --path line --out " +
+                             Data().string(),
+                         &out),
+              0)
+        << out;
+  }
+  static void TearDownTestSuite() {
+    delete dir_;
+    dir_ = nullptr;
+  }
+  static std::string Cli() { return testing::CliPath().string() + " --progress none"; }
+  static fs::path Data() { return dir_->path() / "urban"; }
+  static std::string Sfm(const std::string& images, const std::string& out) {
+    return Cli() + " sfm --images " + images + " --out " + out;
+  }
+  static testing::ScratchDir* dir_;
+};
+testing::ScratchDir* SfmCli::dir_ = nullptr;
+
+TEST_F(SfmCli, RegistersEveryFrameOfAFlightAndMatchesTheTruth) {
+  testing::ScratchDir out;
+  // The lab's camera (60° horizontal field of view), held: a straight line
+  // at constant attitude does not determine the focal length.
+  const double focal = 160 / std::tan(30 * M_PI / 180);
+  std::string log;
+  ASSERT_EQ(RunCommand(Sfm((Data() / "images").string(), (out / "sfm").string()) + " --focal " +
+                           std::to_string(focal) + " --no-refine-intrinsics --reference colmap:" + (Data() / "sparse").string(),
+                       &log),
+            0)
+      << log;
+  for (const char* name : {"cameras.txt", "images.txt", "points3D.txt", "sfm.json"})
+    EXPECT_TRUE(fs::exists(out / "sfm" / name)) << name;
+  const auto s = nlohmann::json::parse(testing::ReadFileBytes(out / "sfm" / "sfm.json"));
+  EXPECT_EQ(s["frames"], 16);
+  EXPECT_EQ(s["registered"], 16);
+  EXPECT_GT(s["points"].get<int>(), 500);
+  EXPECT_LT(s["reprojection_error"]["mean_px"].get<double>(), 0.5);
+  EXPECT_LT(s["reference"]["rotation_deg"]["median"].get<double>(), 0.2);
+  EXPECT_LT(s["reference"]["centre_percent"]["median"].get<double>(), 0.5);
+  EXPECT_NEAR(s["intrinsics"]["f"].get<double>(), focal, 1e-3);
+  for (const auto& frame : s["per_frame"]) EXPECT_GT(frame["points"].get<int>(), 50) << frame["name"];
+  // The model is a COLMAP model other commands read, in the truth's frame.
+  EXPECT_EQ(RunCommand(Cli() + " info " + (out / "sfm").string(), &log), 0) << log;
+  EXPECT_NE(log.find("16"), std::string::npos) << log;
+}
+
+TEST_F(SfmCli, BadInputExitsTwoAndNamesTheProblem) {
+  testing::ScratchDir out;
+  const fs::path images = Data() / "images";
+  // One image; two copies of one image (no motion); two sizes.
+  fs::create_directories(out / "one");
+  fs::copy_file(images / "frame_0000.png", out / "one" / "frame_0000.png");
+  fs::create_directories(out / "still");
+  for (const char* name : {"a.png", "b.png", "c.png"}) fs::copy_file(images / "frame_0000.png", out / "still" / name);
+  fs::create_directories(out / "sizes");
+  fs::copy_file(images / "frame_0000.png", out / "sizes" / "frame_0000.png");
+  cv::Mat small = io::ReadImage(images / "frame_0001.png");
+  cv::resize(small, small, cv::Size(160, 120));
+  io::WriteImage(out / "sizes" / "frame_0001.png", small);
+  struct Case {
+    std::string command, expect;
+  };
+  const std::string o = (out / "m").string();
+  const std::vector<Case> cases = {
+      {Sfm("/nonexistent/images", o), "/nonexistent/images"},
+      {Sfm((out / "one").string(), o), "at least 2 frames"},
+      {Sfm((out / "still").string(), o), "could be reconstructed"},
+      {Sfm((out / "sizes").string(), o), "160x120"},
+      {Sfm(images.string(), o) + " --focal -5", "--focal"},
+      {Sfm(images.string(), o) + " --reference colmap:/nonexistent/sparse", "/nonexistent/sparse"},
+  };
+  for (const Case& c : cases) {
+    std::string log;
+    EXPECT_EQ(RunCommand(c.command + " 2>&1", &log), 2) << c.command << "\n" << log;
+    EXPECT_NE(log.find(c.expect), std::string::npos) << c.command << "\n" << log;
+  }
+  EXPECT_FALSE(fs::exists(out / "m" / "sfm.json"));
+}
+
+}  // namespace
+}  // namespace v2m

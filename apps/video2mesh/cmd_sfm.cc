@@ -1,0 +1,83 @@
+// `video2mesh sfm`: cameras, poses and sparse points of an image sequence
+// with no poses given (structure from motion, src/v2m/sfm/sfm_job.h): a
+// COLMAP text model and sfm.json in one folder, which `depth`, `tessellate`
+// and `texture` take as colmap:DIR.
+#include "commands.h"
+
+#include "v2m/core/error.h"
+#include "v2m/io/image_io.h"
+#include "v2m/io/pose_source.h"
+#include "v2m/sfm/sfm_job.h"
+
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+namespace v2m::cli {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct SfmCliOptions {
+  sfm::SfmJobOptions o;
+  std::string images, out, reference;
+  double focal = 0;
+  bool refine_principal_point = false;
+};
+
+}  // namespace
+
+Command RegisterSfm(CLI::App& app) {
+  auto c = std::make_shared<SfmCliOptions>();
+  app.add_option("--images", c->images, "Folder of the frames, in sequence order by (natural) file name")
+      ->required();
+  app.add_option("--out", c->out, "Output folder: cameras.txt, images.txt, points3D.txt (COLMAP text), sfm.json")
+      ->required();
+  app.add_option("--focal", c->focal,
+                 "Initial focal length in pixels for self-calibration (0 = 1.2 x the larger image side)")
+      ->capture_default_str();
+  app.add_flag("!--no-refine-intrinsics", c->o.global.refine_intrinsics,
+               "Keep the camera as given (--focal, centred principal point, no distortion)");
+  app.add_flag("--refine-principal-point", c->refine_principal_point,
+               "Also refine cx, cy (held at the image centre by default, as COLMAP does)");
+  app.add_option("--budget", c->o.global.feature_budget, "Points per image in the bundle adjustments (0 = all)")
+      ->capture_default_str();
+  app.add_option("--reference", c->reference,
+                 "Known poses of some frames (colmap:DIR, par:FILE or projmatrix:DIR): the model is aligned to "
+                 "them by a similarity, taking their scale, and sfm.json reports the pose errors");
+  app.add_option("--seed", c->o.local.seed, "Seed of the RANSAC and of the feature budget")->capture_default_str();
+  app.footer(
+      "Examples:\n"
+      "  video2mesh sfm --images data/urban/images --out out/sfm\n"
+      "  video2mesh eval --poses colmap:out/sfm --gt colmap:data/urban/sparse   (pose errors after alignment)");
+  return [c] {
+    if (c->focal < 0 || !std::isfinite(c->focal))
+      throw InvalidArgument("--focal must be a positive number of pixels (or 0 for the default guess)");
+    if (c->focal > 0) c->o.focal_px = c->focal;
+    c->o.global.seed = c->o.local.seed;
+    if (c->refine_principal_point) c->o.global.constant_intrinsics.clear();
+    const fs::path dir = c->images;
+    if (!fs::is_directory(dir)) throw IoError(dir.string() + ": not a folder of images");
+    const std::vector<fs::path> frames = io::ListImages(dir);
+    if (!c->reference.empty()) {
+      const SparseModel reference = io::LoadPoses(io::PoseSource::Parse(c->reference), dir);
+      for (const auto& [id, image] : reference.images) c->o.reference_poses[image.name] = image.pose();
+    }
+    const auto summary = sfm::RunSfmJob(frames, c->o, c->out);
+    std::printf("registered %d of %d frames, %d points; mean reprojection error %.3f px; f = %.2f px\n",
+                summary["registered"].get<int>(), summary["frames"].get<int>(), summary["points"].get<int>(),
+                summary["reprojection_error"].value("mean_px", 0.0), summary["intrinsics"]["f"].get<double>());
+    std::printf("%s\n", summary["self_calibration"]["note"].get<std::string>().c_str());
+    if (!summary["reference"].is_null()) {
+      const auto& r = summary["reference"];
+      std::printf("after alignment to %s: rotation error median %.4f deg, centre error median %.4f %% of the "
+                  "trajectory\n",
+                  c->reference.c_str(), r["rotation_deg"]["median"].get<double>(),
+                  r["centre_percent"]["median"].get<double>());
+    }
+    std::printf("model: %s (COLMAP text), summary: %s\n", c->out.c_str(), (fs::path(c->out) / "sfm.json").c_str());
+  };
+}
+
+}  // namespace v2m::cli

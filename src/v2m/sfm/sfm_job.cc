@@ -1,0 +1,321 @@
+#include "v2m/sfm/sfm_job.h"
+
+#include "v2m/core/atomic_file.h"
+#include "v2m/core/error.h"
+#include "v2m/core/interrupt.h"
+#include "v2m/core/logging.h"
+#include "v2m/core/progress.h"
+#include "v2m/eval/pose_alignment.h"
+#include "v2m/io/colmap.h"
+#include "v2m/io/image_io.h"
+#include "v2m/sfm/bearing_vectors.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+#include <memory>
+
+namespace v2m::sfm {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+double SecondsSince(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+TrackSet TrackFrames(const std::vector<fs::path>& frames, const TrackerOptions& options,
+                     std::vector<FrameTrackStats>* stats) {
+  SequenceTracker tracker(options);
+  Progress progress("sfm: tracking", static_cast<std::int64_t>(frames.size()));
+  for (const fs::path& frame : frames) {
+    ThrowIfInterrupted();
+    tracker.AddFrame(io::ReadImage(frame), frame.filename().string());
+    progress.Advance();
+  }
+  progress.Finish();
+  *stats = tracker.frame_stats();
+  return tracker.Finish();
+}
+
+bool ShareAFrame(const Reconstruction& a, const Reconstruction& b) {
+  for (const auto& [frame, pose] : b.poses)
+    if (a.poses.count(frame)) return true;
+  return false;
+}
+
+// Consecutive sub-reconstructions that share frames form a segment; a run
+// that shares none with its predecessor starts the next one.
+std::vector<std::vector<const SubReconstruction*>> Segments(const LocalReconstruction& local) {
+  std::vector<std::vector<const SubReconstruction*>> segments;
+  for (const SubReconstruction& run : local.runs) {
+    if (!run.ok()) continue;
+    if (segments.empty() || !ShareAFrame(segments.back().back()->reconstruction, run.reconstruction))
+      segments.emplace_back();
+    segments.back().push_back(&run);
+  }
+  return segments;
+}
+
+struct Segment {
+  Reconstruction reconstruction;
+  HierarchicalSfmSummary summary;
+  int first_frame = 0, last_frame = 0;
+};
+
+Segment MergeSegment(const std::vector<const SubReconstruction*>& runs, const HierarchicalSfmOptions& options) {
+  std::vector<Reconstruction> parts;
+  for (const SubReconstruction* run : runs) parts.push_back(run->reconstruction);
+  Segment s;
+  s.first_frame = runs.front()->first_frame;
+  s.last_frame = runs.back()->last_frame;
+  s.reconstruction = HierarchicalSfm(std::move(parts), options, &s.summary);
+  return s;
+}
+
+// Per-observation reprojection errors (pixels) of a reconstruction.
+std::vector<double> ReprojectionErrors(const Reconstruction& r) {
+  std::vector<double> errors;
+  for (const auto& [id, point] : r.points)
+    for (const Observation& o : point.observations) {
+      const Pose& pose = r.poses.at(o.frame);
+      const Vec3d x = pose.Transform(point.xyz);
+      if (x.z() <= 0) continue;
+      errors.push_back((r.intrinsics.Project(x) - o.pixel).norm());
+    }
+  return errors;
+}
+
+json ErrorStats(std::vector<double> e) {
+  if (e.empty()) return {{"observations", 0}};
+  std::sort(e.begin(), e.end());
+  double sum = 0;
+  for (double v : e) sum += v;
+  const auto at = [&](double q) { return e[std::min(e.size() - 1, static_cast<std::size_t>(q * e.size()))]; };
+  return {{"observations", e.size()}, {"mean_px", sum / e.size()}, {"median_px", at(0.5)},
+          {"p95_px", at(0.95)}, {"max_px", e.back()}};
+}
+
+json IntrinsicsJson(const Intrinsics& k) {
+  return {{"width", k.width}, {"height", k.height}, {"f", k.fx}, {"cx", k.cx}, {"cy", k.cy},
+          {"k1", k.distortion.k1}, {"k2", k.distortion.k2}};
+}
+
+json CalibrationJson(const SelfCalibration& c) {
+  json params = json::object();
+  for (std::size_t i = 0; i < c.names.size(); ++i)
+    params[c.names[i]] = {{"value", c.values[i]}, {"stddev", i < c.stddev.size() ? c.stddev[i] : 0.0}};
+  return {{"parameters", params}, {"focal", c.focal}, {"focal_stddev", c.focal_stddev},
+          {"focal_well_determined", c.focal_well_determined}, {"note", c.note}};
+}
+
+json FramesJson(const TrackSet& tracks, const std::vector<FrameTrackStats>& stats, const LocalReconstruction& local,
+                const Reconstruction& model, const std::vector<Segment>& segments, std::size_t chosen) {
+  std::map<int, int> observations;
+  for (const auto& [id, p] : model.points)
+    for (const Observation& o : p.observations) ++observations[o.frame];
+  std::map<int, std::string> failure;
+  for (const FrameRegistration& f : local.unregistered) failure[f.frame] = f.failure;
+  json frames = json::array();
+  for (std::size_t i = 0; i < tracks.frame_names.size(); ++i) {
+    const int f = static_cast<int>(i);
+    json j = {{"name", tracks.frame_names[i]}, {"registered", model.poses.count(f) > 0},
+              {"points", observations.count(f) ? observations[f] : 0}};
+    if (i < stats.size())
+      j["tracks"] = {{"alive", stats[i].alive}, {"tracked", stats[i].tracked}, {"created", stats[i].created},
+                     {"lost", stats[i].lost}, {"reacquired", stats[i].reacquired}};
+    if (!model.poses.count(f)) {
+      std::string why = failure.count(f) ? failure[f] : "";
+      for (std::size_t s = 0; s < segments.size() && why.empty(); ++s)
+        if (s != chosen && segments[s].reconstruction.poses.count(f))
+          why = fmt::format("in segment {} (the sequence breaks; segments/{}/)", s, s);
+      j["reason"] = why.empty() ? "no sub-reconstruction registered it" : why;
+    }
+    frames.push_back(j);
+  }
+  return frames;
+}
+
+// Moves the model onto the reference poses (similarity of the centres) and
+// returns the pose errors after the alignment.
+json AlignToReference(Reconstruction& model, const TrackSet& tracks, const std::map<std::string, Pose>& reference) {
+  std::vector<Pose> estimate, truth;
+  for (const auto& [frame, pose] : model.poses) {
+    const auto it = reference.find(tracks.frame_names.at(frame));
+    if (it == reference.end()) continue;
+    estimate.push_back(pose);
+    truth.push_back(it->second);
+  }
+  if (estimate.size() < 3)
+    throw InvalidArgument(fmt::format("sfm: {} registered frames have a reference pose; the alignment needs 3",
+                                      estimate.size()));
+  eval::PoseEvalOptions options;
+  options.robust = true;
+  const eval::PoseEvaluation e = eval::EvaluatePoses(estimate, truth, options);
+  const eval::Similarity& a = e.alignment;
+  for (auto& [frame, pose] : model.poses) {
+    const Mat3d R = pose.R * a.R.transpose();
+    pose = Pose{R, a.scale * pose.t - R * a.t};
+  }
+  for (auto& [id, point] : model.points) point.xyz = a.Apply(point.xyz);
+  return eval::ToJson(e);
+}
+
+void WriteModel(const Reconstruction& r, const TrackSet& tracks, const fs::path& dir) {
+  io::WriteColmapModel(ToSparseModel(r, tracks), dir, io::ColmapFormat::kText);
+}
+
+}  // namespace
+
+void SfmJobOptions::Check() const {
+  tracker.Check();
+  local.Check();
+  if (focal_px && !(std::isfinite(*focal_px) && *focal_px > 0))
+    throw InvalidArgument(fmt::format("sfm: focal_px must be a positive number of pixels, got {}", *focal_px));
+}
+
+SparseModel ToSparseModel(const Reconstruction& r, const TrackSet& tracks) {
+  SparseModel m;
+  SparseCamera camera;
+  camera.id = 1;
+  camera.intrinsics = r.intrinsics;
+  camera.model = SimplestCameraModel(r.intrinsics);
+  m.cameras.emplace(1, camera);
+  for (const auto& [frame, pose] : r.poses) {
+    SparseImage image;
+    image.id = static_cast<std::uint32_t>(frame + 1);
+    image.camera_id = 1;
+    image.name = tracks.frame_names.at(frame);
+    image.set_pose(pose);
+    m.images.emplace(image.id, std::move(image));
+  }
+  for (const auto& [track, point] : r.points) {
+    SparsePoint p;
+    p.id = static_cast<std::uint64_t>(track) + 1;
+    p.xyz = point.xyz;
+    p.color = tracks.tracks.at(track).color;
+    double error = 0;
+    for (const Observation& o : point.observations) {
+      SparseImage& image = m.images.at(static_cast<std::uint32_t>(o.frame + 1));
+      p.track.push_back({image.id, static_cast<std::uint32_t>(image.points2d.size())});
+      image.points2d.push_back(o.pixel);
+      image.point3d_ids.push_back(p.id);
+      error += (r.intrinsics.Project(r.poses.at(o.frame).Transform(point.xyz)) - o.pixel).norm();
+    }
+    p.error = point.observations.empty() ? -1 : error / point.observations.size();
+    m.points.emplace(p.id, std::move(p));
+  }
+  return m;
+}
+
+json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options, const fs::path& out) {
+  options.Check();
+  if (frames.size() < 2)
+    throw InvalidArgument(fmt::format("sfm: structure from motion needs at least 2 frames, got {}{}", frames.size(),
+                                      frames.empty() ? "" : " (" + frames[0].string() + ")"));
+  if (fs::exists(out) && !fs::is_directory(out)) throw IoError(out.string() + ": exists and is not a folder");
+  const auto start = std::chrono::steady_clock::now();
+
+  std::vector<FrameTrackStats> track_stats;
+  const TrackSet tracks = TrackFrames(frames, options.tracker, &track_stats);
+  const double tracking_s = SecondsSince(start);
+
+  const Intrinsics initial = InitialIntrinsics(tracks.width, tracks.height, options.focal_px);
+  auto t = std::chrono::steady_clock::now();
+  const LocalReconstruction local = ReconstructLocally(tracks, initial, options.local);
+  const double local_s = SecondsSince(t);
+  const auto groups = Segments(local);
+  if (groups.empty()) {
+    std::string reasons;
+    for (std::size_t i = 0; i < local.runs.size() && i < 3; ++i)
+      for (const std::string& r : local.runs[i].rejected_base_pairs) reasons += "; " + r;
+    throw GeometryError(fmt::format("sfm: no two of the {} frames ({} … {}) could be reconstructed — the camera "
+                                    "does not move, or the frames have too little texture{}",
+                                    frames.size(), frames.front().filename().string(),
+                                    frames.back().filename().string(), reasons));
+  }
+
+  t = std::chrono::steady_clock::now();
+  HierarchicalSfmOptions global = options.global;
+  std::unique_ptr<Progress> progress;
+  std::int64_t reported = 0;
+  std::vector<Segment> segments;
+  for (std::size_t s = 0; s < groups.size(); ++s) {
+    ThrowIfInterrupted();
+    progress = std::make_unique<Progress>(fmt::format("sfm: bundle adjustment{}", groups.size() > 1 ? fmt::format(
+                                              " (segment {} of {})", s + 1, groups.size()) : ""), 1000);
+    reported = 0;
+    global.progress = [&](double fraction) {
+      const auto now = static_cast<std::int64_t>(std::clamp(fraction, 0.0, 1.0) * 1000);
+      if (now > reported) progress->Advance(now - reported);
+      reported = std::max(reported, now);
+    };
+    segments.push_back(MergeSegment(groups[s], global));
+    progress->Finish();
+  }
+  const double global_s = SecondsSince(t);
+  std::size_t chosen = 0;
+  for (std::size_t s = 1; s < segments.size(); ++s)
+    if (segments[s].reconstruction.poses.size() > segments[chosen].reconstruction.poses.size()) chosen = s;
+  Reconstruction& model = segments[chosen].reconstruction;
+  json pose_errors = nullptr;
+  if (!options.reference_poses.empty()) pose_errors = AlignToReference(model, tracks, options.reference_poses);
+  if (segments.size() > 1)
+    V2M_LOG_WARN("sfm: the sequence breaks into {} segments (no common frame between sub-reconstructions); the model "
+                 "is segment {} (frames {}–{}, {} registered), the others are in {}",
+                 segments.size(), chosen, segments[chosen].first_frame, segments[chosen].last_frame,
+                 model.poses.size(), (out / "segments").string());
+
+  fs::create_directories(out);
+  WriteModel(model, tracks, out);
+  json segments_json = json::array();
+  for (std::size_t s = 0; s < segments.size(); ++s) {
+    if (s != chosen) WriteModel(segments[s].reconstruction, tracks, out / "segments" / std::to_string(s));
+    segments_json.push_back({{"first_frame", segments[s].first_frame}, {"last_frame", segments[s].last_frame},
+                             {"registered", segments[s].reconstruction.poses.size()},
+                             {"points", segments[s].reconstruction.points.size()},
+                             {"folder", s == chosen ? "." : "segments/" + std::to_string(s)}});
+  }
+  std::size_t track_observations = 0;
+  for (const Track& tr : tracks.tracks) track_observations += tr.observations.size();
+  const HierarchicalSfmSummary& g = segments[chosen].summary;
+  const json summary = {
+      {"frames", frames.size()},
+      {"registered", model.poses.size()},
+      {"points", model.points.size()},
+      {"tracks", {{"count", tracks.tracks.size()},
+                  {"mean_length", tracks.tracks.empty() ? 0.0 : double(track_observations) / tracks.tracks.size()}}},
+      {"sub_reconstructions", local.runs.size()},
+      {"segments", segments_json},
+      {"model_segment", chosen},
+      {"initial_intrinsics", IntrinsicsJson(initial)},
+      {"intrinsics", IntrinsicsJson(model.intrinsics)},
+      {"self_calibration", CalibrationJson(g.calibration)},
+      {"reprojection_error", ErrorStats(ReprojectionErrors(model))},
+      {"bundle_adjustment", {{"merges", g.merges.size()}, {"levels", g.levels},
+                             {"final_rms_px", g.refine_all.final_rms_px}, {"iterations", g.refine_all.iterations},
+                             {"termination", g.refine_all.termination}}},
+      {"scale", pose_errors.is_null()
+                    ? "arbitrary: monocular structure from motion fixes the model up to a similarity (the unit is "
+                      "the distance between the first sub-reconstruction's base cameras)"
+                    : "the reference poses' (the model is aligned to them by a similarity of the camera centres)"},
+      {"reference", pose_errors},
+      {"per_frame", FramesJson(tracks, track_stats, local, model, segments, chosen)},
+      {"seconds", {{"tracking", tracking_s}, {"local", local_s}, {"bundle_adjustment", global_s},
+                   {"total", SecondsSince(start)}}}};
+  WriteFileAtomically(out / "sfm.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);
+  V2M_LOG_INFO("sfm: {} of {} frames registered, {} points, reprojection error {:.3f} px (mean), f = {:.1f} px ({}), "
+               "in {:.1f} s",
+               model.poses.size(), frames.size(), model.points.size(),
+               summary["reprojection_error"].value("mean_px", 0.0), model.intrinsics.fx,
+               g.calibration.focal_well_determined ? "well determined" : "not well determined",
+               SecondsSince(start));
+  return summary;
+}
+
+}  // namespace v2m::sfm

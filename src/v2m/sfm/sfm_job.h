@@ -1,0 +1,70 @@
+// Structure from motion of a keyframe sequence, end to end (spec
+// §A.3): KLT tracks (klt_tracker.h) → geometry of consecutive keyframes
+// (local_reconstruction.h) → hierarchical merge with bundle adjustment and
+// self-calibration (hierarchical_sfm.h) → a COLMAP text model in the sparse
+// stage's layout, so that `depth` and every later stage read it unchanged.
+//
+// Breaks: sub-reconstructions that share no frame with the previous ones (a
+// cut, a stretch without texture or parallax) start a new segment. Each
+// segment is merged on its own; the one with the most registered frames is
+// the model (OUT/cameras.txt, images.txt, points3D.txt), the others go to
+// OUT/segments/<k>/ with a warning — never silently joined into one wrong
+// model. Frames registered in no segment are listed in sfm.json with the
+// reason.
+//
+// Scale: monocular SfM fixes the model only up to a similarity; the model is
+// in the first sub-reconstruction's frame, with the distance between its two
+// base cameras as the unit (sfm.json says so).
+#pragma once
+
+#include "v2m/core/sparse_model.h"
+#include "v2m/sfm/hierarchical_sfm.h"
+#include "v2m/sfm/klt_tracker.h"
+#include "v2m/sfm/local_reconstruction.h"
+
+#include <nlohmann/json.hpp>
+
+#include <filesystem>
+#include <map>
+#include <string>
+#include <optional>
+#include <vector>
+
+namespace v2m::sfm {
+
+struct SfmJobOptions {
+  SfmJobOptions() { global.constant_intrinsics = {"cx", "cy"}; }
+  TrackerOptions tracker;
+  LocalReconstructionOptions local;
+  // The principal point stays at the image centre by default, as in COLMAP
+  // (refine_principal_point = false): on a flight at constant tilt it trades
+  // off against the focal length and the tilt (on the demo orbit, refining
+  // it moved cy by 120 px, σ 11 px, and the focal by 35 %).
+  HierarchicalSfmOptions global;
+  // The focal length guess in pixels that self-calibration starts from;
+  // empty = kDefaultFocalFactor × the larger image side (COLMAP's prior).
+  std::optional<double> focal_px;
+  // Poses known for some frames, by frame file name (ground truth, or a
+  // survey): the model is moved onto them by the 7-DoF similarity of the
+  // camera centres (which also gives it their scale), and sfm.json reports
+  // the pose errors after the alignment. At least 3 registered frames with
+  // non-collinear centres must have one.
+  std::map<std::string, Pose> reference_poses;
+  void Check() const;  // InvalidArgument naming the field
+};
+
+// `frames`: the keyframes in sequence order (at least two, all of one size).
+// Writes OUT/cameras.txt, images.txt, points3D.txt (COLMAP text; image names
+// are the frames' file names), OUT/sfm.json (returned) and OUT/segments/<k>/
+// for the other segments. InvalidArgument for fewer than two frames,
+// GeometryError (naming the frames and the reasons) when no two keyframes can
+// be reconstructed: no motion, no texture.
+nlohmann::json RunSfmJob(const std::vector<std::filesystem::path>& frames, const SfmJobOptions& options,
+                         const std::filesystem::path& out);
+
+// The reconstruction as a COLMAP model: camera 1 (the simplest COLMAP model
+// for the intrinsics), image id = frame index + 1 named frame_names[frame],
+// point id = track id + 1 with its inlier observations and the track's colour.
+SparseModel ToSparseModel(const Reconstruction& reconstruction, const TrackSet& tracks);
+
+}  // namespace v2m::sfm
