@@ -23,7 +23,7 @@ struct SfmCliOptions {
   sfm::SfmJobOptions o;
   std::string images, out, reference;
   double focal = 0;
-  bool refine_principal_point = false;
+  bool refine_principal_point = false, refine_distortion = false;
 };
 
 }  // namespace
@@ -41,6 +41,8 @@ Command RegisterSfm(CLI::App& app) {
                "Keep the camera as given (--focal, centred principal point, no distortion)");
   app.add_flag("--refine-principal-point", c->refine_principal_point,
                "Also refine cx, cy (held at the image centre by default, as COLMAP does)");
+  app.add_flag("--refine-distortion", c->refine_distortion,
+               "Also refine k1, k2 (0 by default: depth and tessellate need undistorted frames)");
   app.add_option("--budget", c->o.global.feature_budget, "Points per image in the bundle adjustments (0 = all)")
       ->capture_default_str();
   app.add_option("--reference", c->reference,
@@ -56,7 +58,7 @@ Command RegisterSfm(CLI::App& app) {
       throw InvalidArgument("--focal must be a positive number of pixels (or 0 for the default guess)");
     if (c->focal > 0) c->o.focal_px = c->focal;
     c->o.global.seed = c->o.local.seed;
-    if (c->refine_principal_point) c->o.global.constant_intrinsics.clear();
+    c->o.HoldIntrinsics(c->refine_principal_point, c->refine_distortion);
     const fs::path dir = c->images;
     if (!fs::is_directory(dir)) throw IoError(dir.string() + ": not a folder of images");
     const std::vector<fs::path> frames = io::ListImages(dir);

@@ -154,6 +154,17 @@ json RenderingOf(const pipeline::StageContext& ctx, const ReportOptions& options
   return section;
 }
 
+// sfm.json of the sparse stage when it ran structure from motion (no poses given).
+json SfmOf(const pipeline::StageContext& ctx) {
+  const fs::path path = ctx.workspace.folder("sparse") / "sfm.json";
+  if (!fs::exists(path)) return nullptr;
+  try {
+    return json::parse(io::ReadWholeFile(path, "structure-from-motion summary"));
+  } catch (const json::exception& e) {
+    throw FormatError(path.string() + ": " + e.what());
+  }
+}
+
 // The rendering's key figures for the headline (and `run`'s summary lines):
 // from the input views, and of the held-out (novel) views when there are.
 void AddRenderingHeadline(const json& rendering, json& headline) {
@@ -198,6 +209,7 @@ json BuildReportJson(const pipeline::StageContext& ctx, const ReportOptions& opt
   report["headline"] = {{"f_score", nullptr}, {"depth_within_1pct", nullptr}, {"total_wall_s", total_s},
                         {"textured_coverage", nullptr}, {"psnr_db", nullptr}, {"novel_view_psnr_db", nullptr}};
   report["rendering"] = model ? RenderingOf(ctx, options) : json(nullptr);
+  report["sfm"] = SfmOf(ctx);
   if (!report["rendering"].is_null()) AddRenderingHeadline(report["rendering"], report["headline"]);
   if (!options.gt.empty()) {
     report["evaluation"] = GroundTruthSection(ctx, options, depth, model);

@@ -167,7 +167,7 @@ std::string RenderReportHtml(const json& report) {
   html += "<h1>video2mesh report</h1>\n<p class=\"note\">" + Text(Get(report, "workspace")) + "</p>\n";
   html += Headline(report) + Viewer(report) + RenderingSection(Get(report, "rendering"));
   html += MeshMetrics(Get(report, {"evaluation", "mesh"})) + DepthAccuracySection(Get(report, {"evaluation", "depth"}));
-  html += DepthPicturesSection(report) + StagesSection(report) + Inputs(report);
+  html += SfmSection(Get(report, "sfm")) + DepthPicturesSection(report) + StagesSection(report) + Inputs(report);
   return html + LightboxHtml() + "</body>\n</html>\n";
 }
 

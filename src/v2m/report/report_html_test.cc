@@ -189,6 +189,32 @@ TEST(ReportHtml, WithoutTheRenderingSectionNothingOfItIsShown) {
     EXPECT_EQ(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
 }
 
+// The sparse stage's sfm.json (no poses given): the figures a user checks
+// first, the per-frame plot and the trajectory; absent with given poses.
+TEST(ReportHtml, StructureFromMotionSectionShowsRegistrationCameraAndTrajectory) {
+  json report = HandMadeReport();
+  EXPECT_EQ(RenderReportHtml(report).find("sfm-section"), std::string::npos);
+  report["sfm"] = json::parse(R"({
+    "frames": 3, "registered": 2, "points": 120, "tracks": {"count": 150, "mean_length": 2.5},
+    "reprojection_error": {"mean_px": 0.25, "median_px": 0.2, "p95_px": 0.6},
+    "initial_intrinsics": {"f": 768}, "intrinsics": {"f": 555.9, "k1": 0.001, "k2": 0},
+    "self_calibration": {"parameters": {"f": {"value": 555.9, "stddev": 0.13}}, "note": "well determined"},
+    "scale": "arbitrary", "reference": {"rotation_deg": {"median": 0.058, "max": 0.2},
+                                        "centre_percent": {"median": 0.021}},
+    "segments": [{}], "seconds": {"total": 9, "tracking": 4, "bundle_adjustment": 3},
+    "per_frame": [{"name": "a", "points": 60, "tracks": {"alive": 80}, "centre": [0, 0, 0]},
+                  {"name": "b", "points": 0, "tracks": {"alive": 70}, "reason": "too few correspondences"},
+                  {"name": "c", "points": 60, "tracks": {"alive": 75}, "centre": [1, 0, 0]}]})");
+  const std::string html = RenderReportHtml(report);
+  EXPECT_NE(html.find("sfm-section"), std::string::npos);
+  EXPECT_NE(html.find("2 of 3"), std::string::npos);
+  EXPECT_NE(html.find("555.90 px ± 0.13"), std::string::npos);
+  EXPECT_NE(html.find("rotation error median 0.0580°"), std::string::npos);
+  EXPECT_NE(html.find("id=\"sfm-points\""), std::string::npos);
+  EXPECT_NE(html.find("id=\"sfm-trajectory\""), std::string::npos);
+  EXPECT_LT(html.find("sfm-section"), html.find("stages-section"));
+}
+
 TEST(ReportHtml, AnEmptyReportGivesAPageWithoutSections) {
   const std::string html = RenderReportHtml(json::object());
   EXPECT_NE(html.find("id=\"total-time\">– s<"), std::string::npos);

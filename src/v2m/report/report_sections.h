@@ -28,6 +28,11 @@ std::string DepthAccuracySection(const nlohmann::json& depth);
 // The depth previews as a thumbnail grid, each tile depth | error.
 std::string DepthPicturesSection(const nlohmann::json& report);
 
+// The optional "sfm" section (sparse/sfm.json when no poses were given):
+// registered frames, reprojection error, camera, scale, pose errors after
+// alignment, points per frame, the trajectory.
+std::string SfmSection(const nlohmann::json& sfm);
+
 // The optional "rendering" section (the textured model rendered from the
 // cameras against the photos): its overall figures, PSNR, coverage and SSIM
 // per frame, and photo | rendering | error per frame as a thumbnail grid.

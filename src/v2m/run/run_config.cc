@@ -88,6 +88,7 @@ json DefaultSfm() {
   return {{"focal_px", 0.0},  // 0 = the default guess
           {"refine_intrinsics", o.global.refine_intrinsics},
           {"refine_principal_point", false},
+          {"refine_distortion", false},
           {"feature_budget", o.global.feature_budget},
           {"seed", static_cast<std::int64_t>(o.local.seed)}};
 }
@@ -222,7 +223,7 @@ sfm::SfmJobOptions SfmOptionsFromJson(const json& s) {
   if (!(focal >= 0)) throw InvalidArgument("sfm.focal_px: expected a focal length in pixels > 0, or 0 for the guess");
   if (focal > 0) o.focal_px = focal;
   o.global.refine_intrinsics = s.at("refine_intrinsics");
-  if (s.at("refine_principal_point").get<bool>()) o.global.constant_intrinsics.clear();
+  o.HoldIntrinsics(s.at("refine_principal_point"), s.at("refine_distortion"));
   o.global.feature_budget = s.at("feature_budget");
   if (o.global.feature_budget < 0) throw InvalidArgument("sfm.feature_budget: expected >= 0 (0 = no budget)");
   const std::int64_t seed = s.at("seed");

@@ -126,6 +126,10 @@ json FramesJson(const TrackSet& tracks, const std::vector<FrameTrackStats>& stat
     const int f = static_cast<int>(i);
     json j = {{"name", tracks.frame_names[i]}, {"registered", model.poses.count(f) > 0},
               {"points", observations.count(f) ? observations[f] : 0}};
+    if (model.poses.count(f)) {
+      const Vec3d c = model.poses.at(f).Center();
+      j["centre"] = {c.x(), c.y(), c.z()};
+    }
     if (i < stats.size())
       j["tracks"] = {{"alive", stats[i].alive}, {"tracked", stats[i].tracked}, {"created", stats[i].created},
                      {"lost", stats[i].lost}, {"reacquired", stats[i].reacquired}};
@@ -171,6 +175,12 @@ void WriteModel(const Reconstruction& r, const TrackSet& tracks, const fs::path&
 }
 
 }  // namespace
+
+void SfmJobOptions::HoldIntrinsics(bool refine_principal_point, bool refine_distortion) {
+  global.constant_intrinsics.clear();
+  if (!refine_principal_point) global.constant_intrinsics.insert(global.constant_intrinsics.end(), {"cx", "cy"});
+  if (!refine_distortion) global.constant_intrinsics.insert(global.constant_intrinsics.end(), {"k1", "k2"});
+}
 
 void SfmJobOptions::Check() const {
   tracker.Check();

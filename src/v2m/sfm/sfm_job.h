@@ -33,13 +33,17 @@
 namespace v2m::sfm {
 
 struct SfmJobOptions {
-  SfmJobOptions() { global.constant_intrinsics = {"cx", "cy"}; }
-  TrackerOptions tracker;
-  LocalReconstructionOptions local;
-  // The principal point stays at the image centre by default, as in COLMAP
+  SfmJobOptions() { HoldIntrinsics(false, false); }
+  // Which of the camera's parameters self-calibration refines besides f: the
+  // principal point stays at the image centre by default, as in COLMAP
   // (refine_principal_point = false): on a flight at constant tilt it trades
   // off against the focal length and the tilt (on the demo orbit, refining
-  // it moved cy by 120 px, σ 11 px, and the focal by 35 %).
+  // it moved cy by 120 px, σ 11 px, and the focal length by 35 %). k1, k2
+  // stay 0 by default because the later stages (tessellate) need pinhole
+  // frames and the keyframes are not undistorted yet.
+  void HoldIntrinsics(bool refine_principal_point, bool refine_distortion);
+  TrackerOptions tracker;
+  LocalReconstructionOptions local;
   HierarchicalSfmOptions global;
   // The focal length guess in pixels that self-calibration starts from;
   // empty = kDefaultFocalFactor × the larger image side (COLMAP's prior).
