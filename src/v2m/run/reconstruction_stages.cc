@@ -5,6 +5,7 @@
 #include "v2m/io/image_io.h"
 #include "v2m/io/pose_source.h"
 #include "v2m/run/run_config.h"
+#include "v2m/sfm/sfm_job.h"
 #include "v2m/tessellate/tessellate_job.h"
 #include "v2m/texture/texture_job.h"
 

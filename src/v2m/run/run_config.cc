@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/pipeline/frames_stage.h"
+#include "v2m/sfm/sfm_job.h"
 
 #include <fstream>
 

@@ -10,7 +10,6 @@
 
 #include "v2m/dense/depth_job.h"
 #include "v2m/pipeline/keyframes.h"
-#include "v2m/sfm/sfm_job.h"
 #include "v2m/tessellate/sequence.h"
 #include "v2m/texture/texture_options.h"
 
@@ -19,6 +18,12 @@
 #include <filesystem>
 #include <string>
 #include <vector>
+
+// Declared only: sfm_job.h brings Ceres' headers, which stay out of the
+// translation units that include this file (DESIGN §6).
+namespace v2m::sfm {
+struct SfmJobOptions;
+}  // namespace v2m::sfm
 
 namespace v2m::run {
 

@@ -2,9 +2,12 @@
 
 #include "v2m/core/error.h"
 #include "v2m/pipeline/frames_stage.h"
+#include "v2m/sfm/sfm_job.h"
 #include "v2m/testing/testing.h"
 
 #include <gtest/gtest.h>
+
+#include <algorithm>
 
 namespace v2m::run {
 namespace {
@@ -67,6 +70,37 @@ TEST(RunConfig, TheVolumeAndCleanUpFieldsReachTheTessellation) {
   EXPECT_EQ(t.cleanup.max_error, 0.1);
   WriteFileBytes(dir / "bad.json", R"({"tessellate": {"voxel_px": -1}})");
   EXPECT_THROW(LoadRunConfig("default", dir / "bad.json"), InvalidArgument);
+}
+
+// Without poses: what self-calibration refines, the focal guess, the budget.
+TEST(RunConfig, TheSfmSectionReachesStructureFromMotion) {
+  const auto held = [](const sfm::SfmJobOptions& o, const char* name) {
+    const auto& c = o.global.constant_intrinsics;
+    return std::find(c.begin(), c.end(), name) != c.end();
+  };
+  const sfm::SfmJobOptions d = SfmOptionsFromJson(PresetConfig("default")["sfm"]);
+  EXPECT_TRUE(d.global.refine_intrinsics);
+  EXPECT_FALSE(d.focal_px.has_value());
+  EXPECT_EQ(d.global.feature_budget, 500);
+  for (const char* name : {"cx", "cy", "k1", "k2"}) EXPECT_TRUE(held(d, name)) << name;
+  EXPECT_FALSE(held(d, "f"));
+  ScratchDir dir;
+  WriteFileBytes(dir / "s.json", R"({"sfm": {"focal_px": 900.0, "refine_distortion": true, "feature_budget": 0,
+      "seed": 7}})");
+  const sfm::SfmJobOptions o = SfmOptionsFromJson(LoadRunConfig("default", dir / "s.json")["sfm"]);
+  EXPECT_EQ(o.focal_px.value_or(0), 900);
+  EXPECT_FALSE(held(o, "k1"));
+  EXPECT_TRUE(held(o, "cx"));
+  EXPECT_EQ(o.global.feature_budget, 0);
+  EXPECT_EQ(o.local.seed, 7u);
+  EXPECT_EQ(o.global.seed, 7u);
+  WriteFileBytes(dir / "bad.json", R"({"sfm": {"focal_px": -1.0}})");
+  try {
+    LoadRunConfig("default", dir / "bad.json");
+    ADD_FAILURE() << "a negative focal length was accepted";
+  } catch (const InvalidArgument& e) {
+    EXPECT_NE(std::string(e.what()).find("sfm.focal_px"), std::string::npos) << e.what();
+  }
 }
 
 TEST(RunConfig, AConfigFileOverridesFieldsAndIsValidatedNamingTheField) {
