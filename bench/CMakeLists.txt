@@ -24,3 +24,7 @@ target_link_libraries(v2m_bench_dense_multiview PRIVATE v2m_dense v2m_eval v2m_i
 # Clean-up of a fused mesh: components, holes, decimation, timed step by step.
 add_executable(v2m_bench_mesh_cleanup mesh_cleanup_bench.cc)
 target_link_libraries(v2m_bench_mesh_cleanup PRIVATE v2m_tessellate v2m_io)
+# Bundle adjustment and hierarchical SfM on synthetic flights of 100–1000
+# frames: time, memory, accuracy, SPARSE_SCHUR against ITERATIVE_SCHUR.
+add_executable(v2m_bench_sfm_ba sfm_ba_bench.cc)
+target_link_libraries(v2m_bench_sfm_ba PRIVATE v2m_sfm v2m_synth)

@@ -110,9 +110,11 @@ Vec3d CameraPoint(Parameters& params, int frame, int point) {
 }
 
 // Adds the observations of `point_ids` that are in front of their camera;
-// points left with fewer than 2 such observations are not added.
+// points left with fewer than 2 such observations are not added. A fixed
+// camera is a constant of the cost functions, not a parameter block.
 void AddResiduals(const Reconstruction& rec, const std::vector<int>& point_ids, const CameraModel& model,
-                  Parameters& params, BaProblem& ba) {
+                  bool camera_fixed, Parameters& params, BaProblem& ba) {
+  const std::vector<double> camera = params.camera_params();
   std::set<int> frames;
   for (int id : point_ids) {
     const ReconstructedPoint& point = rec.points.at(id);
@@ -121,8 +123,12 @@ void AddResiduals(const Reconstruction& rec, const std::vector<int>& point_ids, 
       if (CameraPoint(params, o.frame, id).z() > 0) front.push_back(&o);
     if (front.size() < 2) continue;
     for (const Observation* o : front) {
-      ba.problem->AddResidualBlock(model.NewReprojectionCost(o->pixel), ba.loss.get(), params.pose(o->frame),
-                                   params.point(id), params.camera());
+      if (camera_fixed)
+        ba.problem->AddResidualBlock(model.NewReprojectionCostFixedCamera(o->pixel, camera), ba.loss.get(),
+                                     params.pose(o->frame), params.point(id));
+      else
+        ba.problem->AddResidualBlock(model.NewReprojectionCost(o->pixel), ba.loss.get(), params.pose(o->frame),
+                                     params.point(id), params.camera());
       frames.insert(o->frame);
       ba.observations.emplace_back(id, *o);
     }
@@ -130,6 +136,14 @@ void AddResiduals(const Reconstruction& rec, const std::vector<int>& point_ids, 
   }
   ba.frames.assign(frames.begin(), frames.end());
   for (int f : ba.frames) ba.problem->SetManifold(params.pose(f), &ba.pose_manifold);
+}
+
+bool CameraFixed(const BundleAdjustmentOptions& o, const CameraModel& model) {
+  if (!o.refine_intrinsics) return true;
+  for (const std::string& name : model.param_names())
+    if (std::find(o.constant_intrinsics.begin(), o.constant_intrinsics.end(), name) == o.constant_intrinsics.end())
+      return false;
+  return true;
 }
 
 void FixCamera(const BundleAdjustmentOptions& o, const CameraModel& model, Parameters& params, BaProblem& ba) {
@@ -220,7 +234,7 @@ void SetSchurOrdering(Parameters& params, const BaProblem& ba, ceres::Solver::Op
   for (int f : ba.frames) {
     ordering->AddElementToGroup(params.pose(f), 1);
   }
-  ordering->AddElementToGroup(params.camera(), 1);
+  if (ba.problem->HasParameterBlock(params.camera())) ordering->AddElementToGroup(params.camera(), 1);
   so.linear_solver_ordering = ordering;
 }
 
@@ -229,12 +243,11 @@ void RefineStructureOnly(const Reconstruction& rec, const std::vector<int>& ids,
                          const CameraModel& model, Parameters& params) {
   if (ids.empty()) return;
   BaProblem ba(o);
-  AddResiduals(rec, ids, model, params, ba);
+  AddResiduals(rec, ids, model, /*camera_fixed=*/true, params, ba);
   if (ba.points.empty()) return;
   for (int f : ba.frames) {
     ba.problem->SetParameterBlockConstant(params.pose(f));
   }
-  ba.problem->SetParameterBlockConstant(params.camera());
   ceres::Solver::Options so = SolverOptions(o);
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;  // block diagonal: the points are independent
   so.linear_solver_ordering.reset();
@@ -319,7 +332,7 @@ void ComputeIntrinsicsCovariance(const Reconstruction& rec, const BundleAdjustme
   BaProblem ba(o);
   std::vector<int> ids;
   for (const auto& [id, p] : rec.points) ids.push_back(id);
-  AddResiduals(rec, ids, model, params, ba);
+  AddResiduals(rec, ids, model, /*camera_fixed=*/false, params, ba);
   FixCamera(o, model, params, ba);
   FixGauge(o, params, ba);
   s.intrinsic_names = model.param_names();
@@ -381,6 +394,19 @@ void ComputeIntrinsicsCovariance(const Reconstruction& rec, const BundleAdjustme
     return;
   }
   for (int k = 0; k < n; ++k) s.intrinsic_stddev[free[k]] = std::sqrt(std::max(0.0, columns(first + k, k)) * sigma2);
+}
+
+// Every point, or (skip_points_of_constant_frames) those seen by a frame that moves.
+std::vector<int> PointsToAdjust(const Reconstruction& rec, const BundleAdjustmentOptions& o) {
+  std::vector<int> ids;
+  ids.reserve(rec.points.size());
+  for (const auto& [id, p] : rec.points) {
+    bool moves = !o.skip_points_of_constant_frames;
+    for (std::size_t k = 0; !moves && k < p.observations.size(); ++k)
+      moves = !o.constant_frames.count(p.observations[k].frame);
+    if (moves) ids.push_back(id);
+  }
+  return ids;
 }
 
 void CheckObservedFramesHavePoses(const Reconstruction& rec) {
@@ -449,9 +475,10 @@ BundleAdjustmentSummary BundleAdjust(Reconstruction& rec, const BundleAdjustment
   BundleAdjustmentSummary s;
   for (int round = 0; round < o.filter_rounds; ++round) {
     Parameters params(rec, *model);
-    const std::vector<int> selected = SelectPointsWithinBudget(rec, {o.feature_budget, o.budget_seed});
+    const std::vector<int> candidates = PointsToAdjust(rec, o);
+    const std::vector<int> selected = SelectPointsWithinBudget(rec, {o.feature_budget, o.budget_seed}, candidates);
     BaProblem ba(o);
-    AddResiduals(rec, selected, *model, params, ba);
+    AddResiduals(rec, selected, *model, CameraFixed(o, *model), params, ba);
     if (ba.frames.size() < 2)
       throw GeometryError(fmt::format("bundle adjustment: the points observe {} frame(s), need at least 2",
                                       ba.frames.size()));
@@ -476,8 +503,8 @@ BundleAdjustmentSummary BundleAdjust(Reconstruction& rec, const BundleAdjustment
 
     if (o.feature_budget > 0) {
       std::vector<int> rest;
-      std::set<int> in(ba.points.begin(), ba.points.end());
-      for (const auto& [id, p] : rec.points)
+      const std::set<int> in(ba.points.begin(), ba.points.end());
+      for (int id : candidates)
         if (!in.count(id)) rest.push_back(id);
       RefineStructureOnly(rec, rest, o, *model, params);
     }

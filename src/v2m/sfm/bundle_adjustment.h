@@ -55,6 +55,10 @@ struct BundleAdjustmentOptions {
   bool refine_intrinsics = false;
   std::vector<std::string> constant_intrinsics;
   std::set<int> constant_frames;  // frame indices whose pose stays fixed
+  // Leave out the points whose every observation is in a constant frame
+  // (nothing they depend on moves): a windowed merge BA then costs the size
+  // of its window, not of the whole reconstruction.
+  bool skip_points_of_constant_frames = false;
 
   int max_iterations = 100;
   // Ceres' function tolerance (relative cost decrease that stops LM).

@@ -34,6 +34,23 @@ struct ReprojectionResidual {
   Vec2d observed;
 };
 
+// The same with the camera parameters as constants.
+template <class Model>
+struct FixedCameraReprojectionResidual {
+  FixedCameraReprojectionResidual(const Vec2d& observed, const std::vector<double>& camera)
+      : full(observed), camera(camera) {}
+
+  template <typename T>
+  bool operator()(const T* pose, const T* point, T* residual) const {
+    T params[Model::kNumParams];
+    for (int i = 0; i < Model::kNumParams; ++i) params[i] = T(camera[i]);
+    return full(pose, point, params, residual);
+  }
+
+  ReprojectionResidual<Model> full;
+  std::vector<double> camera;
+};
+
 class PerspectiveRadialModel final : public CameraModel {
  public:
   CameraModelId id() const override { return CameraModelId::kPerspectiveRadial; }
@@ -75,6 +92,13 @@ class PerspectiveRadialModel final : public CameraModel {
     return new ceres::AutoDiffCostFunction<ReprojectionResidual<PerspectiveRadial>, 2, 7, 3,
                                            PerspectiveRadial::kNumParams>(
         new ReprojectionResidual<PerspectiveRadial>(observed));
+  }
+
+  ceres::CostFunction* NewReprojectionCostFixedCamera(const Vec2d& observed,
+                                                      const std::vector<double>& camera) const override {
+    CheckSize(camera);
+    return new ceres::AutoDiffCostFunction<FixedCameraReprojectionResidual<PerspectiveRadial>, 2, 7, 3>(
+        new FixedCameraReprojectionResidual<PerspectiveRadial>(observed, camera));
   }
 
   double ReprojectionError(const std::vector<double>& p, const Vec3d& X, const Vec2d& observed) const override {

@@ -107,6 +107,29 @@ TEST(PerspectiveRadial, CostJacobianMatchesNumericDifferentiation) {
   }
 }
 
+// The fixed-camera cost equals the full cost's residual and pose/point Jacobians.
+TEST(PerspectiveRadial, FixedCameraCostEqualsTheFullCost) {
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  std::vector<double> cam = model->ParamsFromIntrinsics(TestCamera());
+  std::unique_ptr<ceres::CostFunction> full(model->NewReprojectionCost(Vec2d(310, 250)));
+  std::unique_ptr<ceres::CostFunction> fixed(model->NewReprojectionCostFixedCamera(Vec2d(310, 250), cam));
+  double pose[7] = {0.99, 0.1, -0.05, 0.02, 0.3, -0.2, 0.1};
+  const double n = std::sqrt(pose[0] * pose[0] + pose[1] * pose[1] + pose[2] * pose[2] + pose[3] * pose[3]);
+  for (int k = 0; k < 4; ++k) pose[k] /= n;
+  double X[3] = {0.5, 0.4, 6};
+  double* full_blocks[3] = {pose, X, cam.data()};
+  double* fixed_blocks[2] = {pose, X};
+  double r1[2], r2[2], jp1[14], jx1[6], jc1[10], jp2[14], jx2[6];
+  double* j1[3] = {jp1, jx1, jc1};
+  double* j2[2] = {jp2, jx2};
+  ASSERT_TRUE(full->Evaluate(full_blocks, r1, j1));
+  ASSERT_TRUE(fixed->Evaluate(fixed_blocks, r2, j2));
+  for (int r = 0; r < 2; ++r) EXPECT_EQ(r1[r], r2[r]);
+  for (int k = 0; k < 14; ++k) EXPECT_EQ(jp1[k], jp2[k]);
+  for (int k = 0; k < 6; ++k) EXPECT_EQ(jx1[k], jx2[k]);
+  EXPECT_THROW(model->NewReprojectionCostFixedCamera(Vec2d(0, 0), {500, 1, 2}), InvalidArgument);
+}
+
 // The point block of the cost against core's analytic ProjectJacobian.
 TEST(PerspectiveRadial, PointJacobianMatchesIntrinsicsProjectJacobian) {
   const Intrinsics in = TestCamera();

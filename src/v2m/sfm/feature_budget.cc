@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 
+#include <algorithm>
 #include <random>
 
 namespace v2m::sfm {
@@ -24,15 +25,28 @@ std::map<int, int> ObservationsPerFrame(const Reconstruction& rec, const std::ve
 }
 
 std::vector<int> SelectPointsWithinBudget(const Reconstruction& rec, const FeatureBudgetOptions& options) {
+  std::vector<int> all;
+  all.reserve(rec.points.size());
+  for (const auto& [id, point] : rec.points) all.push_back(id);
+  return SelectPointsWithinBudget(rec, options, all);
+}
+
+std::vector<int> SelectPointsWithinBudget(const Reconstruction& rec, const FeatureBudgetOptions& options,
+                                          const std::vector<int>& candidates) {
   options.Check();
   std::vector<int> ids;
-  ids.reserve(rec.points.size());
-  for (const auto& [id, point] : rec.points)
-    for (const Observation& o : point.observations)
+  ids.reserve(candidates.size());
+  for (int id : candidates) {
+    const auto it = rec.points.find(id);
+    if (it == rec.points.end()) continue;
+    for (const Observation& o : it->second.observations)
       if (rec.poses.count(o.frame)) {
         ids.push_back(id);
         break;
       }
+  }
+  std::sort(ids.begin(), ids.end());
+  ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
   if (options.max_per_image == 0) return ids;
 
   std::map<int, int> count = ObservationsPerFrame(rec, ids);

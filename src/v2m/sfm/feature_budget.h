@@ -28,6 +28,9 @@ struct FeatureBudgetOptions {
 // frames of `reconstruction.poses` count; points without any are not selected.
 std::vector<int> SelectPointsWithinBudget(const Reconstruction& reconstruction,
                                           const FeatureBudgetOptions& options);
+// The same among `candidates` (ids of reconstruction.points) only.
+std::vector<int> SelectPointsWithinBudget(const Reconstruction& reconstruction, const FeatureBudgetOptions& options,
+                                          const std::vector<int>& candidates);
 
 // Frame → number of observations of the given points (registered frames only).
 std::map<int, int> ObservationsPerFrame(const Reconstruction& reconstruction, const std::vector<int>& point_ids);

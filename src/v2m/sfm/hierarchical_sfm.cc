@@ -108,6 +108,8 @@ Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const Hierarch
   if (parts.empty()) throw InvalidArgument("hierarchical SfM: no sub-reconstructions given");
   if (o.feature_budget < 0)
     throw InvalidArgument(fmt::format("hierarchical SfM: feature_budget = {} must be >= 0", o.feature_budget));
+  if (o.merge_window < 0)
+    throw InvalidArgument(fmt::format("hierarchical SfM: merge_window = {} must be >= 0", o.merge_window));
   o.ba.Check();
   CheckNeighboursOverlap(parts);
   HierarchicalSfmSummary local;
@@ -134,6 +136,7 @@ Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const Hierarch
         continue;
       }
       MergeOptions mo;
+      mo.window = o.merge_window;
       mo.ba = o.ba;
       mo.ba.refine_intrinsics = false;
       mo.ba.compute_intrinsics_covariance = false;

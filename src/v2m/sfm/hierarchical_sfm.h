@@ -4,10 +4,9 @@
 // Step 2: the ordered sub-reconstructions (each in its own frame and scale,
 // consecutive ones sharing at least one frame) are merged pairwise, level by
 // level — (0,1), (2,3), … then pairs of pairs — with a bundle adjustment at
-// each merge (intrinsics fixed, feature budget n0). A balanced tree keeps
-// every BA's input already adjusted on both sides, and the total work at
-// O(frames · log(parts)) observations instead of the O(frames²) of growing
-// one model frame by frame.
+// each merge (intrinsics fixed, feature budget n0, only a window of frames
+// around the junction adjusted). A balanced tree keeps every BA's input
+// already adjusted on both sides; with the window, step 2 costs O(frames).
 // Step 3: a BA of everything refining the shared intrinsics too (budget on).
 // Step 4: the same without the budget; the covariance of the intrinsics at
 // its solution (bundle_adjustment.h) says how well the camera is determined.
@@ -30,6 +29,9 @@ struct HierarchicalSfmOptions {
   // feature_budget, refine_intrinsics and covariance flags are set per step.
   BundleAdjustmentOptions ba;
   int feature_budget = 500;  // n0 of steps 2–3 (§A.9); 0 = none
+  // Frames adjusted on each side of the junction in a merge BA (0 = all):
+  // see MergeOptions::window. Steps 3–4 adjust everything anyway.
+  int merge_window = 10;
   std::uint64_t seed = 0;    // of the budget's random order (one stream per BA)
   bool refine_intrinsics = true;            // steps 3–4; false: the camera stays as given
   std::vector<std::string> constant_intrinsics;  // held in steps 3–4 (e.g. {"k2"})

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace v2m::sfm {
 namespace {
@@ -41,6 +42,23 @@ double PointRms(const Reconstruction& rec, const CameraModel& model, const std::
     sum += e * e;
   }
   return std::sqrt(sum / observations.size());
+}
+
+// The frames of `rec` more than `window` positions (in frame order) from every
+// common frame.
+std::vector<int> FramesOutsideWindow(const Reconstruction& rec, const std::vector<int>& common, int window) {
+  std::vector<int> frames;
+  for (const auto& [f, pose] : rec.poses) frames.push_back(f);
+  std::vector<int> common_positions;
+  for (int c : common)
+    common_positions.push_back(static_cast<int>(std::lower_bound(frames.begin(), frames.end(), c) - frames.begin()));
+  std::vector<int> outside;
+  for (int i = 0; i < static_cast<int>(frames.size()); ++i) {
+    int nearest = std::numeric_limits<int>::max();
+    for (int p : common_positions) nearest = std::min(nearest, std::abs(i - p));
+    if (nearest > window) outside.push_back(frames[i]);
+  }
+  return outside;
 }
 
 }  // namespace
@@ -128,7 +146,14 @@ Reconstruction MergeReconstructions(const Reconstruction& a, const Reconstructio
     pa.observations = std::move(all);
     pa.xyz = xyz;
   }
-  if (options.bundle_adjust) s.ba = BundleAdjust(m, options.ba);
+  if (options.bundle_adjust) {
+    BundleAdjustmentOptions ba = options.ba;
+    if (options.window > 0) {
+      for (int f : FramesOutsideWindow(m, CommonFrames(a, b), options.window)) ba.constant_frames.insert(f);
+      ba.skip_points_of_constant_frames = true;
+    }
+    s.ba = BundleAdjust(m, ba);
+  }
   return m;
 }
 

@@ -48,6 +48,12 @@ SimilarityEstimate EstimateSimilarity(const Reconstruction& a, const Reconstruct
 struct MergeOptions {
   BundleAdjustmentOptions ba;  // the merge BA (set feature_budget for §A.3's n0)
   bool bundle_adjust = true;
+  // Frames adjusted on each side of the common frames (in frame order); the
+  // others are held constant with the points only they see, since both inputs
+  // were adjusted already. 0 = adjust everything. Bounds the cost of a merge
+  // by the window, so the merges of a sequence cost O(frames), not
+  // O(frames · log(parts)).
+  int window = 0;
 };
 
 struct MergeSummary {

@@ -97,3 +97,38 @@ TEST(MergeReconstructions, TwoHalvesInDifferentSimilaritiesGiveTheWhole) {
 
 }  // namespace
 }  // namespace v2m::sfm
+
+namespace v2m::sfm {
+namespace {
+
+// With a window, frames far from the junction keep A's (or B's mapped) pose
+// exactly and the points only they see are not touched.
+TEST(MergeReconstructions, WindowHoldsTheFramesFarFromTheJunction) {
+  BaTestSceneOptions so;
+  so.frames = 30;
+  const BaTestScene scene = MakeBaTestScene(so);
+  Reconstruction a = SubReconstruction(scene.truth, 0, 16);
+  Reconstruction b = SubReconstruction(scene.truth, 15, 29);
+  testing::Perturb(a, 0.2, 0.05, 0.05, 1);
+  testing::Perturb(b, 0.2, 0.05, 0.05, 2);
+  // As in the hierarchy, each input is adjusted before it is merged.
+  BundleAdjust(a, BundleAdjustmentOptions{});
+  BundleAdjust(b, BundleAdjustmentOptions{});
+  MergeOptions o;
+  o.window = 3;
+  MergeSummary s;
+  const Reconstruction m = MergeReconstructions(a, b, o, &s);
+  // Frames 12..19 move; the joint solve has the points seen by them only.
+  EXPECT_LT(s.ba.points_in_budget, 0.6 * m.points.size());
+  for (int f = 0; f < 12; ++f) {
+    EXPECT_EQ(m.poses.at(f).R, a.poses.at(f).R) << f;
+    EXPECT_EQ(m.poses.at(f).t, a.poses.at(f).t) << f;
+  }
+  for (int f : {13, 18}) EXPECT_NE(m.poses.at(f).t, f < 15 ? a.poses.at(f).t : b.poses.at(f).t) << f;
+  const auto c = CompareToTruth(m, scene.truth, scene.trajectory_length);
+  EXPECT_EQ(c.frames, 30);
+  EXPECT_LT(c.median_rotation_deg, 0.1);
+}
+
+}  // namespace
+}  // namespace v2m::sfm
