@@ -3,7 +3,7 @@
 // time, iterations, peak memory and accuracy after 7-DoF alignment, to show
 // how the cost grows with the number of frames and which Schur solver wins.
 //
-//   v2m_bench_sfm_ba [--frames 100,300,1000] [--threads N] [--json]
+//   v2m_bench_sfm_ba [--frames 100,300,1000] [--threads N] [--no-iterative] [--json]
 //
 // Per length: (1) one BA of all frames from perturbed poses and points with
 // the budget n0 = 500 (steps 2–3's BA), SPARSE_SCHUR and ITERATIVE_SCHUR;
@@ -76,11 +76,13 @@ std::vector<Reconstruction> Parts(const testing::BaTestScene& scene, int size, i
 int main(int argc, char** argv) {
   std::vector<int> lengths = {100, 300, 1000};
   int threads = 1;
-  bool json = false;
+  bool json = false, iterative = true;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
       json = true;
+    } else if (a == "--no-iterative") {
+      iterative = false;
     } else if (a == "--threads" && i + 1 < argc) {
       threads = std::stoi(argv[++i]);
     } else if (a == "--frames" && i + 1 < argc) {
@@ -88,7 +90,8 @@ int main(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string n; std::getline(list, n, ',');) lengths.push_back(std::stoi(n));
     } else {
-      std::fprintf(stderr, "usage: %s [--frames 100,300,1000] [--threads N] [--json]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--frames 100,300,1000] [--threads N] [--no-iterative] [--json]\n",
+                   argv[0]);
       return 2;
     }
   }
@@ -100,6 +103,7 @@ int main(int argc, char** argv) {
     so.frames = n;
     const testing::BaTestScene scene = testing::MakeBaTestScene(so);
     for (BaLinearSolver solver : {BaLinearSolver::kSparseSchur, BaLinearSolver::kIterativeSchur}) {
+      if (solver == BaLinearSolver::kIterativeSchur && !iterative) continue;
       Reconstruction rec = scene.truth;
       testing::Perturb(rec, 0.3, 0.1, 0.1, 1);
       BundleAdjustmentOptions o;

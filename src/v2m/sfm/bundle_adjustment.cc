@@ -489,6 +489,8 @@ BundleAdjustmentSummary BundleAdjust(Reconstruction& rec, const BundleAdjustment
     const double initial = Rms(ba, params, *model);
     ceres::Solver::Summary cs;
     ceres::Solve(so, ba.problem.get(), &cs);
+    if (!cs.IsSolutionUsable())  // the reconstruction is left as it was
+      throw GeometryError("bundle adjustment failed: " + cs.message);
 
     if (round == 0) s.initial_rms_px = initial;
     s.final_rms_px = Rms(ba, params, *model);

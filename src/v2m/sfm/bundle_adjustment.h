@@ -63,10 +63,11 @@ struct BundleAdjustmentOptions {
   int max_iterations = 100;
   // Ceres' function tolerance (relative cost decrease that stops LM).
   double function_tolerance = 1e-6;
-  // Threads of the Jacobian evaluation and the Schur elimination. Ceres'
-  // multi-threaded Schur complement sums blocks in the order threads finish:
-  // results with different thread counts agree to rounding, not bit for bit
-  // (see bundle_adjustment_test.cc for the measured difference).
+  // Threads of the Jacobian evaluation and the Schur elimination. One thread
+  // is bit-for-bit reproducible. Ceres' threaded Schur elimination adds the
+  // blocks in the order the threads finish, so other thread counts agree to
+  // rounding only: measured 5e-14 m on the centres of a 37 m trajectory
+  // (bundle_adjustment_test.cc, which allows 1e-8 of the trajectory).
   int num_threads = 1;
   BaLinearSolver linear_solver = BaLinearSolver::kSparseSchur;
 
@@ -112,8 +113,10 @@ struct BundleAdjustmentSummary {
 };
 
 // Refines `reconstruction` in place and filters it. Throws GeometryError when
-// a point observes a frame without a pose or there is nothing to adjust
-// (fewer than 2 frames), InvalidArgument for bad options.
+// a point observes a frame without a pose, there is nothing to adjust (fewer
+// than 2 frames) or Ceres finds no usable solution (the reconstruction is
+// then unchanged, or as the previous filter round left it); InvalidArgument
+// for bad options or intrinsics the camera model cannot represent.
 BundleAdjustmentSummary BundleAdjust(Reconstruction& reconstruction, const BundleAdjustmentOptions& options);
 
 // RMS reprojection error (px) over every observation of every point.
