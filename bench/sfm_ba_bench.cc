@@ -3,7 +3,9 @@
 // time, iterations, peak memory and accuracy after 7-DoF alignment, to show
 // how the cost grows with the number of frames and which Schur solver wins.
 //
-//   v2m_bench_sfm_ba [--frames 100,300,1000] [--threads N] [--no-iterative] [--json]
+//   v2m_bench_sfm_ba [--frames 100,300,1000] [--threads N] [--no-iterative] [--verbose] [--json]
+//
+// --verbose prints the hierarchical SfM's summary (every merge and final BA).
 //
 // Per length: (1) one BA of all frames from perturbed poses and points with
 // the budget n0 = 500 (steps 2–3's BA), SPARSE_SCHUR and ITERATIVE_SCHUR;
@@ -76,11 +78,13 @@ std::vector<Reconstruction> Parts(const testing::BaTestScene& scene, int size, i
 int main(int argc, char** argv) {
   std::vector<int> lengths = {100, 300, 1000};
   int threads = 1;
-  bool json = false, iterative = true;
+  bool json = false, iterative = true, verbose = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "--json") {
       json = true;
+    } else if (a == "--verbose") {
+      verbose = true;
     } else if (a == "--no-iterative") {
       iterative = false;
     } else if (a == "--threads" && i + 1 < argc) {
@@ -90,7 +94,7 @@ int main(int argc, char** argv) {
       std::stringstream list(argv[++i]);
       for (std::string n; std::getline(list, n, ',');) lengths.push_back(std::stoi(n));
     } else {
-      std::fprintf(stderr, "usage: %s [--frames 100,300,1000] [--threads N] [--no-iterative] [--json]\n",
+      std::fprintf(stderr, "usage: %s [--frames 100,300,1000] [--threads N] [--no-iterative] [--verbose] [--json]\n",
                    argv[0]);
       return 2;
     }
@@ -129,6 +133,7 @@ int main(int argc, char** argv) {
     for (const MergeRecord& m : hs.merges) iterations += m.merge.ba.iterations;
     Print(json, "hierarchical_sfm", n, static_cast<int>(rec.points.size()), hs.refine_all.observations, hs.time_s,
           cpu, iterations, hs.refine_all.final_rms_px, testing::CompareToTruth(rec, scene.truth, scene.trajectory_length));
+    if (verbose) std::printf("%s\n", hs.ToString().c_str());
     if (!json) {
       double merge_time = 0;
       for (const MergeRecord& m : hs.merges) merge_time += m.merge.ba.time_s;
