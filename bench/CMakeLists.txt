@@ -28,3 +28,8 @@ target_link_libraries(v2m_bench_mesh_cleanup PRIVATE v2m_tessellate v2m_io)
 # ground truth and time per keyframe (a plain program; --json for one object).
 add_executable(v2m_bench_sfm_tracking sfm_tracking_bench.cc)
 target_link_libraries(v2m_bench_sfm_tracking PRIVATE v2m_sfm v2m_synth)
+
+# Bundle adjustment and hierarchical SfM on synthetic flights of 100–1000
+# frames: time, memory, accuracy, SPARSE_SCHUR against ITERATIVE_SCHUR.
+add_executable(v2m_bench_sfm_ba sfm_ba_bench.cc)
+target_link_libraries(v2m_bench_sfm_ba PRIVATE v2m_sfm v2m_synth)
