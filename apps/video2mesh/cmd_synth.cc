@@ -22,6 +22,8 @@ struct SynthCliOptions {
   bool no_shadows = false, no_antialias = false;
   CLI::Option *frames_opt = nullptr, *path_opt = nullptr, *altitude_opt = nullptr, *tilt_opt = nullptr;
   CLI::Option *noise_opt = nullptr, *house_points_opt = nullptr;
+  CLI::Option *size_opt = nullptr, *fov_opt = nullptr, *noise_sigma_opt = nullptr, *blur_opt = nullptr,
+              *exposure_opt = nullptr;
   bool house_only_given() const { return noise_opt->count() > 0 || house_points_opt->count() > 0; }
 };
 
@@ -39,17 +41,19 @@ void ParseSize(const std::string& text, int* w, int* h) {
 Command RegisterSynth(CLI::App& app) {
   auto c = std::make_shared<SynthCliOptions>();
   synth::SynthOptions& o = c->o;
-  app.add_option("--scene", c->scene, "urban, house or facade")->capture_default_str();
+  app.add_option("--scene", c->scene, "urban, house, facade or interior")->capture_default_str();
   app.add_option("--out", c->out, "Dataset folder to write (empty, or an earlier synth dataset)")->required();
   c->frames_opt = app.add_option("--frames", c->frames,
-                                 "Frames to render (default: urban/facade 60; house 0 = point clouds only)");
-  app.add_option("--size", c->size, "Image size WIDTHxHEIGHT")->capture_default_str();
-  app.add_option("--fov", o.fov_deg, "Horizontal field of view (degrees)")->capture_default_str();
-  c->path_opt = app.add_option("--path", c->path, "orbit, lawnmower or line (default: urban/house orbit, facade line)");
+                                 "Frames to render (default: urban/facade 60, interior 100; house 0 = point clouds only)");
+  c->size_opt = app.add_option("--size", c->size, "Image size WIDTHxHEIGHT (default: 640x480, interior 640x360)");
+  c->fov_opt = app.add_option("--fov", o.fov_deg, "Horizontal field of view, degrees (default: 60, interior 70)");
+  c->path_opt = app.add_option("--path", c->path,
+                               "orbit, lawnmower, line or walk (default: urban/house orbit, facade line, interior walk)");
   c->altitude_opt = app.add_option("--altitude", c->altitude,
-                                   "Camera height above ground, m (default: urban 70, facade 7, house 5)");
-  c->tilt_opt = app.add_option("--tilt", c->tilt,
-                               "Optical axis from the nadir, degrees in [0, 89] (default: urban 40, facade 88, house 50)");
+                                   "Camera height above ground, m (default: urban 70, facade 7, house 5, interior 1.55)");
+  c->tilt_opt = app.add_option(
+      "--tilt", c->tilt,
+      "Optical axis from the nadir, degrees in [0, 89] (default: urban 40, facade 88, house 50, interior 72)");
   app.add_option("--seed", o.seed, "Random seed (scene layout, textures, noise)")->capture_default_str();
   app.add_option("--point-noise", o.sparse.point_noise_px, "Gaussian noise of the sparse observations (pixels)")
       ->capture_default_str();
@@ -63,14 +67,14 @@ Command RegisterSynth(CLI::App& app) {
   c->house_points_opt = app.add_option("--house-points", o.house.count, "House: points in the noisy cloud")->capture_default_str();
   app.add_option("--gt-points", o.gt_points, "Dense surface samples for gt/points.ply (before visibility)")
       ->capture_default_str();
-  app.add_option("--noise-sigma", o.effects.noise_sigma, "Sensor noise σ in grey levels (0 = off)")
-      ->capture_default_str();
-  app.add_option("--motion-blur", o.effects.motion_blur_px, "Motion blur length in pixels (0 = off)")
-      ->capture_default_str();
+  c->noise_sigma_opt = app.add_option("--noise-sigma", o.effects.noise_sigma,
+                                      "Sensor noise σ in grey levels (0 = off; default 0, interior 2)");
+  c->blur_opt = app.add_option("--motion-blur", o.effects.motion_blur_px,
+                               "Motion blur length in pixels (0 = off; default 0, interior 1.5)");
   app.add_option("--vignetting", o.effects.vignetting, "Vignetting strength in [0, 1] (0 = off)")
       ->capture_default_str();
-  app.add_option("--exposure-jitter", o.effects.exposure_jitter, "σ of the per-frame log exposure gain (0 = off)")
-      ->capture_default_str();
+  c->exposure_opt = app.add_option("--exposure-jitter", o.effects.exposure_jitter,
+                                   "σ of the per-frame log exposure gain (0 = off; default 0, interior 0.04)");
   app.add_flag("--interlace", o.effects.interlace, "Interlaced sensor: odd rows seen later than even rows");
   app.add_option("--interlace-shift", o.effects.interlace_shift,
                  "With --interlace: delay of the odd rows as a fraction of the frame interval")
@@ -83,12 +87,20 @@ Command RegisterSynth(CLI::App& app) {
       "points.ply, weak/<stem>.png) and DIR/dataset.json. Examples:\n"
       "  video2mesh synth --out data/urban                       (60 frames 640x480, orbit at 70 m, tilt 40)\n"
       "  video2mesh synth --scene facade --out data/facade\n"
+      "  video2mesh synth --scene interior --out data/interior  (100 frames 640x360, a handheld walk through a room)\n"
       "  video2mesh synth --scene house --noise 0.1 --outliers 0.1 --seed 3 --out data/house");
   return [c] {
     synth::SynthOptions o = c->o;
     o.scene = synth::ParseSceneKind(c->scene);
     o.out = c->out;
-    ParseSize(c->size, &o.width, &o.height);
+    const synth::SceneDefaults defaults = synth::DefaultsFor(o.scene);
+    o.width = defaults.width;
+    o.height = defaults.height;
+    if (c->size_opt->count()) ParseSize(c->size, &o.width, &o.height);
+    if (!c->fov_opt->count()) o.fov_deg = defaults.fov_deg;
+    if (!c->noise_sigma_opt->count()) o.effects.noise_sigma = defaults.effects.noise_sigma;
+    if (!c->blur_opt->count()) o.effects.motion_blur_px = defaults.effects.motion_blur_px;
+    if (!c->exposure_opt->count()) o.effects.exposure_jitter = defaults.effects.exposure_jitter;
     if (c->frames_opt->count()) o.frames = c->frames;
     if (c->path_opt->count()) o.path = synth::ParsePathKind(c->path);
     if (c->altitude_opt->count()) o.altitude = c->altitude;

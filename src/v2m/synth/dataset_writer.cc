@@ -22,12 +22,28 @@ namespace fs = std::filesystem;
 using Json = nlohmann::ordered_json;
 
 SceneDefaults DefaultsFor(SceneKind kind) {
+  SceneDefaults d;
+  auto flight = [&d](PathKind path, double altitude, double tilt_deg, int frames) {
+    d.path = path;
+    d.altitude = altitude;
+    d.tilt_deg = tilt_deg;
+    d.frames = frames;
+  };
   switch (kind) {
-    case SceneKind::kUrban: return {PathKind::kOrbit, 70, 40, 60};
-    case SceneKind::kFacade: return {PathKind::kLine, 7, 88, 60};
-    case SceneKind::kHouse: return {PathKind::kOrbit, 5, 50, 0};
+    case SceneKind::kUrban: flight(PathKind::kOrbit, 70, 40, 60); break;
+    case SceneKind::kFacade: flight(PathKind::kLine, 7, 88, 60); break;
+    case SceneKind::kHouse: flight(PathKind::kOrbit, 5, 50, 0); break;
+    case SceneKind::kInterior:
+      flight(PathKind::kWalk, 1.55, 72, 100);
+      d.width = 640;
+      d.height = 360;
+      d.fov_deg = 70;
+      d.effects.noise_sigma = 2.0;
+      d.effects.exposure_jitter = 0.04;
+      d.effects.motion_blur_px = 1.5;
+      break;
   }
-  return {};
+  return d;
 }
 
 int SynthOptions::ResolvedFrames() const { return frames.value_or(DefaultsFor(scene).frames); }
@@ -229,7 +245,8 @@ DatasetSummary WriteDataset(const SynthOptions& o) {
   for (std::size_t m = 0; m < scene.materials.size(); ++m) {
     const Material& mat = scene.materials[m];
     materials.push_back({{"id", m}, {"name", mat.name}, {"region", ToString(mat.region)}, {"weak", mat.weak},
-                         {"hidden", mat.hidden}});
+                         {"hidden", mat.hidden}, {"reflectance", mat.reflectance},
+                         {"transmittance", mat.transmittance}, {"emissive", mat.emissive}});
   }
   Json j;
   j["generator"] = "video2mesh synth";

@@ -40,12 +40,18 @@
 
 namespace v2m::synth {
 
-// What a scene uses when --path, --altitude, --tilt or --frames is not given.
+// What a scene uses when --path, --altitude, --tilt or --frames is not given
+// (and, in the CLI, --size, --fov and the sensor effects: the interior is a
+// handheld phone video, 640 × 360 at 70°, with noise, exposure jitter and
+// a mild motion blur; the other scenes are clean 640 × 480 at 60°).
 struct SceneDefaults {
   PathKind path = PathKind::kOrbit;
   double altitude = 70;
   double tilt_deg = 40;
   int frames = 60;
+  int width = 640, height = 480;
+  double fov_deg = 60;
+  SensorEffects effects;
 };
 SceneDefaults DefaultsFor(SceneKind kind);
 

@@ -17,7 +17,8 @@ PathKind ParsePathKind(const std::string& name) {
   if (name == "orbit") return PathKind::kOrbit;
   if (name == "lawnmower") return PathKind::kLawnmower;
   if (name == "line") return PathKind::kLine;
-  throw InvalidArgument("--path '" + name + "': expected orbit, lawnmower or line");
+  if (name == "walk") return PathKind::kWalk;
+  throw InvalidArgument("--path '" + name + "': expected orbit, lawnmower, line or walk");
 }
 
 const char* ToString(PathKind kind) {
@@ -25,6 +26,7 @@ const char* ToString(PathKind kind) {
     case PathKind::kOrbit: return "orbit";
     case PathKind::kLawnmower: return "lawnmower";
     case PathKind::kLine: return "line";
+    case PathKind::kWalk: return "walk";
   }
   return "?";
 }
@@ -166,6 +168,30 @@ std::vector<Pose> Line(const FlightOptions& o, const ViewHints& hints) {
   return poses;
 }
 
+std::vector<Pose> Walk(const FlightOptions& o, const ViewHints& hints) {
+  const double rx = hints.half_extent.x(), ry = hints.half_extent.y();
+  std::vector<Pose> poses;
+  for (int i = 0; i < o.frames; ++i) {
+    const double s = static_cast<double>(i) / o.frames;  // a closed loop
+    const double phi = -0.5 * kPi + 2 * kPi * s;
+    const double along = std::atan2(ry * std::cos(phi), -rx * std::sin(phi));  // direction of walking
+    const Vec2d outward = Vec2d(std::cos(along - 0.5 * kPi), std::sin(along - 0.5 * kPi));
+    // The step: a sway across the path and a bob, 24 steps a loop.
+    const double step = 2 * kPi * 24 * s;
+    const Vec2d xy = Vec2d(hints.centre.x() + rx * std::cos(phi), hints.centre.y() + ry * std::sin(phi)) +
+                     0.04 * std::sin(0.5 * step) * outward;
+    const double z = hints.centre.z() + o.altitude + 0.02 * std::cos(step);
+    const double heading = along + Radians(35) + Radians(45) * std::sin(2 * kPi * 3 * s);
+    const double tilt = Radians(o.tilt_deg) + Radians(8) * std::sin(2 * kPi * 2 * s + 1.0);
+    const double roll = Radians(2) * std::sin(2 * kPi * 5 * s + 0.5);
+    Pose p = LookPose(Vec3d(xy.x(), xy.y(), z), heading, std::clamp(tilt, 0.0, Radians(89)));
+    const Vec3d c = p.Center();
+    p = Pose::FromCenter(Eigen::AngleAxisd(roll, Vec3d::UnitZ()).toRotationMatrix() * p.R, c);
+    poses.push_back(p);
+  }
+  return poses;
+}
+
 }  // namespace
 
 std::vector<Pose> MakeFlightPath(const FlightOptions& options, const ViewHints& hints, const Intrinsics& k) {
@@ -174,6 +200,7 @@ std::vector<Pose> MakeFlightPath(const FlightOptions& options, const ViewHints& 
     case PathKind::kOrbit: return Orbit(options, hints);
     case PathKind::kLawnmower: return Lawnmower(options, hints, k);
     case PathKind::kLine: return Line(options, hints);
+    case PathKind::kWalk: return Walk(options, hints);
   }
   throw InvalidArgument("unknown path");
 }

@@ -10,6 +10,13 @@
 //   line       a straight line along x through the extent, at a horizontal
 //              distance hints.line_offset (or altitude·tan(tilt)) before the
 //              centre in −y, looking sideways towards +y.
+//   walk       a handheld walk (indoors): once around an ellipse of radii
+//              hints.half_extent about hints.centre at eye height `altitude`
+//              above it, counter-clockwise, with a swaying step; the camera
+//              looks around — its heading swings ±45° about 35° inwards
+//              of the direction of walking (three times a loop: from the
+//              wall ahead to across the room), its tilt from the nadir
+//              varies by ±8° about `tilt`, and it rolls by ±2°.
 // Frames are evenly spaced along the path (orbit: by angle).
 #pragma once
 
@@ -21,8 +28,8 @@
 
 namespace v2m::synth {
 
-enum class PathKind { kOrbit, kLawnmower, kLine };
-// "orbit", "lawnmower", "line"; InvalidArgument otherwise.
+enum class PathKind { kOrbit, kLawnmower, kLine, kWalk };
+// "orbit", "lawnmower", "line", "walk"; InvalidArgument otherwise.
 PathKind ParsePathKind(const std::string& name);
 const char* ToString(PathKind kind);
 

@@ -33,7 +33,7 @@ SurfaceSamples SampleSurface(const Scene& scene, std::int64_t count, const std::
     const Vec3d a = mesh.vertices[mesh.faces[f][0]].cast<double>(), b = mesh.vertices[mesh.faces[f][1]].cast<double>(),
                 c = mesh.vertices[mesh.faces[f][2]].cast<double>();
     const bool inside = clip.empty() || InsideBox(clip, (a + b + c) / 3.0, 1e-6);
-    if (!m.hidden && inside && w > 0) total += w * 0.5 * (b - a).cross(c - a).norm();
+    if (!m.hidden && !m.transparent() && inside && w > 0) total += w * 0.5 * (b - a).cross(c - a).norm();
     cdf[f] = total;
   }
   if (total <= 0) throw GeometryError("scene " + scene.name + ": no surface to sample");

@@ -19,7 +19,7 @@ struct SurfaceSamples {
 };
 
 // `count` points distributed over the faces in proportion to area ×
-// weight[material] (hidden materials and faces whose centroid lies outside
+// weight[material] (hidden and transparent materials and faces whose centroid lies outside
 // `clip` are skipped). Deterministic for a seed.
 SurfaceSamples SampleSurface(const Scene& scene, std::int64_t count, const std::vector<double>& material_weight,
                              const BoundingBox& clip, std::uint64_t seed);

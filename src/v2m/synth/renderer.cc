@@ -12,13 +12,37 @@
 
 namespace v2m::synth {
 
+namespace {
+// Points on a bulb for the four anti-aliasing rays of a pixel (a regular
+// tetrahedron: soft shadows and a glossy blur over the pixel), and none for
+// the single centre ray.
+const Vec3f kSampleOffsets[5] = {Vec3f(0.577f, 0.577f, 0.577f), Vec3f(0.577f, -0.577f, -0.577f),
+                                 Vec3f(-0.577f, 0.577f, -0.577f), Vec3f(-0.577f, -0.577f, 0.577f), Vec3f::Zero()};
+constexpr int kCentreSample = 4;
+// Directions of glossy reflections spread by this much (radians, about) over a pixel's samples.
+constexpr float kGlossSpread = 0.035f;
+
+// Schlick's approximation of the Fresnel reflectance.
+float Schlick(float f0, float cos_incidence) {
+  const float c = 1.0f - std::clamp(cos_incidence, 0.0f, 1.0f);
+  const float c2 = c * c;
+  return f0 + (1.0f - f0) * c2 * c2 * c;
+}
+}  // namespace
+
 struct Renderer::Impl {
   const Scene* scene = nullptr;
   Vec3f sun = Vec3f::UnitZ();
   RTCDevice device = nullptr;
-  RTCScene rtc_scene = nullptr;
+  RTCScene rtc_scene = nullptr;    // the opaque faces: depth, visibility, shadows
+  RTCScene glass_scene = nullptr;  // the transparent faces (null when there are none): colour rays only
+  std::vector<int> opaque_face, glass_face;  // Embree primitive id → scene face
+  // Point lights, glossy, transparent or emissive materials: the per-ray
+  // shading path (ShadeRich); otherwise the sun path, bit for bit as before.
+  bool rich = false;
 
   ~Impl() {
+    if (glass_scene) rtcReleaseScene(glass_scene);
     if (rtc_scene) rtcReleaseScene(rtc_scene);
     if (device) rtcReleaseDevice(device);
   }
@@ -29,8 +53,20 @@ struct Renderer::Impl {
                                                           std::to_string(static_cast<int>(error)) + ")");
   }
 
-  // One ray; returns hit face or -1.
+  // One ray against the opaque faces; returns the hit face or -1.
   int Cast(const Vec3f& o, const Vec3f& d, float tnear, float tfar, float* t, float* u, float* v) const {
+    const int prim = CastInto(rtc_scene, o, d, tnear, tfar, t, u, v);
+    return prim < 0 ? -1 : opaque_face[prim];
+  }
+  // The same against the transparent faces.
+  int CastGlass(const Vec3f& o, const Vec3f& d, float tfar, float* t, float* u, float* v) const {
+    if (!glass_scene) return -1;
+    const int prim = CastInto(glass_scene, o, d, 0.0f, tfar, t, u, v);
+    return prim < 0 ? -1 : glass_face[prim];
+  }
+
+  static int CastInto(RTCScene into, const Vec3f& o, const Vec3f& d, float tnear, float tfar, float* t, float* u,
+                      float* v) {
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
     RTCRayHit rh;
@@ -49,7 +85,7 @@ struct Renderer::Impl {
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.primID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-    rtcIntersect1(rtc_scene, &context, &rh);
+    rtcIntersect1(into, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return -1;
     *t = rh.ray.tfar;
     *u = rh.hit.u;
@@ -165,7 +201,7 @@ struct Renderer::Impl {
         sky_sum += Sky(d[i]);
         continue;
       }
-      sp[i] = AtHit(o, d[i], static_cast<int>(rh.hit.primID[i]), rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i], inv_focal,
+      sp[i] = AtHit(o, d[i], opaque_face[rh.hit.primID[i]], rh.ray.tfar[i], rh.hit.u[i], rh.hit.v[i], inv_focal,
                     0.6f);
       if (sp[i].direct > 0 && opt.shadows) {
         shadow_valid[i] = -1;
@@ -201,33 +237,141 @@ struct Renderer::Impl {
       if (rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID) sum += Lit(sp[i], sp[i].direct, opt);
     return 0.25f * sum;
   }
+
+  // ---- The per-ray path: point lights, glossy reflection, glass, lamps.
+
+  // Direct light at a surface point from the point lights (or the sun when
+  // there are none); `sample` picks the point on each bulb.
+  float DirectLight(const SurfacePoint& sp, int sample, bool shadows) const {
+    const auto& lights = scene->lights;
+    if (lights.empty()) {
+      if (sp.direct > 0 && shadows && Occluded(sp.shadow_origin, sun, 0.0f, std::numeric_limits<float>::infinity()))
+        return 0;
+      return sp.direct;
+    }
+    float sum = 0;
+    for (const PointLight& light : lights) {
+      const Vec3f bulb = light.position.cast<float>() + static_cast<float>(light.radius) * kSampleOffsets[sample];
+      const Vec3f to = bulb - sp.shadow_origin;
+      const float d2 = to.squaredNorm();
+      const float cos_light = sp.normal.dot(to) / std::sqrt(d2);
+      if (cos_light <= 0) continue;
+      const float cos_emitter = light.axis.isZero() ? 1.0f : -light.axis.cast<float>().dot(to) / std::sqrt(d2);
+      if (cos_emitter <= 0) continue;
+      if (shadows && Occluded(sp.shadow_origin, to, 0.0f, 0.999f)) continue;
+      sum += static_cast<float>(light.power) * cos_light * cos_emitter / d2;
+    }
+    return sum;
+  }
+
+  // A mirror direction of unit `dn` about the normal `n` (facing the
+  // viewer), spread over the pixel's samples by kGlossSpread.
+  static Vec3f Reflect(const Vec3f& dn, const Vec3f& n, int sample) {
+    Vec3f r = dn - 2.0f * dn.dot(n) * n;
+    r = (r + kGlossSpread * kSampleOffsets[sample]).normalized();
+    if (r.dot(n) < 0.01f) r = (r + (0.01f - r.dot(n)) * n).normalized();
+    return r;
+  }
+
+  // Colour of an opaque hit: lamp, or lit texture, plus the reflection of a
+  // glossy material (one bounce; reflected rays see no further reflection
+  // and no cast shadows).
+  Vec3f SurfaceColour(const Vec3f& o, const Vec3f& d, int f, float t, float u, float v, float inv_focal,
+                      const RenderOptions& opt, int sample, int bounce) const {
+    const Material& m = scene->materials[scene->face_material[f]];
+    const SurfacePoint sp = AtHit(o, d, f, t, u, v, inv_focal, sample == kCentreSample ? 1.0f : 0.6f);
+    if (m.emissive) return sp.albedo;
+    Vec3f colour = Lit(sp, DirectLight(sp, sample, opt.shadows && bounce == 0), opt);
+    if (m.reflectance > 0 && bounce == 0) {
+      const Vec3f dn = d.normalized();
+      const float fresnel = Schlick(m.reflectance, -dn.dot(sp.normal));
+      const Vec3f mirrored = ShadeRich(sp.shadow_origin, Reflect(dn, sp.normal, sample), inv_focal, opt, sample, 1);
+      colour = (1.0f - fresnel) * colour + fresnel * mirrored;
+    }
+    return colour;
+  }
+
+  // A pane of glass at ray parameter t in front of what the ray sees behind
+  // it (`behind`): the light let through, tinted by the glass texture (its
+  // smudges), plus a faint Fresnel reflection of the room. No refraction (a
+  // thin pane): the ray goes on straight.
+  Vec3f GlassColour(const Vec3f& o, const Vec3f& d, int g, float t, float u, float v, const Vec3f& behind,
+                    float inv_focal, const RenderOptions& opt, int sample, int bounce) const {
+    const Material& m = scene->materials[scene->face_material[g]];
+    const Vec3f dn = d.normalized();
+    Vec3f n = scene->face_normal[g];
+    if (n.dot(dn) > 0) n = -n;
+    const SurfacePoint sp = AtHit(o, d, g, t, u, v, inv_focal, 1.0f);
+    const Vec3f tint = sp.albedo / 255.0f;
+    const float fresnel = Schlick(m.reflectance, -dn.dot(n));
+    const Vec3f point = o + t * d;
+    const Vec3f mirrored =
+        bounce == 0 ? ShadeRich(point + n * (2e-3f + 2e-5f * t), Reflect(dn, n, sample), inv_focal, opt, sample, 1)
+                    : behind;
+    return (1.0f - fresnel) * m.transmittance * tint.cwiseProduct(behind) + fresnel * mirrored;
+  }
+
+  // Colour seen along one ray, all materials' optics included.
+  Vec3f ShadeRich(const Vec3f& o, const Vec3f& d, float inv_focal, const RenderOptions& opt, int sample,
+                  int bounce) const {
+    float t, u, v;
+    const int f = Cast(o, d, 0.0f, std::numeric_limits<float>::infinity(), &t, &u, &v);
+    Vec3f colour = f < 0 ? Sky(d) : SurfaceColour(o, d, f, t, u, v, inv_focal, opt, sample, bounce);
+    float tg, ug, vg;
+    const int g = CastGlass(o, d, f < 0 ? std::numeric_limits<float>::infinity() : t, &tg, &ug, &vg);
+    if (g >= 0) colour = GlassColour(o, d, g, tg, ug, vg, colour, inv_focal, opt, sample, bounce);
+    return colour;
+  }
 };
+
+namespace {
+
+// An Embree scene of the faces `faces` of `mesh`.
+RTCScene BuildEmbreeScene(RTCDevice device, const TriangleMesh& mesh, const std::vector<int>& faces) {
+  RTCScene rtc = rtcNewScene(device);
+  rtcSetSceneFlags(rtc, RTC_SCENE_FLAG_ROBUST);
+  rtcSetSceneBuildQuality(rtc, RTC_BUILD_QUALITY_HIGH);
+  RTCGeometry geom = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
+  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
+                                                               3 * sizeof(float), mesh.vertices.size()));
+  auto* indices = static_cast<unsigned*>(
+      rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), faces.size()));
+  if (!vertices || (!indices && !faces.empty())) {
+    rtcReleaseGeometry(geom);
+    rtcReleaseScene(rtc);
+    throw std::runtime_error("Embree: allocating the mesh buffers failed");
+  }
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
+    std::memcpy(vertices + 3 * i, mesh.vertices[i].data(), 3 * sizeof(float));
+  for (std::size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) indices[3 * i + k] = mesh.faces[faces[i]][k];
+  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
+  rtcCommitGeometry(geom);
+  rtcAttachGeometry(rtc, geom);
+  rtcReleaseGeometry(geom);
+  rtcCommitScene(rtc);
+  return rtc;
+}
+
+}  // namespace
 
 Renderer::Renderer(const Scene& scene) : impl_(std::make_unique<Impl>()) {
   impl_->scene = &scene;
   impl_->sun = scene.sun.normalized().cast<float>();
   impl_->device = rtcNewDevice(nullptr);
   if (!impl_->device) throw std::runtime_error("Embree: cannot create a device");
-  impl_->rtc_scene = rtcNewScene(impl_->device);
-  rtcSetSceneFlags(impl_->rtc_scene, RTC_SCENE_FLAG_ROBUST);
-  rtcSetSceneBuildQuality(impl_->rtc_scene, RTC_BUILD_QUALITY_HIGH);
-  RTCGeometry geom = rtcNewGeometry(impl_->device, RTC_GEOMETRY_TYPE_TRIANGLE);
-  const auto& mesh = scene.mesh;
-  auto* vertices = static_cast<float*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3,
-                                                               3 * sizeof(float), mesh.vertices.size()));
-  auto* indices = static_cast<unsigned*>(rtcSetNewGeometryBuffer(geom, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3,
-                                                                 3 * sizeof(unsigned), mesh.faces.size()));
-  impl_->Check("allocating the mesh buffers");
-  for (std::size_t i = 0; i < mesh.vertices.size(); ++i)
-    std::memcpy(vertices + 3 * i, mesh.vertices[i].data(), 3 * sizeof(float));
-  for (std::size_t i = 0; i < mesh.faces.size(); ++i)
-    for (int k = 0; k < 3; ++k) indices[3 * i + k] = mesh.faces[i][k];
-  rtcSetGeometryBuildQuality(geom, RTC_BUILD_QUALITY_HIGH);
-  rtcCommitGeometry(geom);
-  rtcAttachGeometry(impl_->rtc_scene, geom);
-  rtcReleaseGeometry(geom);
-  rtcCommitScene(impl_->rtc_scene);
+  impl_->rich = !scene.lights.empty();
+  for (std::size_t f = 0; f < scene.mesh.faces.size(); ++f) {
+    const Material& m = scene.materials[scene.face_material[f]];
+    (m.transparent() ? impl_->glass_face : impl_->opaque_face).push_back(static_cast<int>(f));
+    impl_->rich = impl_->rich || m.transparent() || m.reflectance > 0 || m.emissive;
+  }
+  impl_->rtc_scene = BuildEmbreeScene(impl_->device, scene.mesh, impl_->opaque_face);
   impl_->Check("building the scene");
+  if (!impl_->glass_face.empty()) {
+    impl_->glass_scene = BuildEmbreeScene(impl_->device, scene.mesh, impl_->glass_face);
+    impl_->Check("building the transparent faces");
+  }
 }
 
 Renderer::~Renderer() = default;
@@ -241,6 +385,7 @@ RenderOutput Renderer::Render(const Camera& camera, const RenderOptions& options
   out.rgb.create(h, w, CV_32FC3);
   out.depth = DepthMap(w, h);
   out.face.create(h, w, CV_32SC1);
+  out.glass.create(h, w, CV_8UC1);
   const float inv_focal = static_cast<float>(1.0 / std::sqrt(k.fx * k.fy));
   // Rotated grid: four samples, no two sharing a row or a column.
   static const float kOffsets[4][2] = {{-0.125f, -0.375f}, {0.375f, -0.125f}, {0.125f, 0.375f}, {-0.375f, 0.125f}};
@@ -275,6 +420,7 @@ RenderOutput Renderer::Render(const Camera& camera, const RenderOptions& options
       const RayFrame& colour_frame = (odd_rows && (y % 2 == 1)) ? odd : main;
       auto* rgb = out.rgb.ptr<cv::Vec3f>(y);
       auto* face = out.face.ptr<std::int32_t>(y);
+      auto* glass = out.glass.ptr<std::uint8_t>(y);
       for (int x = 0; x < w; ++x) {
         // Depth: the centre ray, direction with z_cam = 1 so that t = depth.
         const Vec3f dc = main.Direction(x, y);
@@ -283,8 +429,23 @@ RenderOutput Renderer::Render(const Camera& camera, const RenderOptions& options
         out.depth.at(x, y) = f >= 0 ? t : 0.0f;
         face[x] = f;
         if (f < 0) ++sky_per_row[y];
+        float tg, ug, vg;
+        glass[x] = impl_->CastGlass(main.origin, dc, f >= 0 ? t : std::numeric_limits<float>::infinity(), &tg, &ug,
+                                    &vg) >= 0
+                       ? 255
+                       : 0;
         Vec3f colour = Vec3f::Zero();
-        if (options.antialias) {
+        if (impl_->rich) {
+          if (options.antialias) {
+            for (int i = 0; i < 4; ++i)
+              colour += 0.25f * impl_->ShadeRich(colour_frame.origin,
+                                                 colour_frame.Direction(x + kOffsets[i][0], y + kOffsets[i][1]),
+                                                 inv_focal, options, i, 0);
+          } else {
+            colour = impl_->ShadeRich(colour_frame.origin, colour_frame.Direction(x, y), inv_focal, options,
+                                      kCentreSample, 0);
+          }
+        } else if (options.antialias) {
           Vec3f dirs[4];
           for (int i = 0; i < 4; ++i) dirs[i] = colour_frame.Direction(x + kOffsets[i][0], y + kOffsets[i][1]);
           colour = impl_->Shade4(colour_frame.origin, dirs, inv_focal, options);

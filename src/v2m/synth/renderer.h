@@ -8,6 +8,17 @@
 // gradient. Depth: one ray through the pixel centre, z in the camera frame
 // (0 where it sees the sky); the face it hits is reported too.
 //
+// Scenes with point lights or with glossy, transparent or emissive materials
+// (scene.h) are shaded per ray instead: the point lights' direct light with
+// soft shadows (each of the four rays sees another point of every bulb), a
+// glossy surface mixes in the colour of its mirror ray (Schlick's Fresnel
+// term, so it depends on the viewing direction: the photo-consistency of
+// several views fails there as on a real polished floor), a pane of glass
+// lets the light from behind through, tinted, plus a faint reflection. The
+// transparent faces are in a second Embree scene that only colour rays see:
+// depth, faces, Intersect, Visible and shadows are those of the opaque
+// geometry (the depth maps see through glass).
+//
 // Every pixel depends only on the scene and the camera, so images are
 // identical for any thread count (ParallelFor over rows).
 #pragma once
@@ -33,6 +44,7 @@ struct RenderOutput {
   cv::Mat rgb;             // CV_32FC3, RGB order, 0..255 (not yet quantised)
   DepthMap depth;          // depth of the centre ray, 0 = sky
   cv::Mat face;            // CV_32SC1, face hit by the centre ray, −1 = sky
+  cv::Mat glass;           // CV_8UC1, 255 where the centre ray passes a transparent face first
   std::int64_t sky_pixels = 0;
 };
 
@@ -57,6 +69,7 @@ class Renderer {
     int face = -1;
     float u = 0, v = 0; // barycentric coordinates of the hit in the face
   };
+  // Opaque faces only (as the depth).
   Hit Intersect(const Vec3d& origin, const Vec3d& direction, double tnear = 0,
                 double tfar = std::numeric_limits<double>::infinity()) const;
   // True when nothing lies on the segment from `from` to `to`, ignoring its

@@ -15,7 +15,8 @@ SceneKind ParseSceneKind(const std::string& name) {
   if (name == "urban") return SceneKind::kUrban;
   if (name == "house") return SceneKind::kHouse;
   if (name == "facade") return SceneKind::kFacade;
-  throw InvalidArgument("--scene '" + name + "': expected urban, house or facade");
+  if (name == "interior") return SceneKind::kInterior;
+  throw InvalidArgument("--scene '" + name + "': expected urban, house, facade or interior");
 }
 
 const char* ToString(SceneKind kind) {
@@ -23,6 +24,7 @@ const char* ToString(SceneKind kind) {
     case SceneKind::kUrban: return "urban";
     case SceneKind::kHouse: return "house";
     case SceneKind::kFacade: return "facade";
+    case SceneKind::kInterior: return "interior";
   }
   return "?";
 }
@@ -157,9 +159,12 @@ void Scene::Validate() const {
     if (m < 0 || m >= static_cast<int>(materials.size()))
       throw GeometryError("scene " + name + ": face " + std::to_string(f) + " has material " + std::to_string(m));
   }
-  for (const Material& m : materials)
+  for (const Material& m : materials) {
     if (m.texture < 0 || m.texture >= static_cast<int>(textures.size()))
       throw GeometryError("scene " + name + ": material " + m.name + " has no texture");
+    if (!(m.reflectance >= 0 && m.reflectance <= 1) || !(m.transmittance >= 0 && m.transmittance <= 1))
+      throw GeometryError("scene " + name + ": material " + m.name + " has reflectance or transmittance outside [0, 1]");
+  }
 }
 
 int SceneBuilder::AddMaterial(const std::string& name, int texture_kind, Region region, bool weak,
@@ -180,6 +185,12 @@ Vec2d SceneBuilder::TileSize(int material) const {
   if (material < 0 || material >= static_cast<int>(materials_.size()))
     throw InvalidArgument("TileSize: unknown material " + std::to_string(material));
   return TextureTileSize(material_kind_[material]);
+}
+
+Material& SceneBuilder::material(int m) {
+  if (m < 0 || m >= static_cast<int>(materials_.size()))
+    throw InvalidArgument("material: unknown material " + std::to_string(m));
+  return materials_[m];
 }
 
 void SceneBuilder::AddTriangle(const Vec3d& a, const Vec3d& b, const Vec3d& c, const Vec2d& ta,
@@ -275,6 +286,7 @@ Scene BuildScene(SceneKind kind, std::uint64_t seed) {
     case SceneKind::kUrban: return BuildUrbanScene(seed);
     case SceneKind::kHouse: return BuildHouseScene(seed);
     case SceneKind::kFacade: return BuildFacadeScene(seed);
+    case SceneKind::kInterior: return BuildInteriorScene(seed);
   }
   throw InvalidArgument("unknown scene kind");
 }

@@ -20,8 +20,8 @@
 
 namespace v2m::synth {
 
-enum class SceneKind { kUrban, kHouse, kFacade };
-// "urban", "house", "facade"; InvalidArgument otherwise.
+enum class SceneKind { kUrban, kHouse, kFacade, kInterior };
+// "urban", "house", "facade", "interior"; InvalidArgument otherwise.
 SceneKind ParseSceneKind(const std::string& name);
 const char* ToString(SceneKind kind);
 
@@ -67,6 +67,28 @@ struct Material {
   bool weak = false;    // deliberately weak texture (matching alone fails)
   bool hidden = false;  // never visible (ground under a building)
   Region region = Region::kGround;
+  // Optics beyond a matte surface (renderer.h): the mirror reflectance at
+  // normal incidence (Schlick's F0; the reflected ray's colour is mixed in,
+  // more at grazing angles: a glossy floor), the fraction of the light from
+  // behind that a transparent surface lets through (> 0: glass, which is in
+  // the mesh but not in the depth maps nor in the dense ground-truth points)
+  // and an emitter drawn with its texture colour, unlit (a lamp).
+  float reflectance = 0;
+  float transmittance = 0;
+  bool emissive = false;
+  bool transparent() const { return transmittance > 0; }
+};
+
+// A light bulb: a sphere of `radius` (soft shadows) at `position` whose
+// direct light on a surface facing it at distance d is power / d², in units
+// of the full direct light (RenderOptions::ambient is the rest); with an
+// `axis`, a downlight: a Lambertian emitter that shines into the hemisphere
+// of the axis only (times the cosine to it).
+struct PointLight {
+  Vec3d position = Vec3d::Zero();
+  double radius = 0.05;
+  double power = 1.0;
+  Vec3d axis = Vec3d::Zero();  // zero: the same in every direction
 };
 
 // Planar texture mapping: uv = ((p − origin)·u_axis / u_size + u_offset,
@@ -109,6 +131,7 @@ struct Scene {
   std::vector<Texture> textures;
   BoundingBox roi;                       // the scene proper (the far ground excluded)
   Vec3d sun = Vec3d(-0.45, -0.55, 0.70).normalized();  // towards the sun
+  std::vector<PointLight> lights;        // when not empty, they light the scene instead of the sun
   ViewHints hints;
 
   // Diagonal of the region of interest: the scale for tolerances.
@@ -138,6 +161,8 @@ class SceneBuilder {
   // Metres per texture tile of the material's texture (TextureTileSize).
   Vec2d TileSize(int material) const;
   const std::vector<Material>& materials() const { return materials_; }
+  // To set a material's optics (reflectance, transmittance, emissive).
+  Material& material(int m);
 
   // Generates the textures (seeded) and returns the scene.
   Scene Build(const BoundingBox& roi, const ViewHints& hints, std::uint64_t seed);
@@ -155,6 +180,7 @@ class SceneBuilder {
 Scene BuildUrbanScene(std::uint64_t seed);
 Scene BuildFacadeScene(std::uint64_t seed);
 Scene BuildHouseScene(std::uint64_t seed);
+Scene BuildInteriorScene(std::uint64_t seed);
 Scene BuildScene(SceneKind kind, std::uint64_t seed);
 
 }  // namespace v2m::synth

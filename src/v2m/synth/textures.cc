@@ -239,12 +239,146 @@ Texture Facade(FacadeStyle style, std::uint64_t seed) {
   });
 }
 
+// ---- Interior.
+
+Texture FloorStone(std::uint64_t seed) {
+  const int n = 1024;  // 4 m: slabs of 0.6 m do not divide it, so use 0.5 m (128 texels) slabs
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const int sx = x / 128, sy = y / 128;
+    const bool joint = (x % 128) == 0 || (y % 128) == 0;
+    const float slab = LatticeValue(sx, sy, seed + 81);
+    const float cloud = Fbm(x, y, n, n, 128, 4, seed + 82);
+    // Deliberately weak: ±2 % between slabs, ±2.5 % veining, ±1 % grain; faint joints.
+    Vec3f c = Rgb(196, 190, 180) * (1.0f + 0.02f * slab + 0.025f * cloud + 0.01f * Grain(x, y, seed));
+    if (joint) c *= 0.93f;
+    return c;
+  });
+}
+
+Texture InteriorPlaster(std::uint64_t seed) {
+  const int n = 512;  // 4 m, deliberately weak (±1.5 % at metre scale)
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const float large = Fbm(x, y, n, n, 128, 3, seed + 91);
+    return Rgb(232, 228, 218) * (1.0f + 0.015f * large + 0.008f * Grain(x, y, seed));
+  });
+}
+
+Texture Wood(std::uint64_t seed) {
+  const int n = 512;  // 2 m: boards of 0.125 m (32 texels) along u, grain lines
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const int board = y / 32;
+    const float tone = LatticeValue(board, 0, seed + 101);
+    const float ring = std::sin(0.35f * static_cast<float>(y % 32) + 6.0f * Fbm(x, y, n, n, 128, 3, seed + 102 + board));
+    Vec3f c = Rgb(150, 98, 58) * (1.0f + 0.15f * tone + 0.12f * ring + 0.04f * Grain(x, y, seed));
+    if (y % 32 == 0) c *= 0.6f;
+    return c;
+  });
+}
+
+Texture Fabric(std::uint64_t seed) {
+  const int n = 256;  // 1 m
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const bool weave = ((x / 2) + (y / 2)) % 2 == 0;
+    const float blot = Fbm(x, y, n, n, 32, 3, seed + 111);
+    const bool stripe = (x / 16) % 4 == 0;
+    Vec3f c = stripe ? Rgb(150, 60, 58) : Rgb(70, 84, 120);
+    return c * (1.0f + 0.12f * blot + (weave ? 0.06f : -0.06f));
+  });
+}
+
+Texture Books(std::uint64_t seed) {
+  const int n = 512;  // 2 m × 2 m: 5 shelves of 0.4 m (102.4 texels: rows of 102/103)
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const int shelf = y * 5 / n;
+    const int in_shelf = y - shelf * n / 5;
+    if (in_shelf < 8) return Rgb(120, 86, 56) * (1.0f + 0.05f * Grain(x, y, seed));  // the board
+    // Books of 1.5 ... 5 cm along the shelf, heights 60 ... 95 % of it.
+    int start = 0, book = 0;
+    std::uint64_t h = HashCombine(seed, static_cast<std::uint64_t>(shelf));
+    while (true) {
+      h = Mix64(h);
+      const int width = 4 + static_cast<int>(h % 9);
+      if (x < start + width || start + width >= n) break;
+      start += width;
+      ++book;
+    }
+    const std::uint64_t b = HashCombine(seed, static_cast<std::uint64_t>(shelf), static_cast<std::uint64_t>(book));
+    const float height = 0.6f + 0.35f * static_cast<float>(b % 1000) / 1000.0f;
+    const int top = n / 5 - static_cast<int>(height * static_cast<float>(n / 5 - 8));
+    if (in_shelf < top) return Rgb(40, 34, 30);  // the dark back of the shelf
+    const Vec3f colours[6] = {Rgb(150, 40, 40), Rgb(40, 70, 130), Rgb(200, 180, 120),
+                              Rgb(50, 110, 70), Rgb(220, 220, 210), Rgb(90, 50, 90)};
+    Vec3f c = colours[(b >> 12) % 6] * (1.0f + 0.15f * LatticeValue(book, shelf, seed + 121));
+    if (x == start) c *= 0.5f;                                                   // gap between books
+    if (std::abs(in_shelf - (top + 20)) < 2 && (b >> 20) % 2) c = Rgb(210, 190, 90);  // a title band
+    return c;
+  });
+}
+
+Texture Painting(std::uint64_t seed) {
+  const int n = 1024;  // 2 × 2 pictures per tile, each with a dark frame
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const int px = x % (n / 2), py = y % (n / 2);
+    if (px < 16 || py < 16 || px >= n / 2 - 16 || py >= n / 2 - 16)
+      return Rgb(50, 40, 32) * (1.0f + 0.1f * Grain(x, y, seed));
+    const float a = Fbm(x, y, n, n, 128, 5, seed + 131, 0.6f), b = Fbm(x, y, n, n, 64, 4, seed + 132, 0.6f);
+    const float t = std::clamp(0.5f + a, 0.0f, 1.0f);
+    Vec3f c = (1 - t) * Rgb(30, 70, 140) + t * Rgb(230, 170, 60);
+    c = c * (1.0f + 0.6f * b);
+    if (b > 0.35f) c = Rgb(200, 60, 50) * (1.0f + 0.2f * a);
+    return c;
+  });
+}
+
+Texture Rug(std::uint64_t seed) {
+  const int n = 512;  // one rug per tile: border, field with a lattice of motifs
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const float fibre = 0.06f * Grain(x, y, seed) + 0.08f * Fbm(x, y, n, n, 16, 2, seed + 141);
+    const int bx = std::min({x, y, n - 1 - x, n - 1 - y});
+    if (bx < 40) return ((bx / 8) % 2 ? Rgb(180, 150, 90) : Rgb(110, 40, 40)) * (1.0f + fibre);
+    const int cx = (x - 40) % 72 - 36, cy = (y - 40) % 72 - 36;
+    const int diamond = std::abs(cx) + std::abs(cy);
+    Vec3f c = Rgb(140, 44, 44);
+    if (diamond < 26 && diamond > 18) c = Rgb(210, 190, 140);
+    else if (diamond <= 10) c = Rgb(40, 60, 100);
+    return c * (1.0f + fibre);
+  });
+}
+
+Texture Lamp(std::uint64_t) {
+  return Fill(64, 64, [&](int, int) -> Vec3f { return Rgb(255, 250, 236); });
+}
+
+Texture GlassPane(std::uint64_t seed) {
+  const int n = 256;  // 2 m: a faint green tint and smudges (±2 %)
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const float smudge = Fbm(x, y, n, n, 32, 3, seed + 151);
+    return Rgb(236, 246, 240) * (1.0f - 0.02f * std::max(0.0f, smudge));
+  });
+}
+
+Texture Parquet(std::uint64_t seed) {
+  const int n = 512;  // 2 m: staggered planks 1 m × 0.125 m
+  return Fill(n, n, [&](int x, int y) -> Vec3f {
+    const int row = y / 32;
+    const int xs = (x + (row % 2) * 128) % n;
+    const int plank = xs / 256;
+    const float tone = LatticeValue(plank, row, seed + 161);
+    const float grain = Fbm(x, y * 8, n, n * 8, 64, 3, seed + 162);
+    Vec3f c = Rgb(176, 128, 80) * (1.0f + 0.12f * tone + 0.08f * grain + 0.03f * Grain(x, y, seed));
+    if (y % 32 == 0 || xs % 256 == 0) c *= 0.7f;
+    return c;
+  });
+}
+
 }  // namespace
 
 const char* TextureKindName(int kind) {
   static const char* kNames[] = {"grass",        "road",         "asphalt",    "sidewalk", "brick_facade",
                                  "plaster_cream", "plaster_gray", "glass_facade", "roof_tiles_red",
-                                 "roof_tiles_gray", "flat_roof",   "concrete",   "trim"};
+                                 "roof_tiles_gray", "flat_roof",   "concrete",   "trim",
+                                 "floor_stone",   "interior_plaster", "wood",  "fabric",  "books",
+                                 "painting",      "rug",          "lamp",       "glass_pane", "parquet"};
   static_assert(sizeof(kNames) / sizeof(kNames[0]) == kTextureKindCount);
   if (kind < 0 || kind >= kTextureKindCount) return "?";
   return kNames[kind];
@@ -261,6 +395,12 @@ Vec2d TextureTileSize(int kind) {
     case kTrimTexture: return {2, 2};
     case kRoofRedTexture:
     case kRoofGrayTexture: return {4, 4};
+    case kFloorStoneTexture:
+    case kInteriorPlasterTexture: return {4, 4};
+    case kWoodTexture:
+    case kBooksTexture:
+    case kGlassPaneTexture:
+    case kParquetTexture: return {2, 2};
     default: return {1, 1};
   }
 }
@@ -280,6 +420,16 @@ Texture MakeTexture(int kind, std::uint64_t seed) {
     case kFlatRoofTexture: return FlatRoof(seed);
     case kConcreteTexture: return Concrete(seed);
     case kTrimTexture: return Trim(seed);
+    case kFloorStoneTexture: return FloorStone(seed);
+    case kInteriorPlasterTexture: return InteriorPlaster(seed);
+    case kWoodTexture: return Wood(seed);
+    case kFabricTexture: return Fabric(seed);
+    case kBooksTexture: return Books(seed);
+    case kPaintingTexture: return Painting(seed);
+    case kRugTexture: return Rug(seed);
+    case kLampTexture: return Lamp(seed);
+    case kGlassPaneTexture: return GlassPane(seed);
+    case kParquetTexture: return Parquet(seed);
     default: throw InvalidArgument("unknown texture kind " + std::to_string(kind));
   }
 }

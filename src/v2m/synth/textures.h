@@ -7,6 +7,12 @@
 //   edge lines and a dashed centre line), asphalt 10 × 10, sidewalk 6 × 6
 //   (1.5 m slabs), flat roof 16 × 16, concrete 4 × 4, trim 2 × 2, roof tiles
 //   4 × 4 (u along the eaves, v up the slope).
+//   Interior: polished stone floor 4 × 4 (60 cm slabs, deliberately weak),
+//   interior plaster 4 × 4 (weak), wood 2 × 2 (grain along u), fabric 1 × 1,
+//   books 2 × 2 (shelves of 40 cm), parquet 2 × 2, glass pane 2 × 2 (a
+//   near-white tint with faint smudges), lamp 1 × 1 (uniform). A rug is one
+//   tile, the painting tile holds 2 × 2 pictures: the scene maps them onto
+//   the objects.
 //   Facades (brick, plaster, glass): kFacadeBaysPerTile bays ×
 //   kFacadeFloorsPerTile floors, one window per bay and floor, v = 0 at a
 //   floor boundary; the scene scales a bay to the building's bay width and
@@ -33,6 +39,17 @@ enum TextureKind : int {
   kFlatRoofTexture,
   kConcreteTexture,
   kTrimTexture,
+  // Interior (interior_scene.cc).
+  kFloorStoneTexture,
+  kInteriorPlasterTexture,
+  kWoodTexture,
+  kFabricTexture,
+  kBooksTexture,
+  kPaintingTexture,
+  kRugTexture,
+  kLampTexture,
+  kGlassPaneTexture,
+  kParquetTexture,
   kTextureKindCount
 };
 
