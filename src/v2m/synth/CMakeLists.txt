@@ -1,6 +1,6 @@
-# Synthetic scenes with exact ground truth: procedural urban / house / facade
-# scenes, UAV flight paths, Embree ray casting, SfM-like sparse points and the
-# dataset writer behind `video2mesh synth`.
+# Synthetic scenes with exact ground truth: procedural urban / house / facade /
+# interior scenes, UAV flight paths and an indoor walk, Embree ray casting,
+# SfM-like sparse points and the dataset writer behind `video2mesh synth`.
 find_package(embree 3 REQUIRED)
 v2m_module(synth DEPS v2m_io embree)
 if(TARGET v2m_synth_synth_cli_test)

@@ -10,14 +10,17 @@
 //                              SfM-like sparse points (sparse_points.h)
 //   DIR/depth/<stem>.depth.bin ground-truth depth (COLMAP float layout,
 //                              0 = sky); <stem>.png previews with --previews
-//   DIR/gt/mesh.ply            the exact scene surface
+//   DIR/gt/mesh.ply            the exact scene surface (interior: the glass
+//                              pane included; it is in neither the depth maps
+//                              nor gt/points.ply)
 //   DIR/gt/labels.txt          material id of every mesh face, one per line
 //                              (names in dataset.json "materials")
 //   DIR/gt/points.ply          dense surface samples with normals; with
 //                              frames, only those seen by ≥ 1 frame, the
 //                              confidence holding how many frames see them
 //   DIR/gt/weak/<stem>.png     255 where the pixel sees a weakly textured
-//                              surface (asphalt, plain flat roofs)
+//                              surface (asphalt, plain flat roofs; interior:
+//                              the floor, walls and ceiling)
 //   DIR/points.ply             house scene: the noisy, outlier-laden cloud
 //                              of the Sec. 6.5.3 experiment (outlier indices
 //                              in dataset.json "house.outlier_ids")

@@ -147,5 +147,46 @@ TEST(InterpolatePose, HalfwayBetweenTwoPoses) {
   EXPECT_LT((same.R - a.R).norm(), 1e-12);
 }
 
+TEST(FlightPath, WalkLooksAroundWhileItGoesRoundTheEllipse) {
+  FlightOptions o;
+  o.path = PathKind::kWalk;
+  o.frames = 100;
+  o.altitude = 1.5;
+  o.tilt_deg = 72;
+  ViewHints h;
+  h.centre = Vec3d(4, 3, 0);
+  h.half_extent = Vec2d(2, 1.5);
+  const auto poses = MakeFlightPath(o, h, MakeIntrinsics(640, 360, 70));
+  ASSERT_EQ(poses.size(), 100u);
+  double min_tilt = 90, max_tilt = 0, max_roll = 0, min_turn = 1e9, max_turn = -1e9;
+  for (std::size_t i = 0; i < poses.size(); ++i) {
+    const Pose& p = poses[i];
+    EXPECT_TRUE(IsRotation(p.R, 1e-9));
+    const Vec3d c = p.Center();
+    // On the ellipse up to the sway, at eye height up to the bob.
+    const double r = std::hypot((c.x() - 4) / 2, (c.y() - 3) / 1.5);
+    EXPECT_NEAR(r, 1.0, 0.04);
+    EXPECT_NEAR(c.z(), 1.5, 0.021);
+    min_tilt = std::min(min_tilt, TiltDeg(p));
+    max_tilt = std::max(max_tilt, TiltDeg(p));
+    max_roll = std::max(max_roll, std::abs(std::asin(p.R.row(0).z())) * 180 / kPi);
+    // Heading relative to the direction of walking (counter-clockwise: the
+    // ellipse's tangent), positive towards the inside of the loop.
+    const double phi = std::atan2((c.y() - 3) / 1.5, (c.x() - 4) / 2);
+    const Vec3d a = OpticalAxis(p);
+    const double turn =
+        std::remainder(std::atan2(a.y(), a.x()) - std::atan2(1.5 * std::cos(phi), -2 * std::sin(phi)), 2 * kPi) *
+        180 / kPi;
+    min_turn = std::min(min_turn, turn);
+    max_turn = std::max(max_turn, turn);
+  }
+  EXPECT_NEAR(min_tilt, 64, 1.5);
+  EXPECT_NEAR(max_tilt, 80, 1.5);
+  EXPECT_GT(max_roll, 1.5);
+  EXPECT_LT(max_roll, 2.5);
+  EXPECT_NEAR(min_turn, 35 - 45, 6);
+  EXPECT_NEAR(max_turn, 35 + 45, 6);
+}
+
 }  // namespace
 }  // namespace v2m::synth
