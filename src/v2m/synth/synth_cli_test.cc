@@ -2,6 +2,7 @@
 #include "v2m/testing/testing.h"
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include <filesystem>
 
@@ -26,6 +27,28 @@ TEST(SynthCli, WritesADataset) {
   EXPECT_TRUE(fs::exists(dir / "ds" / "gt" / "mesh.ply"));
   // `info` reads what synth wrote.
   ASSERT_EQ(0, RunCli("info " + (dir / "ds" / "sparse").string(), &out)) << out;
+}
+
+TEST(SynthCli, InteriorTakesItsOwnDefaultsUnlessTold) {
+  testing::ScratchDir dir;
+  std::string out;
+  ASSERT_EQ(0, RunCli("--progress none synth --scene interior --frames 2 --gt-points 1000 --no-antialias --fov 65 "
+                      "--noise-sigma 1 --out " + (dir / "in").string(),
+                      &out))
+      << out;
+  const auto j = nlohmann::json::parse(testing::ReadFileBytes(dir / "in" / "dataset.json"));
+  EXPECT_EQ(j["scene"], "interior");
+  EXPECT_EQ(j["path"], "walk");
+  EXPECT_EQ(j["width"], 640);  // the scene's size
+  EXPECT_EQ(j["height"], 360);
+  EXPECT_EQ(j["fov_deg"], 65.0);  // as told
+  EXPECT_EQ(j["sensor"]["noise_sigma"], 1.0);
+  EXPECT_EQ(j["sensor"]["exposure_jitter"], 0.04);  // the scene's
+  EXPECT_EQ(j["sensor"]["motion_blur_px"], 1.5);
+  EXPECT_EQ(j["sky_pixels"], 0);  // a closed room
+  int glass = 0;
+  for (const auto& m : j["materials"]) glass += m["transmittance"].get<double>() > 0;
+  EXPECT_EQ(glass, 1);
 }
 
 TEST(SynthCli, HouseCloudOnly) {
