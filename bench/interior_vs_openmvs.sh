@@ -62,6 +62,8 @@ if [ ! -f "$out/openmvs.time" ]; then
   mkdir -p "$w"
   ln -s "$ds/images" "$w/images"
   cp -r "$ds/sparse" "$w/sparse"
+  # InterfaceCOLMAP reads PINHOLE cameras only: SIMPLE_PINHOLE f cx cy → PINHOLE f f cx cy.
+  awk '$2 == "SIMPLE_PINHOLE" { $2 = "PINHOLE"; $5 = $5 " " $5 } { print }' "$ds/sparse/cameras.txt" >"$w/sparse/cameras.txt"
   (
     cd "$w"
     t0=$(now)
