@@ -7,8 +7,9 @@
 # Both tools get the same frames and the same exact poses (the dataset's
 # COLMAP text model). video2mesh: `run --blur-ratio 0 --min-parallax 0` (every
 # frame is a keyframe, as OpenMVS uses them all). OpenMVS: InterfaceCOLMAP →
-# DensifyPointCloud → ReconstructMesh → TextureMesh (--export-type obj), its
-# defaults, 2 threads. Both models are then scored the same way:
+# DensifyPointCloud → ReconstructMesh → TextureMesh, its defaults, 2 threads
+# (the textured PLY converted to OBJ: TextureMesh 2.3's OBJ export crashes on
+# a one-page atlas). Both models are then scored the same way:
 #   completeness  fraction of the dense ground-truth points (gt/points.ply:
 #                 the opaque surface seen by a frame; the glass is not among
 #                 them) within 1 / 2 / 5 cm of the model, and accuracy the
@@ -26,7 +27,7 @@
 # e.g. by the project machine's /work/shared/peers/build-openmvs.sh into
 # PREFIX/openMVS/make/bin). OUT (default /tmp/interior-bench) keeps the
 # dataset, both workspaces and the JSON; stages whose output exists are not
-# rerun (delete OUT/v2m or OUT/openmvs to time them again).
+# rerun (delete OUT/v2m.time or OUT/openmvs/<stage>.time to time them again).
 set -euo pipefail
 here="$(cd "$(dirname "$0")/.." && pwd)"
 mvs="${1:?usage: interior_vs_openmvs.sh OPENMVS_BIN_DIR [OUT] [video2mesh]}"
@@ -55,34 +56,75 @@ if [ ! -f "$out/v2m.time" ]; then
 fi
 echo "video2mesh: $(cat "$out/v2m.time") s"
 
-# ---- OpenMVS (its tools write next to the scene file: run them in the workspace)
+# ---- OpenMVS (its tools write next to the scene file: each runs in the
+# workspace; a stage whose output and time exist is not rerun)
 w="$out/openmvs"
-if [ ! -f "$out/openmvs.time" ]; then
-  rm -rf "$w"
+if [ ! -d "$w/sparse" ]; then
   mkdir -p "$w"
-  ln -s "$ds/images" "$w/images"
+  ln -sfn "$ds/images" "$w/images"
   cp -r "$ds/sparse" "$w/sparse"
   # InterfaceCOLMAP reads PINHOLE cameras only: SIMPLE_PINHOLE f cx cy → PINHOLE f f cx cy.
   awk '$2 == "SIMPLE_PINHOLE" { $2 = "PINHOLE"; $5 = $5 " " $5 } { print }' "$ds/sparse/cameras.txt" >"$w/sparse/cameras.txt"
-  (
-    cd "$w"
-    t0=$(now)
-    "$mvs/InterfaceCOLMAP" -i . -o scene.mvs --image-folder images >interface.log 2>&1
-    t1=$(now)
-    "$mvs/DensifyPointCloud" scene.mvs --max-threads 2 >densify.log 2>&1
-    t2=$(now)
-    "$mvs/ReconstructMesh" scene_dense.mvs --max-threads 2 >mesh.log 2>&1
-    t3=$(now)
-    "$mvs/TextureMesh" scene_dense.mvs --mesh-file scene_dense_mesh.ply --export-type obj --max-threads 2 \
-      >texture.log 2>&1
-    t4=$(now)
-    echo "interface $(elapsed "$t0" "$t1") densify $(elapsed "$t1" "$t2") mesh $(elapsed "$t2" "$t3") texture $(elapsed "$t3" "$t4")" \
-      >stages.time
-    elapsed "$t0" "$t4" >"$out/openmvs.time"
-  )
 fi
-echo "OpenMVS: $(cat "$out/openmvs.time") s ($(cat "$w/stages.time"))"
-mvs_obj="$(ls "$w"/scene_dense_texture.obj 2>/dev/null || ls "$w"/*texture*.obj | head -1)"
+mvs_stage() {  # name output tool args...
+  local name=$1 output=$2 tool=$3 t0
+  shift 3
+  if [ ! -f "$w/$name.time" ] || [ ! -e "$w/$output" ]; then
+    t0=$(now)
+    (cd "$w" && "$mvs/$tool" "$@" >"$name.log" 2>&1)
+    elapsed "$t0" "$(now)" >"$w/$name.time"
+  fi
+}
+mvs_stage interface scene.mvs InterfaceCOLMAP -i . -o scene.mvs --image-folder images
+mvs_stage densify scene_dense.mvs DensifyPointCloud scene.mvs --max-threads 2
+mvs_stage mesh scene_dense_mesh.ply ReconstructMesh scene_dense.mvs --max-threads 2
+# TextureMesh 2.3 crashes writing OBJ when the atlas has one page (Mesh::SaveOBJ indexes the empty
+# faceTexindices; SavePLY checks it): export the textured PLY and write the OBJ from it.
+mvs_stage texture scene_dense_texture.ply TextureMesh scene_dense.mvs --mesh-file scene_dense_mesh.ply --max-threads 2
+cat "$w"/{interface,densify,mesh,texture}.time | awk '{ s += $1 } END { printf "%.1f\n", s }' >"$out/openmvs.time"
+echo "OpenMVS: $(cat "$out/openmvs.time") s (interface $(cat "$w/interface.time"), densify $(cat "$w/densify.time")," \
+  "mesh $(cat "$w/mesh.time"), texture $(cat "$w/texture.time"))"
+/usr/bin/python3 - "$w/scene_dense_texture.ply" "$w/scene_dense_texture.obj" <<'EOF'
+# OpenMVS's textured PLY (binary: float x y z [normals], faces of 3 uint32 indices and 6 float texcoords
+# already normalised with v up, "comment TextureFile") → OBJ + MTL with the same texture pages.
+import os, sys, numpy as np
+src, dst = sys.argv[1], sys.argv[2]
+data = open(src, "rb").read()
+end = data.index(b"end_header\n") + len(b"end_header\n")
+header = data[:end].decode().splitlines()
+textures = [l.split(None, 2)[2] for l in header if l.startswith("comment TextureFile")]
+nv = nf = 0; vprops = []; fprops = []; cur = None
+for l in header:
+    t = l.split()
+    if t[:2] == ["element", "vertex"]: nv, cur = int(t[2]), vprops
+    elif t[:2] == ["element", "face"]: nf, cur = int(t[2]), fprops
+    elif t and t[0] == "property" and cur is not None: cur.append(t[1:])
+assert all(p[0] in ("float", "float32") for p in vprops), vprops
+fields = []
+for p in fprops:
+    if p[0] == "list" and p[3] == "vertex_indices": fields += [("nv", "u1"), ("v", "<u4", 3)]
+    elif p[0] == "list" and p[3] == "texcoord": fields += [("nt", "u1"), ("t", "<f4", 6)]
+    elif p[0] in ("int", "int32", "uint", "uint32"): fields += [(p[1], "<i4")]
+    else: raise SystemExit(f"{src}: unexpected face property {p}")
+V = np.frombuffer(data, "<f4", nv * len(vprops), end).reshape(nv, len(vprops))[:, :3]
+F = np.frombuffer(data, np.dtype(fields), nf, end + 4 * nv * len(vprops))
+assert (F["nv"] == 3).all() and (F["nt"] == 6).all()
+pages = F["texnumber"] if "texnumber" in F.dtype.names else np.zeros(nf, int)
+mtl = os.path.splitext(dst)[0] + ".mtl"
+with open(mtl, "w") as m:
+    for i, tex in enumerate(textures):
+        m.write(f"newmtl material_{i}\nKa 1 1 1\nKd 1 1 1\nmap_Kd {tex}\n")
+with open(dst, "w") as o:
+    o.write(f"mtllib {os.path.basename(mtl)}\n")
+    o.write("".join(f"v {x:.6f} {y:.6f} {z:.6f}\n" for x, y, z in V))
+    o.write("".join(f"vt {u:.6f} {v:.6f}\n" for u, v in F["t"].reshape(-1, 2)))
+    for page in range(len(textures)):
+        o.write(f"usemtl material_{page}\n")
+        for i in np.nonzero(pages == page)[0]:
+            a, b, c = F["v"][i] + 1
+            o.write(f"f {a}/{3 * i + 1} {b}/{3 * i + 2} {c}/{3 * i + 3}\n")
+EOF
+mvs_obj="$w/scene_dense_texture.obj"
 
 # ---- Scores, the same commands for both
 score() {  # name mesh.ply model.obj
