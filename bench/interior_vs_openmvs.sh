@@ -71,7 +71,8 @@ mvs_stage() {  # name output tool args...
   shift 3
   if [ ! -f "$w/$name.time" ] || [ ! -e "$w/$output" ]; then
     t0=$(now)
-    (cd "$w" && "$mvs/$tool" "$@" >"$name.log" 2>&1)
+    # --process-priority 0: the normal priority video2mesh runs at (OpenMVS lowers its own by default)
+    (cd "$w" && "$mvs/$tool" "$@" --process-priority 0 >"$name.log" 2>&1)
     elapsed "$t0" "$(now)" >"$w/$name.time"
   fi
 }
