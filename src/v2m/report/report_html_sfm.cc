@@ -19,13 +19,15 @@ using nlohmann::json;
 
 namespace {
 
+// The note already gives f ± σ when self-calibration ran; else the value.
 std::string CameraRow(const json& sfm) {
-  const json& f = Get(sfm, {"self_calibration", "parameters", "f"});
-  std::string text = Num(Get(sfm, {"intrinsics", "f"}), "{:.2f}") + " px";
-  if (f.is_object()) text += " ± " + Num(Get(f, "stddev"), "{:.2g}");
-  text += " (started from " + Num(Get(sfm, {"initial_intrinsics", "f"}), "{:.1f}") + "); k1 " +
+  const std::string note = Text(Get(sfm, {"self_calibration", "note"}));
+  std::string text = Get(sfm, {"self_calibration", "parameters", "f"}).is_object()
+                         ? note
+                         : "focal length " + Num(Get(sfm, {"intrinsics", "f"}), "{:.2f}") + " px (held)";
+  text += "; started from " + Num(Get(sfm, {"initial_intrinsics", "f"}), "{:.1f}") + " px; k1 " +
           Num(Get(sfm, {"intrinsics", "k1"}), "{:.3g}") + ", k2 " + Num(Get(sfm, {"intrinsics", "k2"}), "{:.3g}");
-  return Row({"camera", text + ". " + Text(Get(sfm, {"self_calibration", "note"}))});
+  return Row({"camera", text});
 }
 
 std::string FiguresTable(const json& sfm) {

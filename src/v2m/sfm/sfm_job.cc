@@ -313,7 +313,8 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       {"scale", pose_errors.is_null()
                     ? "arbitrary: monocular structure from motion fixes the model up to a similarity (the unit is "
                       "the distance between the first sub-reconstruction's base cameras)"
-                    : "the reference poses' (the model is aligned to them by a similarity of the camera centres)"},
+                    : "that of the reference poses (the model is aligned to them by a similarity of the camera "
+                      "centres)"},
       {"reference", pose_errors},
       {"per_frame", FramesJson(tracks, track_stats, local, model, segments, chosen)},
       {"seconds", {{"tracking", tracking_s}, {"local", local_s}, {"bundle_adjustment", global_s},
