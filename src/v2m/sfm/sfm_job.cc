@@ -9,6 +9,7 @@
 #include "v2m/io/colmap.h"
 #include "v2m/io/image_io.h"
 #include "v2m/sfm/bearing_vectors.h"
+#include "v2m/sfm/similarity_merge.h"
 
 #include <fmt/format.h>
 
@@ -161,12 +162,7 @@ json AlignToReference(Reconstruction& model, const TrackSet& tracks, const std::
   eval::PoseEvalOptions options;
   options.robust = true;
   const eval::PoseEvaluation e = eval::EvaluatePoses(estimate, truth, options);
-  const eval::Similarity& a = e.alignment;
-  for (auto& [frame, pose] : model.poses) {
-    const Mat3d R = pose.R * a.R.transpose();
-    pose = Pose{R, a.scale * pose.t - R * a.t};
-  }
-  for (auto& [id, point] : model.points) point.xyz = a.Apply(point.xyz);
+  TransformReconstruction(e.alignment, model);
   return eval::ToJson(e);
 }
 

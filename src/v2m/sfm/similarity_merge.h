@@ -19,17 +19,14 @@
 // common centres.
 #pragma once
 
+#include "v2m/eval/pose_alignment.h"
 #include "v2m/sfm/bundle_adjustment.h"
 #include "v2m/sfm/reconstruction.h"
 
 namespace v2m::sfm {
 
-struct Similarity {
-  double scale = 1;
-  Mat3d R = Mat3d::Identity();
-  Vec3d t = Vec3d::Zero();
-  Vec3d Apply(const Vec3d& x) const { return scale * (R * x) + t; }
-};
+// X' = s·R·X + t, the type the pose evaluation aligns with.
+using Similarity = eval::Similarity;
 
 // Maps the world of `rec` by X' = s·R·X + t: points move, poses follow
 // (R_i' = R_i·Rᵀ, c_i' = s·R·c_i + t), so every projection is unchanged.
