@@ -67,6 +67,30 @@ TEST_F(SfmCli, RegistersEveryFrameOfAFlightAndMatchesTheTruth) {
   EXPECT_NE(log.find("16"), std::string::npos) << log;
 }
 
+// `run` without --poses: the sparse stage is structure from motion, aligned
+// to --gt's cameras; a rerun skips it; --holdout needs poses.
+TEST_F(SfmCli, RunWithoutPosesFindsTheCamerasAndResumes) {
+  testing::ScratchDir out;
+  const std::string run = Cli() + " run --images " + (Data() / "images").string() + " --out " +
+                          (out / "w").string() + " --gt " + Data().string() + " --min-parallax 0 --until sparse";
+  std::string log;
+  ASSERT_EQ(RunCommand(run + " 2>&1", &log), 0) << log;
+  const auto s = nlohmann::json::parse(testing::ReadFileBytes(out / "w" / "sparse" / "sfm.json"));
+  EXPECT_EQ(s["registered"], s["frames"]);
+  EXPECT_GE(s["frames"].get<int>(), 10);
+  EXPECT_LT(s["reference"]["centre_percent"]["median"].get<double>(), 1.0);
+  for (const char* name : {"cameras.txt", "images.txt", "points3D.txt"})
+    EXPECT_TRUE(fs::exists(out / "w" / "sparse" / name)) << name;
+  ASSERT_EQ(RunCommand(run + " 2>&1", &log), 0) << log;
+  EXPECT_NE(log.find("sparse     skipped"), std::string::npos) << log;
+  EXPECT_EQ(RunCommand(Cli() + " run --images " + (Data() / "images").string() + " --out " + (out / "h").string() +
+                           " --holdout 5 2>&1",
+                       &log),
+            2);
+  EXPECT_NE(log.find("--holdout needs --poses"), std::string::npos) << log;
+  EXPECT_FALSE(fs::exists(out / "h"));
+}
+
 TEST_F(SfmCli, BadInputExitsTwoAndNamesTheProblem) {
   testing::ScratchDir out;
   const fs::path images = Data() / "images";
