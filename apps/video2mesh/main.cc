@@ -35,7 +35,7 @@ int main(int argc, char** argv) {
       v2m::cli::RegisterInfo);
   add("convert", "Convert poses between COLMAP, projection matrices and Middlebury par; PLY ascii <-> binary",
       v2m::cli::RegisterConvert);
-  add("synth", "Render a synthetic dataset with exact ground truth (urban, house, facade)", v2m::cli::RegisterSynth);
+  add("synth", "Render a synthetic dataset with exact ground truth (urban, house, facade, interior)", v2m::cli::RegisterSynth);
   add("eval", "Compare depth maps, a mesh or point cloud, poses or a disparity map with ground truth",
       v2m::cli::RegisterEval);
   add("stereo", "Disparity map of a rectified image pair (SGM 8/16 paths, DP or local; census, SAD or NCC)",
