@@ -52,7 +52,8 @@ Command RegisterSfm(CLI::App& app) {
   app.footer(
       "Examples:\n"
       "  video2mesh sfm --images data/urban/images --out out/sfm\n"
-      "  video2mesh eval --poses colmap:out/sfm --gt colmap:data/urban/sparse   (pose errors after alignment)");
+      "  video2mesh sfm --images data/urban/images --out out/sfm --reference colmap:data/urban/sparse\n"
+      "  video2mesh eval --poses colmap:out/sfm --gt data/urban   (pose errors after alignment)");
   return [c] {
     if (c->focal < 0 || !std::isfinite(c->focal))
       throw InvalidArgument("--focal must be a positive number of pixels (or 0 for the default guess)");
@@ -70,7 +71,8 @@ Command RegisterSfm(CLI::App& app) {
     std::printf("registered %d of %d frames, %d points; mean reprojection error %.3f px; f = %.2f px\n",
                 summary["registered"].get<int>(), summary["frames"].get<int>(), summary["points"].get<int>(),
                 summary["reprojection_error"].value("mean_px", 0.0), summary["intrinsics"]["f"].get<double>());
-    std::printf("%s\n", summary["self_calibration"]["note"].get<std::string>().c_str());
+    const std::string note = summary["self_calibration"]["note"].get<std::string>();
+    if (!note.empty()) std::printf("%s\n", note.c_str());
     if (!summary["reference"].is_null()) {
       const auto& r = summary["reference"];
       std::printf("after alignment to %s: rotation error median %.4f deg, centre error median %.4f %% of the "
