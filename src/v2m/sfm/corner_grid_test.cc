@@ -1,6 +1,7 @@
 #include "v2m/sfm/corner_grid.h"
 
 #include "v2m/core/error.h"
+#include "v2m/sfm/test_images.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -10,21 +11,12 @@
 namespace v2m::sfm {
 namespace {
 
-cv::Mat Texture(int width, int height) {
-  cv::Mat noise(height, width, CV_32F);
-  cv::RNG rng(5);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-  cv::Mat out;
-  noise.convertTo(out, CV_8U);
-  return out;
-}
+using testing::NoiseTexture;
 
 TEST(DetectGridCorners, FillsEveryCellToItsShareOfATexturedImage) {
   CornerGridOptions o;
   // 40 px cells: room for the share of 7 corners 8 px apart.
-  const cv::Mat image = Texture(640, 480);
+  const cv::Mat image = NoiseTexture(640, 480, 5);
   const std::vector<cv::Point2f> corners = DetectGridCorners(image, {}, o);
   std::vector<int> per_cell(o.grid_columns * o.grid_rows, 0);
   for (const cv::Point2f& p : corners) ++per_cell[GridCellOf(p, 640, 480, o)];
@@ -44,7 +36,7 @@ TEST(DetectGridCorners, FillsEveryCellToItsShareOfATexturedImage) {
 TEST(DetectGridCorners, KeepsTheMinimumDistanceToLiveTracksAndEachOther) {
   CornerGridOptions o;
   o.min_distance_px = 10;
-  const cv::Mat image = Texture(320, 240);
+  const cv::Mat image = NoiseTexture(320, 240, 5);
   std::vector<cv::Point2f> live;
   for (int i = 0; i < 40; ++i) live.emplace_back(20.f + 7.f * i, 120.f);
   const std::vector<cv::Point2f> corners = DetectGridCorners(image, live, o);
@@ -61,7 +53,7 @@ TEST(DetectGridCorners, AddsNothingToFullCellsOrTexturelessImages) {
   o.grid_columns = 2;
   o.grid_rows = 1;
   o.max_corners = 2;  // one per cell
-  const cv::Mat image = Texture(200, 100);
+  const cv::Mat image = NoiseTexture(200, 100, 5);
   // The left cell holds a live track: only the right cell gets a corner.
   const std::vector<cv::Point2f> corners = DetectGridCorners(image, {cv::Point2f(50, 50)}, o);
   ASSERT_EQ(corners.size(), 1u);

@@ -6,6 +6,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/parallel.h"
+#include "v2m/sfm/test_images.h"
 #include "v2m/synth/flight_path.h"
 #include "v2m/synth/renderer.h"
 #include "v2m/synth/scene.h"
@@ -23,6 +24,8 @@
 
 namespace v2m::sfm {
 namespace {
+
+using testing::NoiseTexture;
 
 struct RenderedFrame {
   Camera camera;
@@ -141,18 +144,6 @@ std::string FrameName(std::size_t f) {
   std::string name = "f";  // (not "f" + to_string: GCC 12 warns falsely)
   name += std::to_string(f);
   return name;
-}
-
-// A smooth random texture (the same for a given seed), 8-bit grey.
-cv::Mat NoiseTexture(int width, int height, std::uint64_t seed, double sigma = 1.5) {
-  cv::Mat noise(height, width, CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), sigma);
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-  cv::Mat out;
-  noise.convertTo(out, CV_8U);
-  return out;
 }
 
 // The window of `canvas` at integer offset (x, y): an exact translation.

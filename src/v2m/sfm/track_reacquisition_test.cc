@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/types.h"
+#include "v2m/sfm/test_images.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -10,6 +11,8 @@
 
 namespace v2m::sfm {
 namespace {
+
+using testing::NoiseTexture;
 
 // Two pinhole views (f = 300, 320 × 240) of random points in front of both;
 // the second camera is translated and rotated.
@@ -76,19 +79,8 @@ TEST(EpipolarInliers, SeparatesOutliersFromAFundamentalMatrix) {
   EXPECT_EQ(std::count(seven.begin(), seven.end(), true), 0);
 }
 
-cv::Mat Texture(int width, int height, std::uint64_t seed) {
-  cv::Mat noise(height, width, CV_32F);
-  cv::RNG rng(seed);
-  rng.fill(noise, cv::RNG::UNIFORM, 0, 255);
-  cv::GaussianBlur(noise, noise, cv::Size(0, 0), 1.5);
-  cv::normalize(noise, noise, 0, 255, cv::NORM_MINMAX);
-  cv::Mat out;
-  noise.convertTo(out, CV_8U);
-  return out;
-}
-
 TEST(MatchDescriptors, FindsTheSamePointsInAShiftedImage) {
-  const cv::Mat canvas = Texture(300, 240, 4);
+  const cv::Mat canvas = NoiseTexture(300, 240, 4);
   const cv::Mat a = canvas(cv::Rect(0, 0, 240, 200)).clone(), b = canvas(cv::Rect(20, 10, 240, 200)).clone();
   std::vector<cv::Point2f> pa, pb;
   for (int y = 40; y < 160; y += 15)
@@ -109,7 +101,7 @@ TEST(MatchDescriptors, FindsTheSamePointsInAShiftedImage) {
 }
 
 TEST(MatchDescriptors, RatioTestRejectsAmbiguousMatches) {
-  const cv::Mat image = Texture(200, 200, 8);
+  const cv::Mat image = NoiseTexture(200, 200, 8);
   std::vector<int> rows;
   const cv::Mat d = DescribePoints(image, {cv::Point2f(60, 60), cv::Point2f(120, 120)}, &rows);
   ASSERT_EQ(d.rows, 2);
