@@ -5,19 +5,24 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
+#include "v2m/io/image_io.h"
 #include "v2m/synth/dataset_writer.h"
 
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 
 namespace v2m::cli {
 
 namespace {
 
+namespace fs = std::filesystem;
+
 struct SynthCliOptions {
   synth::SynthOptions o;
-  std::string scene = "urban", path, size = "640x480", out;
+  std::string scene = "urban", path, size = "640x480", out, video;
   int frames = 0;
+  double video_fps = 10;
   double altitude = 0, tilt = 0;
   bool no_shadows = false, no_antialias = false;
   CLI::Option *frames_opt = nullptr, *path_opt = nullptr, *altitude_opt = nullptr, *tilt_opt = nullptr;
@@ -82,14 +87,22 @@ Command RegisterSynth(CLI::App& app) {
   app.add_flag("--no-shadows", c->no_shadows, "Render without cast shadows");
   app.add_flag("--no-antialias", c->no_antialias, "One ray per pixel instead of four");
   app.add_flag("--previews", o.previews, "Also write depth/<stem>.png previews");
+  app.add_option("--video", c->video,
+                 "Also encode the frames as this Motion-JPEG .avi (JPEG quality 95), e.g. to try `run --video`");
+  app.add_option("--video-fps", c->video_fps, "Frame rate written into --video")->capture_default_str();
   app.footer(
       "Writes DIR/images, DIR/sparse (COLMAP text), DIR/depth (<stem>.depth.bin), DIR/gt (mesh.ply, labels.txt,\n"
       "points.ply, weak/<stem>.png) and DIR/dataset.json. Examples:\n"
       "  video2mesh synth --out data/urban                       (60 frames 640x480, orbit at 70 m, tilt 40)\n"
       "  video2mesh synth --scene facade --out data/facade\n"
       "  video2mesh synth --scene interior --out data/interior  (100 frames 640x360, a handheld walk through a room)\n"
-      "  video2mesh synth --scene house --noise 0.1 --outliers 0.1 --seed 3 --out data/house");
+      "  video2mesh synth --scene house --noise 0.1 --outliers 0.1 --seed 3 --out data/house\n"
+      "  video2mesh synth --out data/urban --video data/urban.avi   (and the flight as a video)");
   return [c] {
+    // Checked before rendering, so that a bad video option costs no time.
+    if (!c->video.empty() && fs::path(c->video).extension() != ".avi")
+      throw InvalidArgument("--video '" + c->video + "': the video is written as Motion-JPEG in an .avi file");
+    if (!c->video.empty() && !(c->video_fps > 0)) throw InvalidArgument("--video-fps must be > 0");
     synth::SynthOptions o = c->o;
     o.scene = synth::ParseSceneKind(c->scene);
     o.out = c->out;
@@ -116,6 +129,11 @@ Command RegisterSynth(CLI::App& app) {
     if (s.frames > 0)
       V2M_LOG_INFO("synth: rendering {:.2f} s ({:.3f} s per frame), total {:.2f} s", s.render_seconds,
                    s.render_seconds / s.frames, s.total_seconds);
+    if (!c->video.empty()) {
+      const auto frames = io::ListImages(o.out / "images");
+      io::WriteMjpegVideo(c->video, frames, c->video_fps);
+      V2M_LOG_INFO("synth: wrote {} frames as {} (Motion-JPEG, {} fps)", frames.size(), c->video, c->video_fps);
+    }
   };
 }
 

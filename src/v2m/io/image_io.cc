@@ -213,4 +213,32 @@ void DecodeVideo(const fs::path& path, const VideoFrameSelection& selection,
                           " but the video has only " + std::to_string(index) + " frames");
 }
 
+void WriteMjpegVideo(const fs::path& path, const std::vector<fs::path>& frames, double fps, int quality) {
+  if (frames.empty()) throw InvalidArgument("cannot write video " + path.string() + ": no frames");
+  if (Lower(path.extension().string()) != ".avi")
+    throw InvalidArgument("cannot write video " + path.string() + ": Motion-JPEG is written as .avi, got '" +
+                          path.extension().string() + "'");
+  if (!(fps > 0)) throw InvalidArgument("cannot write video " + path.string() + ": fps must be > 0");
+  if (quality < 1 || quality > 100)
+    throw InvalidArgument("cannot write video " + path.string() + ": JPEG quality must be in 1..100");
+  const cv::Mat first = ReadImage(frames.front());
+  WritePathAtomically(path, [&](const fs::path& temp) {
+    // CAP_OPENCV_MJPEG is built into every OpenCV: the file does not depend
+    // on which FFmpeg codecs this machine has, and it honours the quality.
+    cv::VideoWriter writer(temp.string(), cv::CAP_OPENCV_MJPEG, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), fps,
+                           first.size(), {cv::VIDEOWRITER_PROP_QUALITY, quality});
+    if (!writer.isOpened()) throw IoError("cannot open a Motion-JPEG writer for " + path.string());
+    for (const fs::path& file : frames) {
+      const cv::Mat frame = file == frames.front() ? first : ReadImage(file);
+      if (frame.size() != first.size())
+        throw Error("cannot write video " + path.string() + ": " + file.string() + " is " +
+                    std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", " + frames.front().string() +
+                    " is " + std::to_string(first.cols) + "x" + std::to_string(first.rows) +
+                    " (a video's frames have one size)");
+      writer.write(frame);
+    }
+    writer.release();
+  });
+}
+
 }  // namespace v2m::io

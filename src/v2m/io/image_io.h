@@ -66,4 +66,14 @@ VideoInfo ProbeVideo(const std::filesystem::path& path);
 void DecodeVideo(const std::filesystem::path& path, const VideoFrameSelection& selection,
                  const std::function<void(int frame_index, const cv::Mat& frame)>& sink);
 
+// Encodes `frames` (image files of one size, in this order) as a Motion-JPEG
+// AVI at `fps` with OpenCV's own MJPEG encoder at JPEG quality `quality`
+// (1–100) — a codec every OpenCV build reads back, whatever its FFmpeg — and
+// writes it atomically. InvalidArgument for no frames, an extension other
+// than .avi, fps <= 0 or a quality outside 1–100; Error naming both files
+// and sizes when a frame differs in size from the first; IoError when the
+// encoder cannot be opened.
+void WriteMjpegVideo(const std::filesystem::path& path, const std::vector<std::filesystem::path>& frames,
+                     double fps, int quality = 95);
+
 }  // namespace v2m::io

@@ -176,5 +176,47 @@ TEST(ImageIo, VideoArgumentsAndMissingFiles) {
   EXPECT_NO_THROW((VideoFrameSelection{.start = 5, .end = 6, .step = 3, .max_count = 1}.Check()));
 }
 
+TEST(ImageIo, MjpegVideoRoundTrip) {
+  ScratchDir dir;
+  std::vector<fs::path> frames;
+  for (int i = 0; i < 12; ++i) {
+    frames.push_back(dir / (std::to_string(i) + ".png"));
+    WriteImage(frames.back(), VideoFrame(i));
+  }
+  const fs::path video = dir / "out" / "clip.avi";
+  WriteMjpegVideo(video, frames, 10.0);
+  const VideoInfo info = ProbeVideo(video);
+  EXPECT_EQ(info.width, 160);
+  EXPECT_EQ(info.height, 48);
+  EXPECT_NEAR(info.fps, 10.0, 1e-6);
+  int count = 0;
+  DecodeVideo(video, {}, [&](int i, const cv::Mat& frame) {
+    ++count;
+    EXPECT_NEAR(SquareCentreX(frame), 4 + 6 * i + 3.5, 0.5) << "frame " << i;
+    EXPECT_GT(cv::PSNR(frame, VideoFrame(i)), 30.0) << "frame " << i;  // quality 95: a faithful copy
+  });
+  EXPECT_EQ(count, 12);
+  for (const auto& entry : fs::directory_iterator(dir / "out")) EXPECT_EQ(entry.path(), video);  // no temporary
+}
+
+TEST(ImageIo, MjpegVideoRefusesBadInput) {
+  ScratchDir dir;
+  const fs::path a = dir / "a.png", b = dir / "b.png";
+  WriteImage(a, VideoFrame(0));
+  WriteImage(b, cv::Mat(20, 30, CV_8UC3, cv::Scalar::all(9)));
+  const std::string mixed = MessageOf([&] { WriteMjpegVideo(dir / "v.avi", {a, b}, 10.0); });
+  EXPECT_NE(mixed.find("b.png is 30x20"), std::string::npos) << mixed;
+  EXPECT_NE(mixed.find("a.png is 160x48"), std::string::npos) << mixed;
+  EXPECT_FALSE(fs::exists(dir / "v.avi"));
+  std::size_t files = 0;
+  for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path())) ++files;
+  EXPECT_EQ(files, 2u);  // nothing half written
+  EXPECT_THROW(WriteMjpegVideo(dir / "v.mp4", {a}, 10.0), InvalidArgument);
+  EXPECT_THROW(WriteMjpegVideo(dir / "v.avi", {}, 10.0), InvalidArgument);
+  EXPECT_THROW(WriteMjpegVideo(dir / "v.avi", {a}, 0.0), InvalidArgument);
+  EXPECT_THROW(WriteMjpegVideo(dir / "v.avi", {a}, 10.0, 0), InvalidArgument);
+  EXPECT_THROW(WriteMjpegVideo(dir / "v.avi", {dir / "missing.png"}, 10.0), IoError);
+}
+
 }  // namespace
 }  // namespace v2m::io

@@ -18,13 +18,16 @@ int RunCli(const std::string& args, std::string* output) {
 TEST(SynthCli, WritesADataset) {
   testing::ScratchDir dir;
   std::string out;
-  ASSERT_EQ(0, RunCli("--progress none synth --frames 3 --size 96x72 --gt-points 1000 --out " + (dir / "ds").string(), &out))
+  ASSERT_EQ(0, RunCli("--progress none synth --frames 3 --size 96x72 --gt-points 1000 --out " + (dir / "ds").string() +
+                          " --video " + (dir / "ds.avi").string(),
+                      &out))
       << out;
   EXPECT_TRUE(fs::exists(dir / "ds" / "dataset.json"));
   EXPECT_TRUE(fs::exists(dir / "ds" / "images" / "frame_0002.png"));
   EXPECT_TRUE(fs::exists(dir / "ds" / "sparse" / "points3D.txt"));
   EXPECT_TRUE(fs::exists(dir / "ds" / "depth" / "frame_0000.depth.bin"));
   EXPECT_TRUE(fs::exists(dir / "ds" / "gt" / "mesh.ply"));
+  EXPECT_GT(fs::file_size(dir / "ds.avi"), 0u);  // its frames: io's MjpegVideoRoundTrip
   // `info` reads what synth wrote.
   ASSERT_EQ(0, RunCli("info " + (dir / "ds" / "sparse").string(), &out)) << out;
 }
@@ -75,6 +78,8 @@ TEST(SynthCli, BadOptionsExitWithStatus2) {
       {"synth --path spiral" + out_dir, "--path 'spiral'"},
       {"synth --vignetting 2" + out_dir, "--vignetting"},
       {"synth --outliers 1.5" + out_dir, "--outliers"},
+      {"synth --video clip.mp4" + out_dir, "--video 'clip.mp4'"},
+      {"synth --video clip.avi --video-fps 0" + out_dir, "--video-fps"},
       {"synth", "--out"},
   };
   for (const Case& c : cases) {
