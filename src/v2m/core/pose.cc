@@ -3,7 +3,10 @@
 #include "v2m/core/error.h"
 
 #include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace v2m {
 
@@ -30,6 +33,18 @@ bool IsRotation(const Mat3d& R, double tolerance) {
   if (!R.allFinite()) return false;
   return (R.transpose() * R - Mat3d::Identity()).cwiseAbs().maxCoeff() <= tolerance &&
          std::abs(R.determinant() - 1) <= tolerance;
+}
+
+double RotationDeviation(const Mat3d& R) {
+  if (!R.allFinite()) return std::numeric_limits<double>::infinity();
+  return std::max((R.transpose() * R - Mat3d::Identity()).cwiseAbs().maxCoeff(), std::abs(R.determinant() - 1));
+}
+
+Mat3d NearestRotation(const Mat3d& R) {
+  const Eigen::JacobiSVD<Mat3d> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Mat3d D = Mat3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1 : 1;
+  return svd.matrixU() * D * svd.matrixV().transpose();
 }
 
 void ValidatePose(const Pose& pose, const std::string& what, double tolerance) {

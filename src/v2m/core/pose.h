@@ -28,6 +28,19 @@ struct Pose {
 
 // True when R is orthonormal with det +1 within `tolerance`.
 bool IsRotation(const Mat3d& R, double tolerance = 1e-6);
+// How far R is from a rotation: max(max |RᵀR − I|, |det R − 1|); +∞ when R is
+// not finite. The measure IsRotation compares with its tolerance.
+double RotationDeviation(const Mat3d& R);
+// The rotation nearest to R in the Frobenius norm (polar factor by SVD, with
+// det +1). For R already a rotation it returns R up to rounding.
+Mat3d NearestRotation(const Mat3d& R);
+
+// The input policy for rotations and quaternions written by other tools
+// (docs/formats.md, "Rounding in poses"): up to kRoundingTolerance they are
+// used as they are, up to kRepairTolerance they are re-orthonormalised (or
+// normalised) with one warning per file, beyond it they are refused.
+inline constexpr double kRotationRoundingTolerance = 1e-7;
+inline constexpr double kRotationRepairTolerance = 1e-4;
 // Throws GeometryError naming `what` unless R is a rotation and t is finite.
 void ValidatePose(const Pose& pose, const std::string& what, double tolerance = 1e-6);
 

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <random>
 
 namespace v2m {
@@ -47,6 +48,30 @@ TEST(Pose, RotationCheck) {
   EXPECT_FALSE(IsRotation(1.01 * R));           // not orthonormal
   EXPECT_THROW(ValidatePose({-R, Vec3d::Zero()}, "frame 3"), GeometryError);
   EXPECT_THROW(ValidatePose({R, Vec3d(NAN, 0, 0)}, "frame 3"), GeometryError);
+}
+
+TEST(Pose, NearestRotationUndoesAPerturbation) {
+  std::mt19937 rng(7);
+  std::normal_distribution<double> noise(0, 1e-5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Mat3d R = RandomRotation(rng);
+    Mat3d E;
+    for (int k = 0; k < 9; ++k) E(k / 3, k % 3) = noise(rng);
+    const Mat3d noisy = R + E;
+    EXPECT_GT(RotationDeviation(noisy), 1e-6);  // the perturbation is seen
+    const Mat3d repaired = NearestRotation(noisy);
+    EXPECT_LT(RotationDeviation(repaired), 1e-14);
+    // The correction is of the perturbation's size (the symmetric part of
+    // RᵀE is removed, the antisymmetric part is a tiny rotation): ≤ 2 |E|.
+    EXPECT_LT((repaired - R).norm(), 2 * E.norm());
+  }
+  const Mat3d R = RandomRotation(rng);
+  EXPECT_LT((NearestRotation(R) - R).cwiseAbs().maxCoeff(), 1e-15);
+  EXPECT_LT(RotationDeviation(R), 1e-14);
+  EXPECT_NEAR(RotationDeviation(1.01 * R), 1.01 * 1.01 * 1.01 - 1, 1e-12);  // |det − 1| > |RᵀR − I|
+  EXPECT_EQ(RotationDeviation(Mat3d::Constant(NAN)), std::numeric_limits<double>::infinity());
+  // A reflection's nearest rotation has det +1.
+  EXPECT_NEAR(NearestRotation(-R).determinant(), 1, 1e-12);
 }
 
 TEST(DecomposeProjection, RoundTripWithAnyScaleAndSign) {

@@ -82,6 +82,14 @@ std::string IntrinsicsFromColmapParams(CameraModel model, std::span<const double
 // Throws InvalidArgument unless every camera and image can be written.
 void CheckWritable(const SparseModel& model);
 
+// After reading `dir`'s model (from `images_file`): every image's quaternion
+// normalised, refused (GeometryError naming the file and image) when its norm
+// is off 1 by more than kRotationRepairTolerance, one warning when some were
+// off by more than kRotationRoundingTolerance; one warning naming the files
+// of newer COLMAP versions (rigs, frames) that are not read.
+void AcceptRoundedModel(SparseModel* model, const std::filesystem::path& dir,
+                        const std::filesystem::path& images_file);
+
 void WriteColmapText(const SparseModel& model, const std::filesystem::path& dir);
 void WriteColmapBinary(const SparseModel& model, const std::filesystem::path& dir);
 

@@ -279,6 +279,7 @@ SparseModel ReadColmapBinary(const fs::path& dir) {
   ReadRecords(BinPath(dir, kCamerasName), kMinCameraBytes, "num_cameras", ReadCamera, &model);
   ReadRecords(BinPath(dir, kImagesName), kMinImageBytes, "num_images", ReadImage, &model);
   ReadRecords(BinPath(dir, kPointsName), kMinPointBytes, "num_points3D", ReadPoint, &model);
+  AcceptRoundedModel(&model, dir, BinPath(dir, kImagesName));
   model.Validate(dir.string());
   return model;
 }

@@ -3,6 +3,10 @@
 #include "v2m/io/colmap.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/logging.h"
+#include "v2m/core/pose.h"
+
+#include <fmt/format.h>
 
 #include <climits>
 #include <cmath>
@@ -140,6 +144,42 @@ void CheckWritable(const SparseModel& model) {
       throw InvalidArgument(what + ": points2d and point3d_ids differ in length");
     }
   }
+}
+
+void AcceptRoundedModel(SparseModel* model, const fs::path& dir, const fs::path& images_file) {
+  double worst = 0;
+  std::string worst_image;
+  std::size_t rounded = 0;
+  for (auto& [id, image] : model->images) {
+    if (!image.qvec.allFinite()) continue;  // SparseModel::Validate names it
+    const double deviation = std::abs(image.qvec.norm() - 1);
+    const std::string what = "image " + std::to_string(id) + " '" + image.name + "'";
+    if (deviation > kRotationRepairTolerance)
+      throw GeometryError(images_file.string() + ": " + what + ": the quaternion's norm is " +
+                          fmt::format("{:.6f}", image.qvec.norm()) + ", expected 1 within " +
+                          fmt::format("{:.0e}", kRotationRepairTolerance) + " (docs/formats.md)");
+    if (deviation > worst) worst = deviation, worst_image = what;
+    // Below the rounding tolerance the file's values stay as written (a
+    // model read and written again is byte-identical); Pose::FromQuaternion
+    // normalises anyway.
+    if (deviation > kRotationRoundingTolerance) {
+      ++rounded;
+      image.qvec /= image.qvec.norm();
+    }
+  }
+  if (rounded > 0)
+    V2M_LOG_WARN("{}: {} of {} quaternions are of unit length only to {:.1e} (the largest, {}): normalised "
+                 "(tolerance {:.0e}, docs/formats.md)",
+                 images_file.string(), rounded, model->images.size(), worst, worst_image, kRotationRepairTolerance);
+  std::vector<std::string> newer;
+  for (const char* name : {"rigs.txt", "frames.txt", "rigs.bin", "frames.bin"}) {
+    std::error_code ec;
+    if (fs::is_regular_file(dir / name, ec)) newer.push_back(name);
+  }
+  if (!newer.empty())
+    V2M_LOG_WARN("{}: {} (COLMAP 3.12+ rigs and frames) not read: every image is taken as its own camera pose, "
+                 "as images.{} gives it",
+                 dir.string(), Join(newer), images_file.extension().string().substr(1));
 }
 
 }  // namespace colmap_internal

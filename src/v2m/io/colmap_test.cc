@@ -561,5 +561,48 @@ TEST(Colmap, CrossReferencesAreValidated) {
   EXPECT_NE(m.find("camera 2"), std::string::npos) << m;
 }
 
+// Quaternions printed with 7 digits (norm off 1 by ~1e-6) load with one
+// warning and are normalised; a norm off by 1e-2 is refused naming the file
+// and the image; rigs/frames files of COLMAP 3.12+ are named in a warning.
+TEST(Colmap, RoundedQuaternionsAreNormalisedWithOneWarning) {
+  ScratchDir dir;
+  WriteFileBytes(dir / "cameras.txt", "1 PINHOLE 100 80 90 91 50 40\n");
+  WriteFileBytes(dir / "points3D.txt", "");
+  WriteFileBytes(dir / "images.txt",
+                 "1 0.7071068 0 0.7071068 0 0 0 0 1 a.png\n\n"  // norm 1 + 2.7e-8: rounding, kept
+                 "2 0.5000012 0.5 0.5 0.5 0 0 0 1 b.png\n\n"     // norm 1 + 6e-7
+                 "3 0.999999 0 0 0 0 0 0 1 c.png\n\n");           // norm 1 − 1e-6
+  {
+    testing::LogCapture log;
+    const SparseModel model = ReadColmapModel(dir.path());
+    const std::string text = log.text();
+    EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;
+    EXPECT_NE(text.find("images.txt: 2 of 3 quaternions are of unit length only to 1.0e-06 (the largest, image 3 "
+                        "'c.png')"),
+              std::string::npos)
+        << text;
+    EXPECT_NEAR(model.images.at(2).qvec.norm(), 1, 1e-15);
+    EXPECT_NEAR(model.images.at(3).qvec.norm(), 1, 1e-15);
+    EXPECT_EQ(model.images.at(1).qvec, Vec4d(0.7071068, 0, 0.7071068, 0));
+  }
+  WriteFileBytes(dir / "frames.txt", "# COLMAP 3.12\n");
+  WriteFileBytes(dir / "rigs.txt", "# COLMAP 3.12\n");
+  {
+    testing::LogCapture log;
+    ReadColmapModel(dir.path());
+    EXPECT_NE(log.text().find("rigs.txt, frames.txt (COLMAP 3.12+ rigs and frames) not read"), std::string::npos)
+        << log.text();
+  }
+  WriteFileBytes(dir / "images.txt", "1 1.01 0 0 0 0 0 0 1 a.png\n\n");
+  try {
+    ReadColmapModel(dir.path());
+    FAIL() << "accepted a quaternion of norm 1.01";
+  } catch (const GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find("images.txt: image 1 'a.png': the quaternion's norm is 1.010000"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace v2m::io

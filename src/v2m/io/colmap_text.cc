@@ -341,6 +341,7 @@ SparseModel ReadColmapText(const fs::path& dir) {
   ReadLineRecords(dir / (std::string(kCamerasName) + ".txt"), ParseCameraLine, &model);
   ReadImagesText(dir / (std::string(kImagesName) + ".txt"), &model);
   ReadLineRecords(dir / (std::string(kPointsName) + ".txt"), ParsePointLine, &model);
+  AcceptRoundedModel(&model, dir, dir / (std::string(kImagesName) + ".txt"));
   model.Validate(dir.string());
   return model;
 }

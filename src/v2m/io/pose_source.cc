@@ -6,7 +6,10 @@
 #include "v2m/io/image_io.h"
 #include "v2m/io/projection_matrices.h"
 
+#include <fmt/format.h>
+
 #include <algorithm>
+#include <cmath>
 #include <map>
 
 namespace v2m::io {
@@ -50,13 +53,35 @@ std::vector<std::string> ImageFileNames(const fs::path& image_dir) {
   return names;
 }
 
+std::string Scientific(double value) { return fmt::format("{:.1e}", value); }
+
+// R of a file written by another tool, rounded as it printed it: refused
+// beyond kRotationRepairTolerance (the message says by how much), replaced by
+// the nearest rotation beyond kRotationRoundingTolerance, else kept as
+// written. Returns the deviation it had.
+double RepairRotation(Mat3d* R, const std::string& what) {
+  const double deviation = RotationDeviation(*R);
+  if (!(deviation <= kRotationRepairTolerance)) {
+    const double orthogonality = R->allFinite() ? (R->transpose() * *R - Mat3d::Identity()).cwiseAbs().maxCoeff() : NAN;
+    throw GeometryError(what + ": R is not a rotation: max |RᵀR − I| = " + Scientific(orthogonality) + ", det R = " +
+                        fmt::format("{:.6f}", R->determinant()) + " (a rotation within rounding needs both within " +
+                        Scientific(kRotationRepairTolerance) + "; docs/formats.md)");
+  }
+  if (deviation > kRotationRoundingTolerance) *R = NearestRotation(*R);
+  return deviation;
+}
+
 // Intrinsics + pose of one frame; decomposes P unless K, R, t are given.
-Camera CameraOfFrame(const FrameProjection& frame, const ImageSize& size, const std::string& what) {
+// `rotation_deviation` gets how far the given R was from a rotation.
+Camera CameraOfFrame(const FrameProjection& frame, const ImageSize& size, const std::string& what,
+                     double* rotation_deviation) {
   Mat3d K;
   Pose pose;
+  *rotation_deviation = 0;
   if (frame.K && frame.R && frame.t) {
     K = *frame.K / (*frame.K)(2, 2);
     pose = {*frame.R, *frame.t};
+    *rotation_deviation = RepairRotation(&pose.R, what);
   } else {
     const ProjectionDecomposition d = DecomposeProjection(frame.P);
     K = d.K;
@@ -79,10 +104,15 @@ SparseModel ModelFromProjections(const std::vector<FrameProjection>& frames, con
   const std::vector<std::size_t> pairing = PairPosesWithImages(pose_names, images, source);
   SparseModel model;
   std::map<std::tuple<int, int, double, double, double, double, double>, std::uint32_t> camera_ids;
+  double worst_deviation = 0;
+  std::size_t rounded = 0, worst = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const std::string& image_name = images[pairing[i]];
     const ImageSize size = ReadImageSize(image_dir / image_name);
-    const Camera camera = CameraOfFrame(frames[i], size, source + ": frame " + frames[i].name);
+    double deviation = 0;
+    const Camera camera = CameraOfFrame(frames[i], size, source + ": frame " + frames[i].name, &deviation);
+    if (deviation > kRotationRoundingTolerance) ++rounded;
+    if (deviation > worst_deviation) worst_deviation = deviation, worst = i;
     const Intrinsics& in = camera.intrinsics;
     // Frames with identical intrinsics share one camera, as in COLMAP.
     const auto key = std::make_tuple(in.width, in.height, in.fx, in.fy, in.cx, in.cy, in.skew);
@@ -95,6 +125,11 @@ SparseModel ModelFromProjections(const std::vector<FrameProjection>& frames, con
     image.set_pose(camera.pose);
     model.images[image.id] = std::move(image);
   }
+  if (rounded > 0)
+    V2M_LOG_WARN("{}: {} of {} rotations are orthonormal only to {} (the largest, frame {}): re-orthonormalised "
+                 "to the nearest rotation (tolerance {}, docs/formats.md)",
+                 source, rounded, frames.size(), Scientific(worst_deviation), frames[worst].name,
+                 Scientific(kRotationRepairTolerance));
   return model;
 }
 

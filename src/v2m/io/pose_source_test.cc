@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <random>
 
 namespace v2m::io {
@@ -136,6 +137,52 @@ TEST(LoadPoses, BadPosesAreRejected) {
   testing::WriteFileBytes(dir / "p_par.txt", "2\nframe1.png 500 0 16 0 500 16 0 0 1 1 0 0 0 1 0 0 0 1 0 0 1\n"
                                              "frame9.png 500 0 16 0 500 16 0 0 1 1 0 0 0 1 0 0 0 1 0 0 1\n");
   EXPECT_THROW(LoadPoses(PoseSource::Parse("par:" + (dir / "p_par.txt").string()), dir / "images"), InvalidArgument);
+}
+
+// A par file as other tools print it: rotations orthonormal only to ~1.4e-6
+// (issue 18: Middlebury's files). They load with one warning that says the
+// largest deviation, and the cameras get the nearest rotation.
+TEST(LoadPoses, RoundedRotationsAreRepairedWithOneWarning) {
+  testing::ScratchDir dir;
+  auto frames = RandomFrames(3);
+  WriteImages(dir / "images", 3, 32, 32);
+  std::vector<Mat3d> exact;
+  for (auto& f : frames) {
+    exact.push_back(*f.R);
+    Mat3d E;
+    E << 1.4e-6, -0.3e-6, 0.5e-6, 0.2e-6, -0.9e-6, 0.4e-6, -0.6e-6, 0.1e-6, 0.7e-6;
+    f.R = *f.R + E;
+  }
+  WriteMiddleburyPar(frames, dir / "r_par.txt");
+  testing::LogCapture log;
+  const SparseModel model = LoadPoses(PoseSource::Parse("par:" + (dir / "r_par.txt").string()), dir / "images");
+  const std::string text = log.text();
+  EXPECT_EQ(std::count(text.begin(), text.end(), '\n'), 1) << text;  // one warning for the file
+  EXPECT_NE(text.find("r_par.txt: 3 of 3 rotations are orthonormal only to "), std::string::npos) << text;
+  EXPECT_NE(text.find("e-06"), std::string::npos) << text;  // the deviation, as a number
+  for (const auto& [id, image] : model.images) {
+    const Mat3d R = image.pose().R;
+    EXPECT_LT(RotationDeviation(R), 1e-12) << image.name;
+    const int index = std::stoi(image.name.substr(5)) - 1;
+    EXPECT_LT((R - exact[index]).cwiseAbs().maxCoeff(), 5e-6) << image.name;
+  }
+}
+
+TEST(LoadPoses, ARotationOffByMoreThanRoundingIsRefusedWithTheDeviation) {
+  testing::ScratchDir dir;
+  auto frames = RandomFrames(2);
+  WriteImages(dir / "images", 2, 32, 32);
+  frames[1].R = 1.01 * *frames[1].R;
+  WriteMiddleburyPar(frames, dir / "r_par.txt");
+  try {
+    LoadPoses(PoseSource::Parse("par:" + (dir / "r_par.txt").string()), dir / "images");
+    FAIL() << "accepted a rotation off by 2e-2";
+  } catch (const GeometryError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("r_par.txt: frame frame2.png: R is not a rotation: max |RᵀR − I| = 2.0e-02"), std::string::npos)
+        << m;
+    EXPECT_NE(m.find("det R = 1.030301"), std::string::npos) << m;
+  }
 }
 
 }  // namespace

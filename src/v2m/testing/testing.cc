@@ -1,9 +1,13 @@
 #include "v2m/testing/testing.h"
 
+#include <spdlog/sinks/ostream_sink.h>
+#include <spdlog/spdlog.h>
+
 #include <array>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <memory>
 #include <random>
 #include <sstream>
 #include <stdexcept>
@@ -74,5 +78,26 @@ void WriteFileBytes(const fs::path& path, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   if (!out) throw std::runtime_error("cannot write " + path.string());
 }
+
+struct LogCapture::State {
+  std::ostringstream stream;
+  std::shared_ptr<spdlog::logger> previous;
+};
+
+LogCapture::LogCapture() : state_(new State) {
+  state_->previous = spdlog::default_logger();
+  auto sink = std::make_shared<spdlog::sinks::ostream_sink_st>(state_->stream);
+  auto logger = std::make_shared<spdlog::logger>("capture", sink);
+  logger->set_level(spdlog::level::warn);
+  logger->set_pattern("%l: %v");
+  spdlog::set_default_logger(logger);
+}
+
+LogCapture::~LogCapture() {
+  spdlog::set_default_logger(state_->previous);
+  delete state_;
+}
+
+std::string LogCapture::text() const { return state_->stream.str(); }
 
 }  // namespace v2m::testing

@@ -32,6 +32,21 @@ std::filesystem::path CliPath();
 // Runs a shell command; returns its exit status and captures stdout+stderr.
 int RunCommand(const std::string& command, std::string* output = nullptr);
 
+// While alive, the log (spdlog's default logger) goes to a string instead of
+// standard error, at level warn and above: for tests of warnings.
+class LogCapture {
+ public:
+  LogCapture();
+  ~LogCapture();
+  LogCapture(const LogCapture&) = delete;
+  LogCapture& operator=(const LogCapture&) = delete;
+  std::string text() const;
+
+ private:
+  struct State;
+  State* state_;
+};
+
 std::string ReadFileBytes(const std::filesystem::path& path);
 void WriteFileBytes(const std::filesystem::path& path, const std::string& bytes);
 
