@@ -106,6 +106,19 @@ void WriteDecisions(const fs::path& path, const json& decisions) {
   WriteFileAtomically(path, [&](std::ostream& out) { out << text; }, /*binary=*/false);
 }
 
+std::string SizeText(const cv::Size& size) { return std::to_string(size.width) + "x" + std::to_string(size.height); }
+
+// The frames of one sequence share one camera: a differing size is an error
+// naming the first such file, its size and the first frame's.
+void CheckOneSize(const std::vector<fs::path>& images, const std::vector<cv::Size>& sizes) {
+  for (std::size_t i = 1; i < images.size(); ++i) {
+    if (sizes[i] == sizes[0]) continue;
+    throw InvalidArgument(images[i].string() + " is " + SizeText(sizes[i]) + ", but " +
+                          images[0].filename().string() + " (the first frame) is " + SizeText(sizes[0]) +
+                          ": the frames of a sequence must have one size");
+  }
+}
+
 void SelectFromImages(const fs::path& dir, const KeyframeOptions& options, int holdout_every, const fs::path& out) {
   const std::vector<fs::path> images = io::ListImages(dir);
   std::set<std::string> stems;
@@ -116,15 +129,19 @@ void SelectFromImages(const fs::path& dir, const KeyframeOptions& options, int h
     }
   }
   std::vector<double> sharpness(images.size());
+  std::vector<cv::Size> sizes(images.size());
   {
     Progress progress("frames: sharpness", static_cast<std::int64_t>(images.size()));
     ParallelFor(0, static_cast<std::int64_t>(images.size()), [&](std::int64_t b, std::int64_t e) {
       for (std::int64_t i = b; i < e; ++i) {
-        sharpness[i] = Sharpness(io::ReadImage(images[i]), options);
+        const cv::Mat image = io::ReadImage(images[i]);
+        sizes[i] = image.size();
+        sharpness[i] = Sharpness(image, options);
         progress.Advance();
       }
     });
   }
+  CheckOneSize(images, sizes);
   KeyframeSelector selector(options, Median(sharpness));
   KeyframeWriter writer(out, holdout_every);
   json decisions = json::array();

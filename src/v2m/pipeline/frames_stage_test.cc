@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include <fstream>
@@ -111,6 +112,28 @@ TEST(FramesStage, OptionsRoundTripAndBadOptions) {
   EXPECT_THROW(KeyframeOptionsFromJson({{"max_corners", 1.5}}), InvalidArgument);
   EXPECT_THROW(KeyframeOptionsFromJson({{"blur_ratio", 2.0}}), InvalidArgument);
   EXPECT_THROW(MakeFramesStage({}, o), InvalidArgument);
+}
+
+TEST(FramesStage, FramesOfDifferentSizesAreRefusedNamingFileAndSizes) {
+  ScratchDir dir;
+  const auto frames = Sequence();
+  io::WriteImage(dir / "images/v1.png", frames[0]);
+  io::WriteImage(dir / "images/v2.png", frames[2]);
+  cv::Mat small;
+  cv::resize(frames[4], small, cv::Size(frames[4].cols / 2, frames[4].rows / 2));
+  io::WriteImage(dir / "images/v3.png", small);
+  StageRunner runner(Workspace::Open(dir / "work"), json{{"images", (dir / "images").string()}}, json{});
+  runner.Add(MakeFramesStage({dir / "images", {}, {}}, Options()));
+  try {
+    runner.Run();
+    FAIL() << "frames of two sizes were accepted";
+  } catch (const InvalidArgument& e) {
+    const std::string expected = "v3.png is " + std::to_string(small.cols) + "x" + std::to_string(small.rows) +
+                                 ", but v1.png (the first frame) is " + std::to_string(frames[0].cols) + "x" +
+                                 std::to_string(frames[0].rows);
+    EXPECT_NE(std::string(e.what()).find(expected), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(dir / "work/frames/keyframes.json"));
 }
 
 }  // namespace

@@ -71,7 +71,11 @@ double LaplacianVariance(const cv::Mat& gray) {
 // Median displacement in analysis pixels between two analysis images.
 double MedianFlowAnalysis(const cv::Mat& from, const cv::Mat& to, const KeyframeOptions& o,
                           int* tracked) {
-  if (from.size() != to.size()) throw InvalidArgument("keyframe selection: frames differ in size");
+  // The frames stage names the file first (frames_stage.cc); this guards other callers.
+  if (from.size() != to.size())
+    throw InvalidArgument("keyframe selection: frames differ in size (analysis images " + std::to_string(from.cols) +
+                          "x" + std::to_string(from.rows) + " and " + std::to_string(to.cols) + "x" +
+                          std::to_string(to.rows) + ")");
   std::vector<cv::Point2f> corners;
   cv::goodFeaturesToTrack(from, corners, o.max_corners, o.corner_quality, o.min_corner_distance_px);
   std::vector<double> displacement;
