@@ -1,9 +1,9 @@
 // The figures of a sequence of depth maps taken as one, as `video2mesh eval`
-// and the run's report give them: every frame's estimate and truth stacked
-// below each other with a separator row without ground truth (so that the
-// 3×3 tolerance of N_B never looks across frames) and evaluated once, the
-// weak-texture masks stacked alike, and N_B summed over the frames' own counts
-// (its labels are per frame, over each frame's ground-truth depth range).
+// and the run's report give them: the pixels of all frames pooled
+// (PooledDepthStats, in memory that does not grow with the number of frames:
+// the quantiles within 0.14 %, everything else exact), the weak-texture
+// region pooled alike, and N_B summed over the frames' own counts (its labels
+// are per frame, over each frame's ground-truth depth range).
 #pragma once
 
 #include "v2m/core/depth_map.h"
@@ -12,15 +12,13 @@
 #include <nlohmann/json.hpp>
 
 #include <cstdint>
-#include <vector>
 
 namespace v2m::eval {
 
 class DepthAggregate {
  public:
   // `evaluation` is EvaluateDepth(estimate, truth, ..., regions) of the frame;
-  // `regions` its weak-texture region (WeakTextureRegion) or none. All frames
-  // have the width of the first.
+  // `regions` its weak-texture region (WeakTextureRegion) or none.
   void Add(const DepthMap& estimate, const DepthMap& truth, const DepthEvaluation& evaluation,
            const std::vector<DepthRegion>& regions);
   bool empty() const { return frames_ == 0; }
@@ -30,9 +28,9 @@ class DepthAggregate {
   nlohmann::json Summary(int labels, DepthEvaluation* total = nullptr) const;
 
  private:
-  int width_ = 0, frames_ = 0;
-  std::vector<float> estimates_, truths_;  // frames, each after a zero row
-  std::vector<std::uint8_t> weak_;
+  int frames_ = 0;
+  bool any_weak_ = false;
+  PooledDepthStats all_, weak_;
   std::int64_t bad_ = 0, bad_tolerant_ = 0, label_valid_ = 0, label_truth_ = 0;
 };
 

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <utility>
 
 namespace v2m::eval {
 
@@ -87,59 +88,114 @@ Summary SummarizeValid(const DepthMap& est, const DepthMap& gt, const DepthEvalO
 
 DepthStats Accumulate(const DepthMap& est, const DepthMap& gt, const std::vector<std::uint8_t>& tolerant_bad,
                       const DepthEvalOptions& o, const std::vector<std::uint8_t>* mask) {
-  DepthStats s;
+  depth_internal::DepthCounts counts(o);
   const std::size_t n = gt.depth().size();
-  std::vector<std::int64_t> within(o.relative_tolerances.size(), 0);
-  double eps_b = 0, label_eps_b = 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (mask && (*mask)[i] == 0) continue;
-    ++s.region_pixels;
-    const bool has_gt = Known(gt.depth()[i]);
-    const bool has_est = Known(est.depth()[i]);
-    s.truth_pixels += has_gt;
-    s.estimated_pixels += has_est;
-    if (!has_gt || !has_est) continue;
-    ++s.valid_pixels;
-    const PixelError p = ErrorAt(est.depth()[i], gt.depth()[i], o);
-    const double e = p.relative;
-    for (std::size_t k = 0; k < within.size(); ++k) within[k] += e <= o.relative_tolerances[k];
-    if (e > o.relative_bad_threshold) {
-      ++s.relative_bad;
-      eps_b += e;
-    }
-    if (o.labels) {
-      if (IsBad(p.label, o)) {
-        ++s.bad;
-        label_eps_b += p.label;
-      }
-      s.bad_tolerant += tolerant_bad[i];
-    }
+    counts.Add(est.depth()[i], gt.depth()[i], o.labels && tolerant_bad[i]);
   }
-  const auto ratio = [](double a, std::int64_t b) { return b > 0 ? a / static_cast<double>(b) : 0.0; };
-  s.density = ratio(static_cast<double>(s.valid_pixels), s.truth_pixels);
-  s.coverage = ratio(static_cast<double>(s.estimated_pixels), s.region_pixels);
+  DepthStats s;
+  counts.Into(&s);
   s.relative_error = SummarizeValid(est, gt, o, mask, s.valid_pixels, [](const PixelError& p) { return p.relative; });
   s.absolute_error = SummarizeValid(est, gt, o, mask, s.valid_pixels, [](const PixelError& p) { return p.absolute; });
-  for (std::size_t k = 0; k < within.size(); ++k) {
-    s.within.push_back({o.relative_tolerances[k], ratio(static_cast<double>(within[k]), s.valid_pixels),
-                        ratio(static_cast<double>(within[k]), s.truth_pixels)});
-  }
-  s.relative_bad_permille = 1000 * ratio(static_cast<double>(s.relative_bad), s.valid_pixels);
-  s.eps_b = ratio(eps_b, s.valid_pixels);
-  if (o.labels) {
-    s.has_label_metrics = true;
+  if (o.labels)
     s.label_error = SummarizeValid(est, gt, o, mask, s.valid_pixels, [](const PixelError& p) { return p.label; });
-    const std::int64_t missing = s.truth_pixels - s.valid_pixels;
-    s.bad_permille = 1000 * ratio(static_cast<double>(s.bad), s.valid_pixels);
-    s.bad_tolerant_permille = 1000 * ratio(static_cast<double>(s.bad_tolerant), s.valid_pixels);
-    s.bad_permille_of_truth = 1000 * ratio(static_cast<double>(s.bad + missing), s.truth_pixels);
-    s.bad_tolerant_permille_of_truth = 1000 * ratio(static_cast<double>(s.bad_tolerant + missing), s.truth_pixels);
-    s.label_eps_b = ratio(label_eps_b, s.valid_pixels);
-  }
   return s;
 }
 
 }  // namespace
+
+namespace depth_internal {
+
+DepthCounts::DepthCounts(const DepthEvalOptions& options) : o(options), within(options.relative_tolerances.size(), 0) {}
+
+bool DepthCounts::Add(float d, float g, bool tolerant_bad, double* relative, double* absolute) {
+  ++region;
+  const bool has_gt = Known(g), has_est = Known(d);
+  truth += has_gt;
+  estimated += has_est;
+  if (!has_gt || !has_est) return false;
+  ++valid;
+  const PixelError p = ErrorAt(d, g, o);
+  const double e = p.relative;
+  for (std::size_t k = 0; k < within.size(); ++k) within[k] += e <= o.relative_tolerances[k];
+  if (e > o.relative_bad_threshold) {
+    ++relative_bad;
+    eps_b += e;
+  }
+  if (o.labels) {
+    if (IsBad(p.label, o)) {
+      ++bad;
+      label_eps_b += p.label;
+    }
+    bad_tolerant += tolerant_bad;
+  }
+  if (relative) *relative = p.relative;
+  if (absolute) *absolute = p.absolute;
+  return true;
+}
+
+void DepthCounts::Into(DepthStats* s) const {
+  const auto ratio = [](double a, std::int64_t b) { return b > 0 ? a / static_cast<double>(b) : 0.0; };
+  s->region_pixels = region;
+  s->truth_pixels = truth;
+  s->estimated_pixels = estimated;
+  s->valid_pixels = valid;
+  s->density = ratio(static_cast<double>(valid), truth);
+  s->coverage = ratio(static_cast<double>(estimated), region);
+  s->within.clear();
+  for (std::size_t k = 0; k < within.size(); ++k)
+    s->within.push_back({o.relative_tolerances[k], ratio(static_cast<double>(within[k]), valid),
+                         ratio(static_cast<double>(within[k]), truth)});
+  s->relative_bad = relative_bad;
+  s->relative_bad_permille = 1000 * ratio(static_cast<double>(relative_bad), valid);
+  s->eps_b = ratio(eps_b, valid);
+  if (o.labels) {
+    s->has_label_metrics = true;
+    const std::int64_t missing = truth - valid;
+    s->bad = bad;
+    s->bad_tolerant = bad_tolerant;
+    s->bad_permille = 1000 * ratio(static_cast<double>(bad), valid);
+    s->bad_tolerant_permille = 1000 * ratio(static_cast<double>(bad_tolerant), valid);
+    s->bad_permille_of_truth = 1000 * ratio(static_cast<double>(bad + missing), truth);
+    s->bad_tolerant_permille_of_truth = 1000 * ratio(static_cast<double>(bad_tolerant + missing), truth);
+    s->label_eps_b = ratio(label_eps_b, valid);
+  }
+}
+
+}  // namespace depth_internal
+
+namespace {
+DepthEvalOptions PooledOptions(DepthEvalOptions o) {
+  o.Check();
+  o.labels.reset();
+  return o;
+}
+}  // namespace
+
+PooledDepthStats::PooledDepthStats(DepthEvalOptions options) : counts_(PooledOptions(std::move(options))) {}
+
+void PooledDepthStats::Add(const DepthMap& estimate, const DepthMap& truth, const std::vector<std::uint8_t>* mask) {
+  if (estimate.width() != truth.width() || estimate.height() != truth.height() ||
+      (mask && mask->size() != truth.depth().size()))
+    throw InvalidArgument("pooled depth statistics: the estimate, the truth and the mask differ in size");
+  const std::size_t n = truth.depth().size();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (mask && (*mask)[i] == 0) continue;
+    double relative = 0, absolute = 0;
+    if (!counts_.Add(estimate.depth()[i], truth.depth()[i], false, &relative, &absolute)) continue;
+    relative_.Add(relative);
+    absolute_.Add(absolute);
+  }
+}
+
+DepthStats PooledDepthStats::Finish() const {
+  DepthStats s;
+  counts_.Into(&s);
+  s.relative_error = relative_.Finish();
+  s.absolute_error = absolute_.Finish();
+  return s;
+}
 
 void DepthEvalOptions::Check() const {
   CheckThreshold(label_threshold, "label_threshold");

@@ -102,6 +102,41 @@ DepthEvaluation EvaluateDepth(const DepthMap& estimate, const DepthMap& truth,
                               const DepthEvalOptions& options = {},
                               const std::vector<DepthRegion>& regions = {});
 
+namespace depth_internal {
+// The counts and sums of DepthStats, pixel by pixel: shared by the exact
+// per-map statistics and the pooled ones.
+struct DepthCounts {
+  explicit DepthCounts(const DepthEvalOptions& options);
+  // Counts pixel (estimate d, truth g); when it is valid returns true and
+  // gives its errors.
+  bool Add(float d, float g, bool tolerant_bad, double* relative = nullptr, double* absolute = nullptr);
+  void Into(DepthStats* stats) const;  // every field but the three Summary ones
+
+  DepthEvalOptions o;
+  std::int64_t region = 0, truth = 0, estimated = 0, valid = 0, relative_bad = 0, bad = 0, bad_tolerant = 0;
+  std::vector<std::int64_t> within;
+  double eps_b = 0, label_eps_b = 0;
+};
+}  // namespace depth_internal
+
+// The DepthStats of many depth maps taken as one, in memory that does not grow
+// with their number (the run's report over thousands of frames): counts,
+// fractions, means and maxima exact, summed in the order of the calls and of
+// the pixels; median and p90 within SummaryAccumulator's 0.14 %. No label
+// metrics (their labels are per frame: the caller sums the frames' counts).
+class PooledDepthStats {
+ public:
+  explicit PooledDepthStats(DepthEvalOptions options = {});
+  // `mask` (width × height, non-zero = in the region) or the whole map.
+  // Throws InvalidArgument when the sizes differ.
+  void Add(const DepthMap& estimate, const DepthMap& truth, const std::vector<std::uint8_t>* mask = nullptr);
+  DepthStats Finish() const;
+
+ private:
+  depth_internal::DepthCounts counts_;
+  SummaryAccumulator relative_, absolute_;
+};
+
 nlohmann::json ToJson(const DepthStats& stats);
 nlohmann::json ToJson(const DepthEvaluation& evaluation);
 

@@ -45,6 +45,62 @@ Summary Summarize(std::vector<double>& values) {
 
 Summary SummarizeCopy(std::vector<double> values) { return Summarize(values); }
 
+namespace {
+constexpr int kBins = (SummaryAccumulator::kMaxExponent - SummaryAccumulator::kMinExponent) *
+                      SummaryAccumulator::kBinsPerOctave;
+}  // namespace
+
+SummaryAccumulator::SummaryAccumulator() : bins_(kBins, 0) {}
+
+void SummaryAccumulator::Add(double v) {
+  if (!(v >= 0) || !std::isfinite(v))
+    throw InvalidArgument("SummaryAccumulator: value " + std::to_string(v) + " is negative or not finite");
+  ++count_;
+  sum_ += v;
+  sum2_ += v * v;
+  max_ = std::max(max_, v);
+  if (v == 0) {
+    ++zeros_;
+    return;
+  }
+  const double position = (std::log2(v) - kMinExponent) * kBinsPerOctave;
+  const int bin = static_cast<int>(std::clamp(std::floor(position), 0.0, static_cast<double>(kBins - 1)));
+  ++bins_[static_cast<std::size_t>(bin)];
+}
+
+double SummaryAccumulator::OrderStatistic(std::int64_t k) const {
+  if (k < zeros_) return 0;
+  std::int64_t seen = zeros_;
+  for (int b = 0; b < kBins; ++b) {
+    seen += bins_[static_cast<std::size_t>(b)];
+    if (k < seen) return std::min(std::exp2((b + 0.5) / kBinsPerOctave + kMinExponent), max_);
+  }
+  return max_;
+}
+
+// Type 7, as Quantile above, on the approximated order statistics.
+double SummaryAccumulator::Quantile(double q) const {
+  const double pos = q * static_cast<double>(count_ - 1);
+  const auto lo = static_cast<std::int64_t>(std::floor(pos));
+  const double frac = pos - static_cast<double>(lo);
+  const double a = OrderStatistic(lo);
+  if (frac == 0 || lo + 1 >= count_) return a;
+  return a + frac * (OrderStatistic(lo + 1) - a);
+}
+
+Summary SummaryAccumulator::Finish() const {
+  Summary s;
+  s.count = count_;
+  if (count_ == 0) return s;
+  const double n = static_cast<double>(count_);
+  s.mean = sum_ / n;
+  s.rms = std::sqrt(sum2_ / n);
+  s.max = max_;
+  s.median = Quantile(0.5);
+  s.p90 = Quantile(0.9);
+  return s;
+}
+
 nlohmann::json ToJson(const Summary& s) {
   return {{"count", s.count}, {"mean", s.mean}, {"rms", s.rms},
           {"median", s.median}, {"p90", s.p90}, {"max", s.max}};
