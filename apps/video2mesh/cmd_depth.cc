@@ -108,6 +108,15 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--min-contrast", c->o.min_contrast,
                  "No depth where the 5x5 grey-level std is below this (0 = off; e.g. 4 for a black background)")
       ->capture_default_str();
+  app.add_option("--range-from-sweep", c->o.range_from_sweep,
+                 "Without sparse points, narrow the depth range from the optical axes by a coarse sweep: on or off")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"on", true}, {"off", false}}))
+      ->default_str("on");
+  app.add_option("--exposure-gain", c->o.exposure_gain,
+                 "SAD: scale each neighbour by its exposure gain relative to the reference, measured on the shared "
+                 "sparse points: on or off")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, bool>{{"on", true}, {"off", false}}))
+      ->default_str("on");
   app.add_option("--lambda-factor", c->o.lambda_factor,
                  "Automatic penalties: lambda1 = factor x the 0.9-quantile of C1, lambda2 = 2 lambda1")
       ->capture_default_str();

@@ -18,6 +18,7 @@
 #include "v2m/eval/error_image.h"
 #include "v2m/eval/ground_truth_dataset.h"
 #include "v2m/eval/pose_alignment.h"
+#include "v2m/eval/scene_mask.h"
 #include "v2m/eval/surface_metrics.h"
 #include "v2m/io/colmap.h"
 #include "v2m/io/depth_io.h"
@@ -49,6 +50,7 @@ struct EvalOptions {
   double gt_scale = 1;
   int border = 0;
   std::string model, images, gt_depth, comparisons;  // --model: render evaluation
+  std::string scene_masks;  // --model: folder of <stem>.png, non-zero = scene pixel
   int holdout = 0;
 };
 
@@ -217,7 +219,9 @@ void PrintRenderRow(const char* name, const texture::RenderSums& s) {
 }
 
 fs::path RenderDepthFolder(const EvalOptions& o) {
-  if (!o.gt.empty() && !o.gt_depth.empty()) throw InvalidArgument("eval --model: give --gt or --gt-depth, not both");
+  const int given = !o.gt.empty() + !o.gt_depth.empty() + !o.scene_masks.empty();
+  if (given > 1) throw InvalidArgument("eval --model: give one of --gt, --gt-depth and --scene-masks");
+  if (!o.scene_masks.empty()) return {};
   if (!o.gt.empty() && !fs::is_directory(o.gt)) throw IoError(o.gt + ": not a dataset folder");
   if (!o.gt.empty()) return fs::path(o.gt) / "depth";
   return o.gt_depth;
@@ -233,7 +237,8 @@ texture::ComparisonSink ComparisonWriter(const std::string& dir, json& frames_js
   };
 }
 
-json RenderFramesJson(const texture::RenderEvaluation& e, const std::vector<bool>& held, const json& pictures) {
+json RenderFramesJson(const texture::RenderEvaluation& e, const std::vector<bool>& held, const json& pictures,
+                      const std::string& scene_masks) {
   json frames = json::array();
   for (std::size_t i = 0; i < e.frames.size(); ++i) {
     const texture::FrameRenderEvaluation& f = e.frames[i];
@@ -242,7 +247,9 @@ json RenderFramesJson(const texture::RenderEvaluation& e, const std::vector<bool
     j.erase("frames_without_depth");
     j["name"] = f.name;
     j["held_out"] = static_cast<bool>(held[i]);
-    j["scene"] = f.scene_from_depth ? "ground-truth depth > 0" : "every pixel";
+    j["scene"] = !scene_masks.empty()   ? "scene mask"
+                 : f.scene_from_depth ? "ground-truth depth > 0"
+                                      : "every pixel";
     if (pictures.contains(f.name)) j["comparison"] = pictures[f.name];
     frames.push_back(j);
   }
@@ -256,6 +263,12 @@ json EvaluateRendering(const EvalOptions& o) {
   const fs::path depth_dir = RenderDepthFolder(o);
   const io::TexturedObj model = io::ReadTexturedObj(o.model);
   std::vector<texture::TextureView> views = texture::LoadViews(o.images, o.poses, depth_dir);
+  // A scene mask enters as the depth map the evaluation reads its scene
+  // pixels from (depth > 0).
+  if (!o.scene_masks.empty())
+    for (texture::TextureView& v : views)
+      v.depth = eval::SceneDepthOf(eval::ReadSceneMask(o.scene_masks, v.name, v.camera.intrinsics.width,
+                                                       v.camera.intrinsics.height));
   std::stable_sort(views.begin(), views.end(), [](const auto& a, const auto& b) { return io::NaturalLess(a.name, b.name); });
   const std::vector<bool> held = HeldOut(views.size(), o.holdout);
   json pictures = json::object();
@@ -263,14 +276,15 @@ json EvaluateRendering(const EvalOptions& o) {
   const texture::RenderEvaluation e =
       texture::EvaluateByRendering(model.mesh, model.pages, views, options, ComparisonWriter(o.comparisons, pictures));
   const texture::RenderSums all = texture::PoolFrames(e);
-  const std::string scene = all.frames_without_depth == 0 ? "ground-truth depth > 0"
+  const std::string scene = !o.scene_masks.empty()         ? "scene masks of " + o.scene_masks
+                            : all.frames_without_depth == 0 ? "ground-truth depth > 0"
                             : all.frames_without_depth == all.frames ? "every pixel (no ground-truth depth)"
                             : fmt::format("ground-truth depth > 0; every pixel in {} frames without depth", all.frames_without_depth);
   std::printf("model by rendering (%s from %zu cameras of %s; scene pixels: %s)\n", o.model.c_str(), views.size(), o.poses.c_str(), scene.c_str());
   std::printf("  %-10s %6s %11s %11s %9s %11s %8s\n", "views", "frames", "coverage", "textured", "PSNR dB", "PSNR all dB", "SSIM");
   PrintRenderRow("all", all);
   json j = {{"model", o.model}, {"images", o.images}, {"poses", o.poses}, {"scene_pixels", scene},
-            {"depth", depth_dir.string()}, {"holdout_every", o.holdout},
+            {"depth", depth_dir.string()}, {"scene_masks", o.scene_masks}, {"holdout_every", o.holdout},
             {"ssim", {{"grey", "0.299 R + 0.587 G + 0.114 B"}, {"window", options.ssim_window}, {"sigma", options.ssim_sigma},
                       {"region", "windows inside the image"}}},
             {"overall", ToJson(all)}};
@@ -284,7 +298,7 @@ json EvaluateRendering(const EvalOptions& o) {
     j["held_out_views"] = ToJson(out);
   }
   if (!o.comparisons.empty()) std::printf("  comparisons (photo | rendering | error): %s\n", o.comparisons.c_str());
-  j["frames"] = RenderFramesJson(e, held, pictures);
+  j["frames"] = RenderFramesJson(e, held, pictures, o.scene_masks);
   return j;
 }
 
@@ -337,6 +351,9 @@ Command RegisterEval(CLI::App& app) {
   app.add_option("--gt-depth", o->gt_depth,
                  "With --model: folder of ground-truth <stem>.depth.bin; depth > 0 marks the pixels that see the scene "
                  "(--gt DATASET uses DATASET/depth)");
+  app.add_option("--scene-masks", o->scene_masks,
+                 "With --model: folder of 8-bit <stem>.png masks, non-zero = the pixel sees the scene (for scenes "
+                 "without ground-truth depth, e.g. an object on a black background; instead of --gt / --gt-depth)");
   app.add_option("--holdout", o->holdout,
                  "With --model: score frame i (natural order) with i % K == K-1 as held out, as `run --holdout K`")
       ->check(CLI::Range(0, 1000000));

@@ -72,7 +72,7 @@ json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vec
                MultiViewMode mode) {
   json n = json::array();
   for (int k : r.subsequence.neighbours) n.push_back(stems[k]);
-  return {{"frame", stem},
+  json j = {{"frame", stem},
           {"neighbours", n},
           {"d_min", r.range.d_min},
           {"d_max", r.range.d_max},
@@ -97,6 +97,8 @@ json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vec
           {"cpu_seconds", {{"sweep", r.cpu_seconds_sweep}, {"prior", r.cpu_seconds_prior},
                            {"optimise", r.cpu_seconds_optimise}, {"total", r.cpu_seconds_total}}},
           {"warnings", r.warnings}};
+  if (!r.gains.empty()) j["exposure_gains"] = r.gains;
+  return j;
 }
 
 // Agreement of every reference frame with its neighbours' depth maps of this

@@ -3,7 +3,9 @@
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
 #include "v2m/dense/border_fill.h"
+#include "v2m/dense/depth_range_sweep.h"
 #include "v2m/dense/disparity_filters.h"
+#include "v2m/dense/exposure_gain.h"
 #include "v2m/dense/peak_confidence.h"
 #include "v2m/dense/sgm.h"
 #include "v2m/dense/sweep_cost_source.h"
@@ -136,6 +138,30 @@ void ReferencePoints(const MultiViewInput& in, int ref, const Mat34d& P, std::ve
     }
   } else {
     for (const Vec3d& X : in.points) add(X);
+  }
+}
+
+// The projections into frames a and b of the sparse points both observe (all
+// points when the frames have no visibility lists), in front of both cameras.
+void SharedProjections(const MultiViewInput& in, int a, int b, std::vector<Vec2d>* pa, std::vector<Vec2d>* pb) {
+  const Mat34d Pa = NormalizeCamera(in.frames[a].P), Pb = NormalizeCamera(in.frames[b].P);
+  auto add = [&](const Vec3d& X) {
+    const Vec3d xa = Pa * X.homogeneous(), xb = Pb * X.homogeneous();
+    if (!(xa.z() > 0 && xb.z() > 0)) return;
+    pa->push_back(xa.head<2>() / xa.z());
+    pb->push_back(xb.head<2>() / xb.z());
+  };
+  const std::vector<std::uint64_t>& ia = in.frames[a].point_ids;
+  const std::vector<std::uint64_t>& ib = in.frames[b].point_ids;
+  if (ia.empty() || ib.empty()) {
+    for (const Vec3d& X : in.points) add(X);
+    return;
+  }
+  std::vector<std::uint64_t> shared;
+  std::set_intersection(ia.begin(), ia.end(), ib.begin(), ib.end(), std::back_inserter(shared));
+  for (std::uint64_t id : shared) {
+    const auto it = std::lower_bound(in.point_ids.begin(), in.point_ids.end(), id);
+    if (it != in.point_ids.end() && *it == id) add(in.points[static_cast<std::size_t>(it - in.point_ids.begin())]);
   }
 }
 
@@ -390,9 +416,16 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
   for (int k : res.subsequence.neighbours) Pn.push_back(in.frames[k].P), sizes.emplace_back(in.frames[k].width, in.frames[k].height);
   if (!options.depth_range && !from_points) {
     res.range = DepthRangeFromAxes(P0, Pn, options.range, f0.name);
-    res.warnings.push_back(fmt::format("{}: {} sparse points visible (< {}); depth range [{:.4g}, {:.4g}] from where the "
-                                       "neighbours' optical axes meet the reference's",
-                                       f0.name, depths.size(), options.range.min_points, res.range.d_min, res.range.d_max));
+    std::string how = "from where the neighbours' optical axes meet the reference's";
+    if (options.range_from_sweep) {
+      const DepthRange axes = res.range;
+      std::vector<cv::Mat> greys;
+      for (int k : res.subsequence.neighbours) greys.push_back(Grey(in.images[k]));
+      res.range = DepthRangeFromSweep(Grey(in.images[reference]), P0, greys, Pn, axes, options.sweep);
+      how = fmt::format("narrowed by a coarse sweep from [{:.4g}, {:.4g}] ({})", axes.d_min, axes.d_max, how);
+    }
+    res.warnings.push_back(fmt::format("{}: {} sparse points visible (< {}); depth range [{:.4g}, {:.4g}] {}", f0.name,
+                                       depths.size(), options.range.min_points, res.range.d_min, res.range.d_max, how));
   }
   int S = options.labels;
   if (S == 0) {
@@ -409,9 +442,18 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
 
   const ReferenceView ref(P0);
   std::vector<SweepView> views;
-  for (int k : res.subsequence.neighbours)
-    views.push_back({Grey(in.images[k]), ViewTransfer::Between(ref, NormalizeCamera(in.frames[k].P))});
   const cv::Mat ref_grey = Grey(in.images[reference]);
+  for (int k : res.subsequence.neighbours) {
+    cv::Mat grey = Grey(in.images[k]);
+    if (options.exposure_gain && options.sweep.cost == SweepCost::kSad) {
+      std::vector<Vec2d> p0, pk;
+      SharedProjections(in, reference, k, &p0, &pk);
+      const double gain = ExposureGain(ref_grey, grey, p0, pk);
+      res.gains.push_back(gain);
+      grey = ApplyGain(grey, gain);
+    }
+    views.push_back({grey, ViewTransfer::Between(ref, NormalizeCamera(in.frames[k].P))});
+  }
   const cv::Mat colour = in.images[reference].channels() == 3 ? in.images[reference] : cv::Mat();
   const bool use_prior = options.prior && options.prior_options.amplitude > 0;
   Stopwatch t;

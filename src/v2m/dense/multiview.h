@@ -74,6 +74,11 @@ struct MultiViewOptions {
   SubsequenceOptions subsequence;
   DepthRangeOptions range;
   std::optional<std::pair<double, double>> depth_range;  // explicit [d_min, d_max]
+  // Without sparse points, narrow the optical-axis fallback range by a coarse
+  // sweep (depth_range_sweep.h). templeSparseRing: [0.28, 1.14] → about
+  // [0.45, 0.70]; neighbour agreement within 1 % and confirmed object pixels
+  // in docs/dense_multiview.md.
+  bool range_from_sweep = true;
   int labels = 0;                  // S; 0 = longest epipolar segment
   double label_oversampling = 1;
   int max_labels = 256;            // S is clamped to this (with a warning)
@@ -128,6 +133,13 @@ struct MultiViewOptions {
   // below this get no depth (0 = off). For scenes on a featureless
   // background (Middlebury's black cloth), where any depth matches.
   double min_contrast = 0;
+  // SAD only: scale each neighbour by its exposure gain relative to the
+  // reference, measured on the sparse points both see (exposure_gain.h).
+  // Interior (exposure jitter up to 17 %), frames 12, 45, 88, depth within
+  // 5 % floor / walls / objects: 0.26 / 0.17 / 0.62 without, 0.57 / 0.58 /
+  // 0.92 with (census 0.40 / 0.26 / 0.90, ZNCC 0.40 / 0.33 / 0.90;
+  // docs/dense_multiview.md).
+  bool exposure_gain = true;
 
   void Check() const;  // InvalidArgument naming the field
 };
@@ -161,6 +173,7 @@ struct MultiViewResult {
   double seconds_sweep = 0, seconds_prior = 0, seconds_optimise = 0, seconds_total = 0;
   // Process CPU time of the same stages (all threads; the machine may be shared).
   double cpu_seconds_sweep = 0, cpu_seconds_prior = 0, cpu_seconds_optimise = 0, cpu_seconds_total = 0;
+  std::vector<double> gains;  // exposure_gain: per neighbour, the gain applied
   std::vector<std::string> warnings;
 };
 

@@ -18,7 +18,8 @@ namespace {
 json DefaultDepth() {
   const dense::DepthJobOptions d;
   const dense::MultiViewOptions& o = d.multiview;
-  return {{"method", "sgm"},          {"cost", "sad"},
+  return {{"method", "sgm"},          {"cost", dense::SweepCostName(o.sweep.cost)},
+          {"exposure_gain", o.exposure_gain},
           {"neighbours", o.subsequence.neighbours},
           {"paths", o.paths},         {"labels", o.labels},
           {"max_labels", o.max_labels}, {"window", o.sweep.window},
@@ -193,6 +194,7 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   dense::MultiViewOptions& o = d.multiview;
   o.method = dense::ParseMultiViewMethod(s.at("method"));
   o.sweep.cost = dense::ParseSweepCost(s.at("cost"));
+  o.exposure_gain = s.at("exposure_gain");
   o.subsequence.neighbours = s.at("neighbours");
   o.paths = s.at("paths");
   o.labels = s.at("labels");
