@@ -123,6 +123,9 @@ Command RegisterDepth(CLI::App& app) {
   app.add_option("--few-views-lambda-factor", c->o.few_views_lambda_factor,
                  "The factor instead, for a volume of at most 3 neighbours (0 = --lambda-factor always)")
       ->capture_default_str();
+  app.add_option("--few-views-window", c->o.few_views_window,
+                 "The matching window instead, for a volume of at most 3 neighbours (0 = --window always)")
+      ->capture_default_str();
   app.add_option("--single-view-neighbours", c->o.single_view_neighbours,
                  "From this many neighbours on, a label one neighbour alone supports is not rejected (K0 = 0; 0 = never)")
       ->capture_default_str();

@@ -79,6 +79,7 @@ json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vec
           {"range_from_points", r.range.from_points},
           {"sparse_points", r.sparse_points},
           {"labels", r.S + 1},
+          {"window", r.window},
           {"p1", r.p1},
           {"p2", r.p2},
           {"triangles", r.triangles},

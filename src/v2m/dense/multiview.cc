@@ -87,6 +87,8 @@ void MultiViewOptions::Check() const {
   if (label_window < 0 || label_window > 4095) throw InvalidArgument("label_window must be in 0 … 4095 (0 = off)");
   if (!(label_window_max_share > 0 && label_window_max_share <= 1))
     throw InvalidArgument("label_window_max_share must be in (0, 1]");
+  if (few_views_window != 0 && (few_views_window < 1 || few_views_window > 9 || few_views_window % 2 == 0))
+    throw InvalidArgument("few_views_window must be 0 (off) or odd, 1 … 9");
   if (few_views < 0 || !(few_views_lambda_factor >= 0))
     throw InvalidArgument("few_views must be ≥ 0 and few_views_lambda_factor ≥ 0 (0 = lambda_factor)");
   if (single_view_neighbours < 0) throw InvalidArgument("single_view_neighbours must be ≥ 0 (0 = never)");
@@ -382,8 +384,9 @@ ViewsDepth PairwiseMedianDepth(const cv::Mat& ref_grey, const cv::Mat& colour, c
 
 }  // namespace
 
-MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const MultiViewOptions& options) {
-  options.Check();
+MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const MultiViewOptions& given) {
+  given.Check();
+  MultiViewOptions options = given;  // the window may change with the number of neighbours
   CheckInput(in, reference);
   const auto t_start = Stopwatch();
   MultiViewResult res;
@@ -411,6 +414,10 @@ MultiViewResult ComputeDepthMap(const MultiViewInput& in, int reference, const M
     res.range = DepthRangeFromAxes(P0, all, options.range, f0.name);
   }
   res.subsequence = ChooseSubsequence(in.frames, reference, res.range.median, options.subsequence);
+  const int K = static_cast<int>(res.subsequence.neighbours.size());
+  if (options.mode == MultiViewMode::kVolume && options.few_views_window > 0 && K <= options.few_views)
+    options.sweep.window = options.few_views_window;
+  res.window = options.sweep.window;
   std::vector<Mat34d> Pn;
   std::vector<Vec2d> sizes;
   for (int k : res.subsequence.neighbours) Pn.push_back(in.frames[k].P), sizes.emplace_back(in.frames[k].width, in.frames[k].height);

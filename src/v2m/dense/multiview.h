@@ -121,6 +121,12 @@ struct MultiViewOptions {
   // (K = 6) keeps factor 1 (docs/dense_multiview.md).
   int few_views = 3;
   double few_views_lambda_factor = 2.5;
+  // The matching window of such a volume (0 = sweep.window always): with
+  // 1–3 views a wider window disambiguates. templeSparseRing (K = 1–3),
+  // object pixels confirmed by a neighbour within 1 %: 68.2 % with 3 × 3,
+  // 75.1 % with 5 × 5, 79.3 % with 7 × 7, 78.1 % with 9 × 9
+  // (docs/dense_multiview.md).
+  int few_views_window = 7;
   bool subpixel = true;
   // SGM: sub-pixel by the equiangular fit through the data costs at the
   // chosen label ± 1 (false: the parabola through the aggregated sums).
@@ -162,6 +168,7 @@ struct MultiViewResult {
   Subsequence subsequence;
   DepthRange range;
   int S = 0;
+  int window = 0;  // the matching window used (few_views_window or sweep.window)
   int p1 = 0, p2 = 0;
   int sparse_points = 0;  // points of I_0 used for range and prior
   int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;  // summed over the pairs in kPairwiseMedian

@@ -4,8 +4,10 @@
 #include "v2m/dense/multiview.h"
 
 #include "v2m/core/error.h"
+#include "v2m/dense/depth_range_sweep.h"
 
 #include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdint>
@@ -226,6 +228,79 @@ TEST(MultiView, RecomputedCostsGiveTheStoredDepthMap) {
   EXPECT_NEAR(static_cast<double>(stored - recomputed), 640.0 * 480 * 128 * 2 * (1 - 2.0 * 16 / 480), 1e3);
   EXPECT_EQ(ParseCostStorage("recomputed"), CostStorage::kRecomputed);
   EXPECT_THROW(ParseCostStorage("disk"), InvalidArgument);
+}
+
+// The neighbours 20 % darker than the reference (an exposure change): the
+// truncated SAD (ε_max = 10) sees a mismatch everywhere; with the gain
+// measured on the sparse points the depth is that of equal exposures.
+TEST(MultiView, ExposureGainUndoesADarkerNeighbour) {
+  MultiViewInput in = Scene(kGood, {false, false, false, false});
+  for (std::size_t k = 1; k < in.images.size(); ++k) in.images[k].convertTo(in.images[k], CV_8U, 0.8);
+  MultiViewOptions o = Options(MultiViewMode::kVolume);
+  ASSERT_EQ(o.sweep.cost, SweepCost::kSad);
+  o.exposure_gain = false;
+  const Score without = Evaluate(ComputeDepthMap(in, 0, o).depth);
+  o.exposure_gain = true;
+  const MultiViewResult r = ComputeDepthMap(in, 0, o);
+  ASSERT_EQ(r.gains.size(), 4u);
+  for (double g : r.gains) EXPECT_NEAR(g, 1.25, 0.02);
+  const Score with = Evaluate(r.depth);
+  EXPECT_GT(with.within, 0.95);
+  EXPECT_LT(without.within, with.within - 0.2);
+}
+
+// Without sparse points the range comes from a coarse sweep of the wide
+// range: it holds the plane's depths (9.4 … 10.7 over the image) with the
+// margins and is far narrower than [5, 20].
+TEST(MultiView, CoarseSweepNarrowsTheDepthRangeToTheScene) {
+  const MultiViewInput in = Scene(kGood, {false, false, false, false});
+  std::vector<cv::Mat> greys;
+  std::vector<Mat34d> Pk;
+  for (std::size_t k = 1; k < in.frames.size(); ++k) {
+    cv::Mat g;
+    cv::cvtColor(in.images[k], g, cv::COLOR_BGR2GRAY);
+    greys.push_back(g);
+    Pk.push_back(in.frames[k].P);
+  }
+  cv::Mat ref;
+  cv::cvtColor(in.images[0], ref, cv::COLOR_BGR2GRAY);
+  DepthRange wide;
+  wide.d_min = 5, wide.d_max = 20, wide.median = 10;
+  SweepRangeOptions so;
+  so.scale = 2;
+  const DepthRange r = DepthRangeFromSweep(ref, in.frames[0].P, greys, Pk, wide, DefaultMultiViewSweep(), so);
+  double lo = 1e9, hi = 0;
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) lo = std::min(lo, RayDepth(Vec3d::Zero(), x, y)), hi = std::max(hi, RayDepth(Vec3d::Zero(), x, y));
+  EXPECT_LE(r.d_min, lo);
+  EXPECT_GE(r.d_max, hi);
+  EXPECT_GE(r.d_min, 0.8 * lo);
+  EXPECT_LE(r.d_max, 1.2 * hi);
+  // Neighbours that show something else: whatever the sweep finds, the
+  // range stays inside the wide one.
+  const MultiViewInput other = Scene(kGood, {true, true, true, true});
+  for (std::size_t k = 1; k < other.frames.size(); ++k) cv::cvtColor(other.images[k], greys[k - 1], cv::COLOR_BGR2GRAY);
+  const DepthRange g = DepthRangeFromSweep(ref, in.frames[0].P, greys, Pk, wide, DefaultMultiViewSweep(), so);
+  EXPECT_GE(g.d_min, wide.d_min);
+  EXPECT_LE(g.d_max, wide.d_max);
+}
+
+// A volume of at most few_views neighbours is matched with few_views_window;
+// more neighbours keep sweep.window. Both windows give the plane's depth.
+TEST(MultiView, FewNeighboursUseTheWiderWindow) {
+  MultiViewOptions o = Options(MultiViewMode::kVolume);
+  ASSERT_EQ(o.sweep.window, 3);
+  ASSERT_EQ(o.few_views_window, 7);
+  const MultiViewResult two = ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, false}), 0, o);
+  const MultiViewResult four = ComputeDepthMap(Scene(kGood, {false, false, false, false}), 0, o);
+  EXPECT_EQ(two.window, 7);
+  EXPECT_EQ(four.window, 3);
+  EXPECT_GT(Evaluate(two.depth).within, 0.95);
+  EXPECT_GT(Evaluate(four.depth).within, 0.95);
+  o.few_views_window = 0;
+  EXPECT_EQ(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, false}), 0, o).window, 3);
+  o.few_views_window = 4;
+  EXPECT_THROW(ComputeDepthMap(Scene({kGood[0], kGood[1]}, {false, false}), 0, o), InvalidArgument);
 }
 
 TEST(MultiView, ParseMode) {
