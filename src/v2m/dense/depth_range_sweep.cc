@@ -53,8 +53,12 @@ DepthRange DepthRangeFromSweep(const cv::Mat& ref_grey, const Mat34d& P0, const 
     views.push_back({Shrink(neighbours[k], o.scale), ViewTransfer::Between(reference, Qk.back())});
     sizes.emplace_back(views.back().grey.cols, views.back().grey.rows);
   }
-  const int S = std::clamp(EpipolarLabelCount(Q0, ref.cols, ref.rows, Qk, sizes, wide, 1, "coarse sweep"), 2,
-                           o.max_labels);
+  int S = 0;
+  try {
+    S = std::clamp(EpipolarLabelCount(Q0, ref.cols, ref.rows, Qk, sizes, wide, 1, "coarse sweep"), 2, o.max_labels);
+  } catch (const GeometryError&) {
+    return wide;  // no epipolar segment inside a neighbour: nothing to narrow by
+  }
   const InverseDepthLabels labels(wide.d_min, wide.d_max, S);
   PlaneSweepOptions plain = sweep;
   plain.offset = 0;  // no prior term here

@@ -12,7 +12,8 @@
 // standard deviation ≥ min_contrast) and a distinct minimum (best cost ≤
 // max_ratio × the best cost more than one label away). The range is the
 // low / high percentiles of their depths widened by the margins, inside the
-// wide range; the wide range itself when fewer than min_pixels pixels count.
+// wide range; the wide range itself when fewer than min_pixels pixels count or
+// no neighbour sees the reference's epipolar segments.
 #pragma once
 
 #include "v2m/dense/depth_range.h"
