@@ -74,6 +74,11 @@ struct MultiViewOptions {
   SubsequenceOptions subsequence;
   DepthRangeOptions range;
   std::optional<std::pair<double, double>> depth_range;  // explicit [d_min, d_max]
+  // Without sparse points, narrow the optical-axis fallback range by a coarse
+  // sweep (depth_range_sweep.h). templeSparseRing: [0.28, 1.14] → about
+  // [0.45, 0.70]; neighbour agreement within 1 % and confirmed object pixels
+  // in docs/dense_multiview.md.
+  bool range_from_sweep = true;
   int labels = 0;                  // S; 0 = longest epipolar segment
   double label_oversampling = 1;
   int max_labels = 256;            // S is clamped to this (with a warning)
@@ -116,6 +121,12 @@ struct MultiViewOptions {
   // (K = 6) keeps factor 1 (docs/dense_multiview.md).
   int few_views = 3;
   double few_views_lambda_factor = 2.5;
+  // The matching window of such a volume (0 = sweep.window always): with
+  // 1–3 views a wider window disambiguates. templeSparseRing (K = 1–3),
+  // object pixels confirmed by a neighbour within 1 %: 68.2 % with 3 × 3,
+  // 75.1 % with 5 × 5, 79.3 % with 7 × 7, 78.1 % with 9 × 9
+  // (docs/dense_multiview.md).
+  int few_views_window = 7;
   bool subpixel = true;
   // SGM: sub-pixel by the equiangular fit through the data costs at the
   // chosen label ± 1 (false: the parabola through the aggregated sums).
@@ -128,6 +139,13 @@ struct MultiViewOptions {
   // below this get no depth (0 = off). For scenes on a featureless
   // background (Middlebury's black cloth), where any depth matches.
   double min_contrast = 0;
+  // SAD only: scale each neighbour by its exposure gain relative to the
+  // reference, measured on the sparse points both see (exposure_gain.h).
+  // Interior (exposure jitter up to 17 %), frames 12, 45, 88, depth within
+  // 5 % floor / walls / objects: 0.26 / 0.17 / 0.62 without, 0.57 / 0.58 /
+  // 0.92 with (census 0.40 / 0.26 / 0.90, ZNCC 0.40 / 0.33 / 0.90;
+  // docs/dense_multiview.md).
+  bool exposure_gain = true;
 
   void Check() const;  // InvalidArgument naming the field
 };
@@ -150,6 +168,7 @@ struct MultiViewResult {
   Subsequence subsequence;
   DepthRange range;
   int S = 0;
+  int window = 0;  // the matching window used (few_views_window or sweep.window)
   int p1 = 0, p2 = 0;
   int sparse_points = 0;  // points of I_0 used for range and prior
   int triangles = 0, consistent_triangles = 0, corrected_triangles = 0;  // summed over the pairs in kPairwiseMedian
@@ -161,6 +180,7 @@ struct MultiViewResult {
   double seconds_sweep = 0, seconds_prior = 0, seconds_optimise = 0, seconds_total = 0;
   // Process CPU time of the same stages (all threads; the machine may be shared).
   double cpu_seconds_sweep = 0, cpu_seconds_prior = 0, cpu_seconds_optimise = 0, cpu_seconds_total = 0;
+  std::vector<double> gains;  // exposure_gain: per neighbour, the gain applied
   std::vector<std::string> warnings;
 };
 
