@@ -2,9 +2,9 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/logging.h"
+#include "v2m/core/max_flow.h"
 #include "v2m/core/parallel.h"
 #include "v2m/core/progress.h"
-#include "v2m/texture/max_flow.h"
 
 #include <algorithm>
 #include <chrono>

@@ -15,7 +15,7 @@
 //   weight w_fg = smoothness · (length of the shared edge in pixels, in the
 //   sharper of the two faces' best views). The solver is alpha-expansion
 //   (Boykov, Veksler, Zabih 2001) with Boykov–Kolmogorov max-flow
-//   (max_flow.h): Potts is a metric, so each expansion move is an exact
+//   (core/max_flow.h): Potts is a metric, so each expansion move is an exact
 //   min-cut and the result is within a factor 2 of the global optimum —
 //   unlike ICM or loopy BP, which offer no such bound and, with Potts, stall
 //   at single-face changes. Costs are quantised to 1/16 pixel² (integer

@@ -1,11 +1,11 @@
-#include "v2m/texture/max_flow.h"
+#include "v2m/core/max_flow.h"
 
 #include <gtest/gtest.h>
 
 #include <limits>
 #include <random>
 
-namespace v2m::texture {
+namespace v2m {
 namespace {
 
 struct Problem {
@@ -99,4 +99,4 @@ TEST(MaxFlow, RejectsNegativeEdges) {
 }
 
 }  // namespace
-}  // namespace v2m::texture
+}  // namespace v2m

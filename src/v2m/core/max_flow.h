@@ -17,7 +17,7 @@
 #include <cstdint>
 #include <vector>
 
-namespace v2m::texture {
+namespace v2m {
 
 class MaxFlow {
  public:
@@ -73,4 +73,4 @@ class MaxFlow {
   int time_ = 0;
 };
 
-}  // namespace v2m::texture
+}  // namespace v2m

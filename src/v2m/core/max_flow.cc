@@ -1,11 +1,11 @@
-#include "v2m/texture/max_flow.h"
+#include "v2m/core/max_flow.h"
 
 #include "v2m/core/error.h"
 
 #include <algorithm>
 #include <limits>
 
-namespace v2m::texture {
+namespace v2m {
 
 void MaxFlow::Reset(int nodes) {
   nodes_.assign(static_cast<std::size_t>(nodes), Node{});
@@ -295,4 +295,4 @@ bool MaxFlow::InSinkSet(int i) const {
   return n.parent != kNone && n.is_sink;
 }
 
-}  // namespace v2m::texture
+}  // namespace v2m
