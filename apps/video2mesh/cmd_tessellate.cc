@@ -62,7 +62,8 @@ Command RegisterTessellate(CLI::App& app) {
   app.add_option("--poses", c->poses, "Pose source: colmap:DIR, par:FILE or projmatrix:DIR")->required();
   app.add_option("--out", c->out, "Output folder: frames/<stem>.ply, fused.ply, summary.json")->required();
   app.add_option("--fusion", c->fusion,
-                 "lift, filter (view-centred filtering), volume (signed-distance volume, one surface) or none (union)")
+                 "lift, filter (view-centred filtering), volume (signed-distance volume, one surface), graphcut (Delaunay "
+                 "tetrahedra labelled by a visibility graph cut, one closed surface) or none (union)")
       ->capture_default_str();
   app.add_option("--every", c->every, "Reference frames: every k-th posed image")->capture_default_str();
   app.add_option("--first", c->first, "Index of the first reference frame")->capture_default_str();
@@ -128,6 +129,29 @@ Command RegisterTessellate(CLI::App& app) {
   app.add_option("--max-jump", o.volume.max_jump, "Volume: largest signed-distance step across a surface edge (2 = off)")
       ->capture_default_str();
   app.add_flag("!--no-carve", o.volume.carve, "Volume: do not erase surfaces that other frames look through");
+  // Graph cut
+  app.add_option("--gc-stride", o.graph_cut.pixel_stride, "Graph cut: every k-th depth pixel in x and y is a point")
+      ->capture_default_str();
+  app.add_option("--gc-merge-depth", o.graph_cut.merge_depth,
+                 "Graph cut: a depth sample joins an older point within this relative depth (0 = never)")
+      ->capture_default_str();
+  app.add_option("--gc-min-views", o.graph_cut.min_views, "Graph cut: points seen by fewer frames are dropped")
+      ->capture_default_str();
+  app.add_option("--gc-max-points", o.graph_cut.max_points, "Graph cut: at most this many points (a uniform subset)")
+      ->capture_default_str();
+  app.add_option("--gc-sigma-px", o.graph_cut.sigma_px,
+                 "Graph cut: free-space weights fade within this many pixel footprints of a point")
+      ->capture_default_str();
+  app.add_option("--gc-inside-px", o.graph_cut.inside_px,
+                 "Graph cut: cells up to this many footprints behind a point are tied to inside")
+      ->capture_default_str();
+  app.add_option("--gc-smoothness", o.graph_cut.smoothness, "Graph cut: cost of a cut triangle, in observations")
+      ->capture_default_str();
+  app.add_option("--gc-max-edge-px", o.graph_cut.max_edge_px,
+                 "Graph cut: drop triangles with an edge longer than this many footprints (0 = keep all)")
+      ->capture_default_str();
+  app.add_flag("!--gc-keep-back-faces", o.graph_cut.visible_faces_only,
+               "Graph cut: keep triangles that no camera sees from the front");
   // Clean-up
   app.add_flag("--clean", o.clean, "Clean the fused mesh: small components, small holes, decimation");
   app.add_option("--min-component", o.cleanup.min_component_fraction,
@@ -145,6 +169,7 @@ Command RegisterTessellate(CLI::App& app) {
       "      --out out/tess-lift --fusion lift\n"
       "  video2mesh tessellate ... --fusion filter --neighbours 2\n"
       "  video2mesh tessellate ... --fusion volume --clean --max-faces 150000\n"
+      "  video2mesh tessellate ... --fusion graphcut --clean --max-faces 150000\n"
       "Depth maps without any depth are skipped with a warning; a missing depth map is an error.");
   return [c] { Run(*c); };
 }

@@ -17,7 +17,8 @@ FusionMode ParseFusionMode(const std::string& text) {
   if (text == "lift") return FusionMode::kLift;
   if (text == "filter") return FusionMode::kFilter;
   if (text == "volume") return FusionMode::kVolume;
-  throw InvalidArgument("fusion mode '" + text + "': expected lift, filter, volume or none");
+  if (text == "graphcut") return FusionMode::kGraphCut;
+  throw InvalidArgument("fusion mode '" + text + "': expected lift, filter, volume, graphcut or none");
 }
 
 const char* ToString(FusionMode mode) {
@@ -26,6 +27,7 @@ const char* ToString(FusionMode mode) {
     case FusionMode::kLift: return "lift";
     case FusionMode::kFilter: return "filter";
     case FusionMode::kVolume: return "volume";
+    case FusionMode::kGraphCut: return "graphcut";
   }
   return "?";
 }
@@ -36,6 +38,7 @@ void SequenceOptions::Check() const {
   filter.Check();
   if (!(vertex_fusion.eps > 0)) throw InvalidArgument("vertex fusion eps must be > 0");
   volume.Check();
+  graph_cut.Check();
   cleanup.Check();
 }
 
@@ -51,6 +54,7 @@ nlohmann::json VolumeJson(const FusedModel& m) {
                    {"carved_blocks", m.volume.carved_blocks},
                    {"surface_cubes", m.volume.cubes},
                    {"triangles", m.volume.triangles}};
+  if (m.graph_cut.frames > 0) j["graph_cut"] = ToJson(m.graph_cut);
   if (m.cleaned) j["cleanup"] = ToJson(m.cleanup);
   return j;
 }
@@ -104,6 +108,7 @@ SequenceFuser::SequenceFuser(const SequenceOptions& options, std::vector<Camera>
     if (sequence_.empty()) throw InvalidArgument("tessellate: the filter fusion needs the cameras of the sequence");
     filter_ = std::make_unique<ViewCentredFilter>(o_.filter, sequence_);
   }
+  if (o_.fusion == FusionMode::kGraphCut) graph_cut_ = std::make_unique<DelaunayGraphCut>(o_.graph_cut);
 }
 
 SequenceFuser::~SequenceFuser() = default;
@@ -126,8 +131,9 @@ FrameReport SequenceFuser::AddFrame(const ReferenceFrame& frame, TriangleMesh* f
     throw InvalidArgument("frame " + frame.name + ": the image is " + std::to_string(frame.image.cols) + "x" +
                           std::to_string(frame.image.rows) + " but the depth map " +
                           std::to_string(frame.depth.width()) + "x" + std::to_string(frame.depth.height()));
-  if (o_.fusion == FusionMode::kVolume) {
-    Integrate(frame, geometry, &r);
+  if (o_.fusion == FusionMode::kVolume || o_.fusion == FusionMode::kGraphCut) {
+    if (o_.fusion == FusionMode::kVolume) Integrate(frame, geometry, &r);
+    else GatherPoints(frame, geometry, &r);
     model_.frames.push_back(r);
     filter_model_.push_back(-1);
     return r;
@@ -200,6 +206,14 @@ void SequenceFuser::Integrate(const ReferenceFrame& frame, const FrameGeometry& 
   cv::Mat image = frame.image;
   if (!image.empty() && image.type() != CV_8UC3) image = cv::Mat();  // grey vertices rather than a failure
   volume_->Integrate(geometry, frame.depth, image);
+  r->fusion_seconds = Seconds(t0);
+}
+
+void SequenceFuser::GatherPoints(const ReferenceFrame& frame, const FrameGeometry& geometry, FrameReport* r) {
+  const auto t0 = std::chrono::steady_clock::now();
+  cv::Mat image = frame.image;
+  if (!image.empty() && image.type() != CV_8UC3) image = cv::Mat();  // grey vertices rather than a failure
+  graph_cut_->AddFrame(geometry, frame.depth, image);
   r->fusion_seconds = Seconds(t0);
 }
 
@@ -344,6 +358,12 @@ FusedModel SequenceFuser::Finish() {
     model_.volume = volume_->stats();
     model_.face_frame.assign(model_.mesh.faces.size(), -1);
     volume_.reset();  // the voxels are not needed any more
+  }
+  if (o_.fusion == FusionMode::kGraphCut && graph_cut_) {
+    model_.mesh = graph_cut_->ExtractSurface();
+    model_.graph_cut = graph_cut_->stats();
+    model_.face_frame.assign(model_.mesh.faces.size(), -1);
+    graph_cut_.reset();
   }
   if (o_.clean && !model_.mesh.empty()) {
     model_.mesh = CleanMesh(std::move(model_.mesh), o_.cleanup, &model_.cleanup);

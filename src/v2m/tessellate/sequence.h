@@ -12,7 +12,12 @@
 //   volume  volumetric fusion (tsdf_volume.h): each depth map is integrated
 //           into a sparse signed-distance volume as it streams in (no RTDQT),
 //           and Finish() extracts its zero level set — one surface, whatever
-//           the number of frames that saw it.
+//           the number of frames that saw it;
+//   graphcut  a Delaunay tetrahedralisation of the depth maps' points and a
+//           visibility graph cut (delaunay_graph_cut.h): the points are
+//           gathered as the frames stream in (no RTDQT), and Finish() labels
+//           the tetrahedra inside / outside — one surface that closes the
+//           holes of the depth maps with large triangles.
 //
 // With `clean`, Finish() cleans the fused mesh (mesh_cleanup.h: small
 // components, small holes, decimation). Decimation and hole filling do not
@@ -27,6 +32,7 @@
 
 #include "v2m/core/camera.h"
 #include "v2m/core/triangle_mesh.h"
+#include "v2m/tessellate/delaunay_graph_cut.h"
 #include "v2m/tessellate/frame.h"
 #include "v2m/tessellate/lift.h"
 #include "v2m/tessellate/mesh_cleanup.h"
@@ -43,8 +49,8 @@
 
 namespace v2m::tessellate {
 
-enum class FusionMode { kNone, kLift, kFilter, kVolume };
-// "none" / "lift" / "filter" / "volume"; throws InvalidArgument otherwise.
+enum class FusionMode { kNone, kLift, kFilter, kVolume, kGraphCut };
+// "none" / "lift" / "filter" / "volume" / "graphcut"; throws InvalidArgument otherwise.
 FusionMode ParseFusionMode(const std::string& text);
 const char* ToString(FusionMode mode);
 
@@ -60,6 +66,7 @@ struct SequenceOptions {
   FilterOptions filter;
   VertexFusionOptions vertex_fusion;
   TsdfOptions volume;
+  GraphCutOptions graph_cut;
   bool clean = false;
   CleanupOptions cleanup;
   void Check() const;  // throws InvalidArgument
@@ -96,12 +103,14 @@ struct FusedModel {
   std::vector<FrameReport> frames;     // one per AddFrame call, final counts
   SequenceTotals totals;
   TsdfStats volume;                    // volume mode
+  GraphCutStats graph_cut;             // graphcut mode
   bool cleaned = false;
   CleanupStats cleanup;                // with clean
 };
 
-// The volume's and the clean-up's figures: {"volume": …, "cleanup": …}, each
-// only when it ran (an empty object when neither did).
+// The volume's, the graph cut's and the clean-up's figures: {"volume": …,
+// "graph_cut": …, "cleanup": …}, each only when it ran (an empty object when
+// none did).
 nlohmann::json VolumeJson(const FusedModel& model);
 
 nlohmann::json ToJson(const FrameReport& report);
@@ -129,6 +138,7 @@ class SequenceFuser {
     std::vector<Vec3d> points;
   };
   void Integrate(const ReferenceFrame& frame, const FrameGeometry& geometry, FrameReport* r);
+  void GatherPoints(const ReferenceFrame& frame, const FrameGeometry& geometry, FrameReport* r);
   void Accumulate(const Tessellation& tess, const cv::Mat& image, const std::vector<TriangleFate>& fate, int report,
                   const FrameGeometry& geometry, FrameReport* r);
 
@@ -137,6 +147,7 @@ class SequenceFuser {
   std::unique_ptr<LiftFuser> lift_;
   std::unique_ptr<ViewCentredFilter> filter_;
   std::unique_ptr<TsdfVolume> volume_;
+  std::unique_ptr<DelaunayGraphCut> graph_cut_;
   std::vector<int> filter_model_;  // per report: the filter's model id or −1
   std::deque<WindowVertices> fusion_window_;
   FusedModel model_;

@@ -249,6 +249,18 @@ void PrintTessellateSummary(const json& s, std::FILE* to) {
                  v["voxel_size"].get<double>(), v["truncation"].get<double>(), n(v, "blocks"),
                  v["voxel_bytes"].get<double>() / 1e6, n(v, "triangles"));
   }
+  if (s.contains("graph_cut")) {
+    const json& g = s["graph_cut"];
+    const json& sec = g["seconds"];
+    std::fprintf(to, "  %-34s %lld samples -> %lld points (%lld used), %lld cells, %lld rays, %lld inside cells\n",
+                 "graph cut", n(g, "samples"), n(g, "points"), n(g, "points_used"), n(g, "cells"), n(g, "rays"),
+                 n(g, "inside_cells"));
+    std::fprintf(to, "  %-34s %lld cut facets: %lld back-facing and %lld long dropped, %lld faces\n", "",
+                 n(g, "cut_facets"), n(g, "back_facets"), n(g, "long_facets"), n(g, "faces"));
+    std::fprintf(to, "  %-34s points %.2f s, Delaunay %.2f s, rays %.2f s, max-flow %.2f s, extraction %.2f s\n", "",
+                 sec["points"].get<double>(), sec["delaunay"].get<double>(), sec["rays"].get<double>(),
+                 sec["max_flow"].get<double>(), sec["extract"].get<double>());
+  }
   if (s.contains("cleanup")) {
     const json& c = s["cleanup"];
     std::fprintf(to, "  %-34s %lld -> %lld faces; %lld of %lld components removed (%.3g of the area); %lld holes filled\n",

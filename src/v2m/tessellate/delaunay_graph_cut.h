@@ -1,0 +1,119 @@
+// A surface from the depth maps by a Delaunay tetrahedralisation of their
+// points and a visibility graph cut (Labatut, Pons, Keriven 2009; Vu et al.
+// 2012; what OpenMVS's ReconstructMesh does): every tetrahedron is labelled
+// inside or outside, and the surface is the set of triangles between the two.
+// Where the depth maps have holes the tetrahedra are large and so are the
+// triangles that close them: one surface without gaps, unlike the volume.
+//
+// Points (AddFrame): every pixel_stride-th valid depth pixel in x and y (a
+// grid of stride × stride cells) is an observation by the frame's camera
+// centre. The points gathered so far are projected into the frame: a point
+// that falls into a cell whose sample lies within merge_depth (relative) of
+// its depth takes that sample (the closest in depth when several do) — its
+// position becomes the mean, the frame joins its list of cameras and its
+// colour the mean colour; the other samples start new points. Points seen by
+// fewer than min_views frames are dropped before the triangulation (a depth
+// that no other frame confirms is too often an outlier far behind the
+// surface, and its tetrahedra would hang below the scene).
+//
+// The graph (ExtractSurface): the finite tetrahedra are the nodes; the
+// infinite ones are outside (the source). For every (point p, camera c):
+//   free space   every triangle crossed by the segment c → p, walking from p
+//                towards c, costs α · (1 − exp(−d² / 2σ²)) when the cut
+//                passes it with the camera side outside (d = its distance
+//                from p, σ = sigma_px footprints: near the point the surface
+//                may lie on either side of it, within its noise);
+//   camera       the tetrahedron holding c, when c is inside the hull, is
+//                tied to outside with α;
+//   inside       the tetrahedra behind p along the ray, from the one just
+//                behind it to the one reached at inside_px footprints, are
+//                tied to inside with α each (not only the first, as in
+//                Labatut: on a surface seen from one side the tetrahedra
+//                under it are slivers of its noise, and a single cell each
+//                leaves a foam of inside and outside slivers);
+//   smoothness   every triangle costs λ = smoothness · α when cut: with
+//                no evidence either way, fewer triangles win (the foam
+//                dissolves; a small constant, not Labatut's quality term).
+// α = 1 per observation. The minimum cut (core/max_flow.h) labels the cells;
+// the triangles between an inside cell and an outside or infinite one form
+// the mesh, oriented towards the outside. Triangles that no camera of their
+// three vertices sees from their front are dropped (a thin layer behind a
+// surface seen from one side has such a back face, and it is not a surface
+// anyone saw); so are triangles with an edge longer than max_edge_px
+// footprints of their nearest vertex (the flaps that a cut may draw to far
+// points along the periphery of the scene; 0 = keep them all).
+//
+// Deterministic: the points come in frame and pixel order, the ray weights
+// are integers summed atomically (addition commutes), and the graph is built
+// in cell order — the same mesh for any thread count.
+#pragma once
+
+#include "v2m/core/depth_map.h"
+#include "v2m/core/triangle_mesh.h"
+#include "v2m/tessellate/frame.h"
+
+#include <nlohmann/json_fwd.hpp>
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace v2m::tessellate {
+
+struct GraphCutOptions {
+  int pixel_stride = 3;             // every k-th pixel in x and y becomes a point
+  double merge_depth = 0.01;        // a sample joins an older point within this relative depth (0 = never)
+  int min_views = 2;                // points seen by fewer frames are dropped
+  std::int64_t max_points = 600000; // beyond it, a uniform deterministic subset of the merged points
+  double sigma_px = 3.0;            // free-space weights fade within this many footprints of the point
+  double inside_px = 6.0;           // the inside weights reach this many footprints behind the point
+  double smoothness = 0.05;         // λ per cut triangle, in observations
+  double max_edge_px = 0;           // drop triangles with a longer edge (in footprints); 0 = keep all
+  bool visible_faces_only = true;   // drop triangles that no camera of their vertices sees from the front
+  void Check() const;               // throws InvalidArgument naming the field
+};
+
+struct GraphCutStats {
+  std::int64_t frames = 0;
+  std::int64_t samples = 0;   // depth pixels taken (before merging)
+  std::int64_t points = 0;    // after merging
+  std::int64_t confirmed_points = 0;  // seen by at least min_views frames
+  std::int64_t points_used = 0;  // after the budget (vertices of the triangulation)
+  std::int64_t cells = 0;     // finite tetrahedra
+  std::int64_t rays = 0;      // (point, camera) pairs
+  std::int64_t facets_crossed = 0, lost_rays = 0;  // lost: the walk found no way on (degenerate geometry)
+  std::int64_t inside_cells = 0;
+  std::int64_t cut_facets = 0, back_facets = 0, long_facets = 0;
+  std::int64_t faces = 0;
+  double seconds_points = 0, seconds_delaunay = 0, seconds_rays = 0, seconds_max_flow = 0, seconds_extract = 0;
+};
+
+nlohmann::json ToJson(const GraphCutStats& stats);
+
+class DelaunayGraphCut {
+ public:
+  explicit DelaunayGraphCut(const GraphCutOptions& options);
+  ~DelaunayGraphCut();
+  DelaunayGraphCut(const DelaunayGraphCut&) = delete;
+  DelaunayGraphCut& operator=(const DelaunayGraphCut&) = delete;
+
+  // One depth map (same size as the geometry's image; 0 = no depth) and its
+  // frame's colours (8-bit BGR of that size, or empty for grey).
+  void AddFrame(const FrameGeometry& geometry, const DepthMap& depth, const cv::Mat& image);
+
+  // The cut surface with vertex colours; releases the points. Throws
+  // GeometryError when the points span no volume (fewer than 4, or all on
+  // one plane): there is no tetrahedron to label.
+  TriangleMesh ExtractSurface();
+
+  const GraphCutStats& stats() const { return stats_; }
+
+ private:
+  struct Points;
+  GraphCutOptions o_;
+  std::unique_ptr<Points> points_;
+  GraphCutStats stats_;
+};
+
+}  // namespace v2m::tessellate

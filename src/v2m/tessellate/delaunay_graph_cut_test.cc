@@ -1,0 +1,271 @@
+#include "v2m/tessellate/delaunay_graph_cut.h"
+
+#include "v2m/core/error.h"
+#include "v2m/core/parallel.h"
+#include "v2m/tessellate/sequence.h"
+#include "v2m/tessellate/test_scenes.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <map>
+#include <numeric>
+
+namespace v2m::tessellate {
+namespace {
+
+constexpr double kRadius = 1.0;
+constexpr int kW = 96, kH = 72;
+constexpr double kF = 90;
+
+// A camera at `center` looking at the origin.
+Camera LookAtOrigin(const Vec3d& center) {
+  Camera c = test::MakeCamera(kW, kH, kF);
+  const Vec3d z = (-center).normalized();
+  const Vec3d helper = std::abs(z.z()) < 0.9 ? Vec3d(0, 0, 1) : Vec3d(1, 0, 0);
+  const Vec3d x = helper.cross(z).normalized(), y = z.cross(x);
+  Mat3d R;
+  R.row(0) = x.transpose();
+  R.row(1) = y.transpose();
+  R.row(2) = z.transpose();
+  c.pose = Pose::FromCenter(R, center);
+  return c;
+}
+
+// 12 cameras on a ring around the unit sphere and one above, one below.
+std::vector<Camera> Ring() {
+  std::vector<Camera> cams;
+  for (int i = 0; i < 12; ++i) {
+    const double a = 2 * M_PI * i / 12;
+    cams.push_back(LookAtOrigin(Vec3d(4 * std::cos(a), 4 * std::sin(a), 1.0 * ((i % 2) ? 1 : -1))));
+  }
+  cams.push_back(LookAtOrigin(Vec3d(0.3, 0.2, 4)));
+  cams.push_back(LookAtOrigin(Vec3d(-0.2, 0.3, -4)));
+  return cams;
+}
+
+// Depth of the sphere along the optical axis; 0 off the sphere and where
+// `hide` says the surface point is missing from the depth maps.
+DepthMap SphereDepth(const Camera& camera, const std::function<bool(const Vec3d&)>& hide = {}) {
+  const FrameGeometry g(camera);
+  return test::DepthFrom(kW, kH, [&](int x, int y) {
+    const Vec3d d = g.Ray(x, y), o = g.center();
+    const double a = d.squaredNorm(), b = 2 * o.dot(d), c = o.squaredNorm() - kRadius * kRadius;
+    const double disc = b * b - 4 * a * c;
+    if (disc < 0) return 0.0;
+    const double t = (-b - std::sqrt(disc)) / (2 * a);
+    if (hide && hide(o + t * d)) return 0.0;
+    return t;
+  });
+}
+
+TriangleMesh Reconstruct(const std::vector<Camera>& cams, const GraphCutOptions& o,
+                         const std::function<bool(const Vec3d&)>& hide = {}, GraphCutStats* stats = nullptr) {
+  DelaunayGraphCut cut(o);
+  for (const Camera& c : cams) cut.AddFrame(FrameGeometry(c), SphereDepth(c, hide), cv::Mat());
+  TriangleMesh m = cut.ExtractSurface();
+  if (stats) *stats = cut.stats();
+  return m;
+}
+
+Vec3d Vertex(const TriangleMesh& m, std::uint32_t i) { return m.vertices[i].cast<double>(); }
+
+// Faces per connected component (faces sharing a vertex), largest first.
+std::vector<int> Components(const TriangleMesh& m) {
+  std::vector<std::uint32_t> parent(m.vertices.size());
+  std::iota(parent.begin(), parent.end(), 0u);
+  std::function<std::uint32_t(std::uint32_t)> find = [&](std::uint32_t v) {
+    return parent[v] == v ? v : parent[v] = find(parent[v]);
+  };
+  for (const auto& f : m.faces) {
+    parent[find(f[1])] = find(f[0]);
+    parent[find(f[2])] = find(f[0]);
+  }
+  std::map<std::uint32_t, int> faces;
+  for (const auto& f : m.faces) ++faces[find(f[0])];
+  std::vector<int> sizes;
+  for (const auto& [root, n] : faces) sizes.push_back(n);
+  std::sort(sizes.rbegin(), sizes.rend());
+  return sizes;
+}
+
+// Distance along the ray from the origin in direction d to the first face it
+// hits (infinity when none does).
+double HitDistance(const TriangleMesh& m, const Vec3d& d) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& f : m.faces) {
+    const Vec3d a = Vertex(m, f[0]), e1 = Vertex(m, f[1]) - a, e2 = Vertex(m, f[2]) - a;
+    const Vec3d p = d.cross(e2);
+    const double det = e1.dot(p);
+    if (std::abs(det) < 1e-12) continue;
+    const Vec3d s = -a;
+    const double u = s.dot(p) / det, v = d.dot(s.cross(e1)) / det, t = e2.dot(s.cross(e1)) / det;
+    if (u >= 0 && v >= 0 && u + v <= 1 && t > 0) best = std::min(best, t);
+  }
+  return best;
+}
+
+TEST(DelaunayGraphCut, SphereSeenAllRoundGivesOneClosedSurfaceOnTheSphere) {
+  GraphCutOptions o;
+  o.pixel_stride = 2;
+  GraphCutStats s;
+  const TriangleMesh m = Reconstruct(Ring(), o, {}, &s);
+  ASSERT_FALSE(m.empty());
+  EXPECT_GT(s.points, 0);
+  EXPECT_LT(s.points, s.samples);  // samples of the same surface point merged
+  EXPECT_EQ(s.rays, s.samples - (s.points - s.confirmed_points));  // every sample of a kept point is a ray
+  for (const Vec3f& v : m.vertices) EXPECT_NEAR(v.cast<double>().norm(), kRadius, 0.01);
+  EXPECT_EQ(Components(m).size(), 1u) << ::testing::PrintToString(Components(m));
+  // Area of an inscribed polyhedron: a little under 4π r².
+  EXPECT_NEAR(m.SurfaceArea(), 4 * M_PI, 0.05 * 4 * M_PI);
+  // Oriented outwards, towards the cameras.
+  double outward = 0, total = 0;
+  for (const auto& f : m.faces) {
+    const Vec3d a = Vertex(m, f[0]), n = (Vertex(m, f[1]) - a).cross(Vertex(m, f[2]) - a);
+    total += n.norm();
+    if (n.dot(a) > 0) outward += n.norm();
+  }
+  EXPECT_GT(outward / total, 0.99);
+  // Closed: every edge has two faces.
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> edges;
+  for (const auto& f : m.faces)
+    for (int k = 0; k < 3; ++k) ++edges[std::minmax(f[k], f[(k + 1) % 3])];
+  int open = 0;
+  for (const auto& [e, n] : edges) open += n != 2;
+  EXPECT_LE(open, static_cast<int>(edges.size() / 200));
+}
+
+TEST(DelaunayGraphCut, ClosesACapThatNoDepthMapSaw) {
+  GraphCutOptions o;
+  o.pixel_stride = 2;
+  const auto hide = [](const Vec3d& X) { return X.x() > 0.85; };  // a cap of radius ~0.53
+  const TriangleMesh m = Reconstruct(Ring(), o, hide);
+  for (const Vec3f& v : m.vertices) ASSERT_LE(v.x(), 0.85 + 1e-3);  // no point from the hidden cap
+  // The ray through the middle of the cap meets the surface between the
+  // cap's base plane and the sphere: the hole is closed.
+  for (const Vec3d& d : {Vec3d(1, 0, 0), Vec3d(1, 0.2, 0.1).normalized(), Vec3d(1, -0.15, -0.2).normalized()}) {
+    const double x = HitDistance(m, d) * d.x();  // infinity when the ray escapes
+    EXPECT_GT(x, 0.8) << d.transpose();
+    EXPECT_LT(x, 0.87) << d.transpose();
+  }
+  EXPECT_EQ(Components(m).size(), 1u) << ::testing::PrintToString(Components(m));
+}
+
+TEST(DelaunayGraphCut, OneCameraGivesTheSurfaceItSawFacingIt) {
+  GraphCutOptions o;
+  o.pixel_stride = 2;
+  o.min_views = 1;
+  const Camera cam = LookAtOrigin(Vec3d(0, 0, 4));
+  const TriangleMesh m = Reconstruct({cam}, o);
+  ASSERT_FALSE(m.empty());
+  const Vec3d c = cam.pose.Center();
+  double area = 0;
+  for (const auto& f : m.faces) {
+    const Vec3d a = Vertex(m, f[0]), n = (Vertex(m, f[1]) - a).cross(Vertex(m, f[2]) - a);
+    const Vec3d centroid = (a + Vertex(m, f[1]) + Vertex(m, f[2])) / 3;
+    // No back face of the layer behind the surface (edge-on slivers at the
+    // silhouette may lean either way by rounding).
+    EXPECT_GT(n.normalized().dot((c - centroid).normalized()), -1e-3);
+    area += 0.5 * n.norm();
+  }
+  for (const Vec3f& v : m.vertices) EXPECT_NEAR(v.cast<double>().norm(), kRadius, 0.01);
+  // The visible cap from distance 4 spans up to cos θ = 1/4: area 2π(1 − 1/4);
+  // the depth map's silhouette pixels lose a little of it.
+  EXPECT_GT(area, 0.75 * 2 * M_PI * 0.75);
+  EXPECT_LT(area, 1.01 * 2 * M_PI * 0.75);
+  // With the default two views a single camera confirms nothing.
+  EXPECT_THROW(Reconstruct({cam}, GraphCutOptions{}), GeometryError);
+}
+
+TEST(DelaunayGraphCut, DegenerateInputIsAClearError) {
+  DelaunayGraphCut empty{GraphCutOptions{}};
+  EXPECT_THROW(empty.ExtractSurface(), GeometryError);
+  // Two cameras looking along +z at the plane z = 5: every point has z = 5 exactly.
+  DelaunayGraphCut flat{GraphCutOptions{}};
+  for (const Vec3d& c : {Vec3d(0, 0, 0), Vec3d(0.3, 0, 0)}) {
+    const Camera cam = test::MakeCamera(40, 30, 40, c);
+    flat.AddFrame(FrameGeometry(cam), test::PlaneDepth(cam, Vec3d(0, 0, 1), -5), cv::Mat());
+  }
+  EXPECT_GT(flat.stats().points, 4);
+  try {
+    flat.ExtractSurface();
+    FAIL() << "coplanar points gave a surface";
+  } catch (const GeometryError& e) {
+    EXPECT_NE(std::string(e.what()).find("plane"), std::string::npos) << e.what();
+  }
+  DelaunayGraphCut cut{GraphCutOptions{}};
+  EXPECT_THROW(cut.AddFrame(FrameGeometry(test::MakeCamera(40, 30, 40)), DepthMap(20, 30), cv::Mat()),
+               InvalidArgument);
+}
+
+TEST(DelaunayGraphCut, RefusesBadOptions) {
+  auto bad = [](const std::function<void(GraphCutOptions&)>& change) {
+    GraphCutOptions o;
+    change(o);
+    EXPECT_THROW(DelaunayGraphCut{o}, InvalidArgument);
+  };
+  bad([](GraphCutOptions& o) { o.pixel_stride = 0; });
+  bad([](GraphCutOptions& o) { o.merge_depth = -0.1; });
+  bad([](GraphCutOptions& o) { o.min_views = 0; });
+  bad([](GraphCutOptions& o) { o.max_points = 3; });
+  bad([](GraphCutOptions& o) { o.sigma_px = 0; });
+  bad([](GraphCutOptions& o) { o.inside_px = -1; });
+  bad([](GraphCutOptions& o) { o.smoothness = -1; });
+  bad([](GraphCutOptions& o) { o.max_edge_px = -1; });
+}
+
+TEST(DelaunayGraphCut, ResultDoesNotDependOnTheThreadCount) {
+  GraphCutOptions o;
+  o.pixel_stride = 3;
+  SetThreadCount(1);
+  const TriangleMesh a = Reconstruct(Ring(), o);
+  SetThreadCount(2);
+  const TriangleMesh b = Reconstruct(Ring(), o);
+  SetThreadCount(0);
+  ASSERT_EQ(a.faces.size(), b.faces.size());
+  EXPECT_TRUE(a.faces == b.faces);
+  EXPECT_TRUE(a.vertices == b.vertices);
+}
+
+TEST(DelaunayGraphCut, PointBudgetIsKept) {
+  GraphCutOptions o;
+  o.pixel_stride = 2;
+  o.max_points = 500;
+  GraphCutStats s;
+  const TriangleMesh m = Reconstruct(Ring(), o, {}, &s);
+  EXPECT_GT(s.confirmed_points, 500);
+  EXPECT_EQ(s.points_used, 500);
+  EXPECT_LE(m.vertices.size(), 500u);
+  for (const Vec3f& v : m.vertices) EXPECT_NEAR(v.cast<double>().norm(), kRadius, 0.01);
+}
+
+TEST(DelaunayGraphCut, IsAFusionModeOfTheSequence) {
+  EXPECT_EQ(ParseFusionMode("graphcut"), FusionMode::kGraphCut);
+  EXPECT_STREQ(ToString(FusionMode::kGraphCut), "graphcut");
+  SequenceOptions o;
+  o.fusion = FusionMode::kGraphCut;
+  o.graph_cut.pixel_stride = 3;
+  SequenceFuser fuser(o);
+  int i = 0;
+  for (const Camera& c : Ring()) {
+    ReferenceFrame f;
+    f.name = std::to_string(i);
+    f.index = i++;
+    f.camera = c;
+    f.depth = SphereDepth(c);
+    fuser.AddFrame(f);
+  }
+  const FusedModel m = fuser.Finish();
+  EXPECT_FALSE(m.mesh.empty());
+  EXPECT_EQ(m.face_frame.size(), m.mesh.faces.size());
+  const nlohmann::json j = VolumeJson(m);
+  ASSERT_TRUE(j.contains("graph_cut"));
+  EXPECT_EQ(j["graph_cut"]["faces"].get<std::int64_t>(), static_cast<std::int64_t>(m.mesh.faces.size()));
+  EXPECT_EQ(j["graph_cut"]["frames"].get<int>(), 14);
+}
+
+}  // namespace
+}  // namespace v2m::tessellate
