@@ -69,7 +69,7 @@ struct GraphCutOptions {
   double sigma_px = 3.0;            // free-space weights fade within this many footprints of the point
   double inside_px = 6.0;           // the inside weights reach this many footprints behind the point
   double smoothness = 0.05;         // λ per cut triangle, in observations
-  double max_edge_px = 0;           // drop triangles with a longer edge (in footprints); 0 = keep all
+  double max_edge_px = 40;          // drop triangles with a longer edge (in footprints); 0 = keep all
   bool visible_faces_only = true;   // drop triangles that no camera of their vertices sees from the front
   void Check() const;               // throws InvalidArgument naming the field
 };
