@@ -64,6 +64,15 @@ json DefaultTessellate() {
           {"confidence_full", o.volume.confidence_full},
           {"max_jump", o.volume.max_jump},
           {"carve", o.volume.carve},
+          // fusion "graphcut" (docs/graph_cut_surface.md)
+          {"gc_stride", o.graph_cut.pixel_stride},
+          {"gc_merge_depth", o.graph_cut.merge_depth},
+          {"gc_min_views", o.graph_cut.min_views},
+          {"gc_max_points", o.graph_cut.max_points},
+          {"gc_sigma_px", o.graph_cut.sigma_px},
+          {"gc_inside_px", o.graph_cut.inside_px},
+          {"gc_smoothness", o.graph_cut.smoothness},
+          {"gc_max_edge_px", o.graph_cut.max_edge_px},
           {"clean", o.clean},
           {"min_component_fraction", o.cleanup.min_component_fraction},
           {"max_hole_edges", o.cleanup.max_hole_edges},
@@ -254,6 +263,14 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.volume.confidence_full = s.at("confidence_full");
   o.volume.max_jump = s.at("max_jump");
   o.volume.carve = s.at("carve");
+  o.graph_cut.pixel_stride = s.at("gc_stride");
+  o.graph_cut.merge_depth = s.at("gc_merge_depth");
+  o.graph_cut.min_views = s.at("gc_min_views");
+  o.graph_cut.max_points = s.at("gc_max_points");
+  o.graph_cut.sigma_px = s.at("gc_sigma_px");
+  o.graph_cut.inside_px = s.at("gc_inside_px");
+  o.graph_cut.smoothness = s.at("gc_smoothness");
+  o.graph_cut.max_edge_px = s.at("gc_max_edge_px");
   o.clean = s.at("clean");
   o.cleanup.min_component_fraction = s.at("min_component_fraction");
   o.cleanup.max_hole_edges = s.at("max_hole_edges");
