@@ -1,4 +1,4 @@
-add_executable(video2mesh main.cc cmd_info.cc cmd_convert.cc cmd_synth.cc cmd_eval.cc cmd_stereo.cc cmd_texture.cc cmd_tessellate.cc cmd_depth.cc cmd_run.cc cmd_sfm.cc)
+add_executable(video2mesh main.cc cmd_info.cc cmd_convert.cc cmd_synth.cc cmd_eval.cc cmd_stereo.cc cmd_texture.cc cmd_tessellate.cc cmd_depth.cc cmd_run.cc cmd_sfm.cc eval_pose_sources.cc)
 target_link_libraries(video2mesh PRIVATE v2m_io v2m_eval v2m_synth v2m_dense v2m_texture v2m_tessellate v2m_pipeline v2m_run v2m_report v2m_sfm CLI11::CLI11)
 target_compile_definitions(video2mesh PRIVATE V2M_VERSION="${PROJECT_VERSION}")
 
@@ -18,6 +18,7 @@ if(V2M_BUILD_TESTS)
   v2m_cli_test(v2m_cli_tessellate_test cli_tessellate_test.cc cli)
   v2m_cli_test(v2m_cli_run_test cli_run_test.cc cli v2m_pipeline)
   v2m_cli_test(v2m_cli_sfm_test cli_sfm_test.cc cli)
+  v2m_cli_test(v2m_cli_eval_poses_test cli_eval_poses_test.cc cli)
   # `run --holdout` and `eval --model` on one synthetic flight and its run.
   v2m_cli_test(v2m_cli_eval_model_test cli_eval_model_test.cc cli)
   # The whole pipeline on a synthetic flight, resumed after SIGINT / SIGKILL:

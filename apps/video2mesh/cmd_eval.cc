@@ -7,6 +7,7 @@
 // ground-truth depth that says which pixels see the scene). Prints a table,
 // writes every figure with --json.
 #include "commands.h"
+#include "eval_pose_sources.h"
 
 #include "v2m/core/atomic_file.h"
 #include "v2m/core/error.h"
@@ -42,6 +43,7 @@ namespace {
 
 struct EvalOptions {
   std::string gt, depth, mesh, points, poses, json_path, error_images;
+  std::string reference_poses;  // --poses scored against this pose source (eval_pose_sources.h)
   int labels = 128;
   std::vector<double> tolerances = {0.002, 0.005};  // × the scene diagonal
   bool absolute_tolerances = false;
@@ -290,7 +292,10 @@ json EvaluateRendering(const EvalOptions& o) {
 
 void Run(const EvalOptions& o) {
   json result;
-  if (!o.model.empty()) {
+  if (!o.reference_poses.empty()) {
+    if (o.poses.empty()) throw InvalidArgument("eval --reference-poses needs --poses (the poses to score)");
+    result["poses"] = EvaluatePoseSources(o.poses, o.reference_poses, o.images);
+  } else if (!o.model.empty()) {
     result["render"] = EvaluateRendering(o);
   } else if (!o.disparity.empty()) {
     if (o.gt_disparity.empty()) throw InvalidArgument("eval --disparity needs --gt-disparity");
@@ -325,6 +330,9 @@ Command RegisterEval(CLI::App& app) {
   app.add_flag("--absolute", o->absolute_tolerances, "Tolerances are in scene units");
   app.add_option("--poses", o->poses,
                  "Estimated poses (colmap:DIR, par:FILE, projmatrix:DIR); with --model, the cameras to render from");
+  app.add_option("--reference-poses", o->reference_poses,
+                 "Score --poses against these poses (colmap:DIR, par:FILE, projmatrix:DIR) instead of a --gt dataset: "
+                 "registered frames, errors after a similarity, focal length, reprojection error");
   app.add_option("--disparity", o->disparity, "Estimated disparity map (PFM, 0 = none)");
   app.add_option("--gt-disparity", o->gt_disparity, "Middlebury ground-truth disparity (PNG/PGM/PFM)");
   app.add_option("--gt-scale", o->gt_scale, "Stored value per pixel of disparity (2003 quarter size: 4; 2006 half: 2)")
@@ -333,7 +341,9 @@ Command RegisterEval(CLI::App& app) {
   app.add_option("--json", o->json_path, "Write every figure to this JSON file");
   app.add_option("--model", o->model,
                  "Textured model (OBJ + MTL + pages) to render from the cameras of --poses and compare with --images");
-  app.add_option("--images", o->images, "With --model: folder of the photos the poses name");
+  app.add_option("--images", o->images,
+                 "With --model: folder of the photos the poses name; with --reference-poses: the folder the pose "
+                 "sources' images are in (default for par: the file's folder)");
   app.add_option("--gt-depth", o->gt_depth,
                  "With --model: folder of ground-truth <stem>.depth.bin; depth > 0 marks the pixels that see the scene "
                  "(--gt DATASET uses DATASET/depth)");
