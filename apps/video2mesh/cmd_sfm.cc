@@ -21,7 +21,7 @@ namespace {
 
 struct SfmCliOptions {
   sfm::SfmJobOptions o;
-  std::string images, out, reference;
+  std::string images, out, reference, matcher = "auto";
   double focal = 0;
   bool refine_principal_point = false, refine_distortion = false;
 };
@@ -48,17 +48,30 @@ Command RegisterSfm(CLI::App& app) {
   app.add_option("--reference", c->reference,
                  "Known poses of some frames (colmap:DIR, par:FILE or projmatrix:DIR): the model is aligned to "
                  "them by a similarity, taking their scale, and sfm.json reports the pose errors");
+  app.add_option("--matcher", c->matcher,
+                 "Feature tracks: klt (along a video), descriptors (SIFT matches between each image and its next "
+                 "--neighbours, for an image set such as a ring of photos), or auto (klt unless it loses most "
+                 "tracks between the first frames)")
+      ->capture_default_str()->check(CLI::IsMember({"auto", "klt", "descriptors"}));
+  app.add_option("--neighbours", c->o.front_end.descriptors.neighbours,
+                 "With descriptor matching: later images each image is matched with (the order wraps around: the "
+                 "last images also neighbour the first)")
+      ->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--seed", c->o.local.seed, "Seed of the RANSAC and of the feature budget")->capture_default_str();
   app.footer(
       "Examples:\n"
       "  video2mesh sfm --images data/urban/images --out out/sfm\n"
       "  video2mesh sfm --images data/urban/images --out out/sfm --reference colmap:data/urban/sparse\n"
+      "  video2mesh sfm --images templeSparseRing --out out/temple --matcher descriptors --reference "
+      "par:templeSparseRing/templeSR_par.txt\n"
       "  video2mesh eval --poses colmap:out/sfm --gt data/urban   (pose errors after alignment)");
   return [c] {
     if (c->focal < 0 || !std::isfinite(c->focal))
       throw InvalidArgument("--focal must be a positive number of pixels (or 0 for the default guess)");
     if (c->focal > 0) c->o.focal_px = c->focal;
     c->o.global.seed = c->o.local.seed;
+    c->o.front_end.descriptors.seed = c->o.local.seed;
+    c->o.front_end.method = sfm::ParseFrontEnd(c->matcher);
     c->o.HoldIntrinsics(c->refine_principal_point, c->refine_distortion);
     const fs::path dir = c->images;
     if (!fs::is_directory(dir)) throw IoError(dir.string() + ": not a folder of images");

@@ -9,6 +9,7 @@
 #include "v2m/io/colmap.h"
 #include "v2m/io/image_io.h"
 #include "v2m/sfm/bearing_vectors.h"
+#include "v2m/sfm/sfm_front_end.h"
 #include "v2m/sfm/similarity_merge.h"
 
 #include <fmt/format.h>
@@ -28,20 +29,6 @@ namespace {
 
 double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-}
-
-TrackSet TrackFrames(const std::vector<fs::path>& frames, const TrackerOptions& options,
-                     std::vector<FrameTrackStats>* stats) {
-  SequenceTracker tracker(options);
-  Progress progress("sfm: tracking", static_cast<std::int64_t>(frames.size()));
-  for (const fs::path& frame : frames) {
-    ThrowIfInterrupted();
-    tracker.AddFrame(io::ReadImage(frame), frame.filename().string());
-    progress.Advance();
-  }
-  progress.Finish();
-  *stats = tracker.frame_stats();
-  return tracker.Finish();
 }
 
 bool ShareAFrame(const Reconstruction& a, const Reconstruction& b) {
@@ -180,6 +167,7 @@ void SfmJobOptions::HoldIntrinsics(bool refine_principal_point, bool refine_dist
 
 void SfmJobOptions::Check() const {
   tracker.Check();
+  front_end.Check();
   local.Check();
   if (focal_px && !(std::isfinite(*focal_px) && *focal_px > 0))
     throw InvalidArgument(fmt::format("sfm: focal_px must be a positive number of pixels, got {}", *focal_px));
@@ -227,11 +215,13 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   if (fs::exists(out) && !fs::is_directory(out)) throw IoError(out.string() + ": exists and is not a folder");
   const auto start = std::chrono::steady_clock::now();
 
-  std::vector<FrameTrackStats> track_stats;
-  const TrackSet tracks = TrackFrames(frames, options.tracker, &track_stats);
+  const io::ImageSize size = io::ReadImageSize(frames.front());
+  const Intrinsics initial = InitialIntrinsics(size.width, size.height, options.focal_px);
+  FrontEndResult front_end = TrackFrames(frames, options.tracker, options.front_end, initial);
+  const TrackSet& tracks = front_end.tracks;
+  const std::vector<FrameTrackStats>& track_stats = front_end.stats;
   const double tracking_s = SecondsSince(start);
 
-  const Intrinsics initial = InitialIntrinsics(tracks.width, tracks.height, options.focal_px);
   auto t = std::chrono::steady_clock::now();
   const LocalReconstruction local = ReconstructLocally(tracks, initial, options.local);
   const double local_s = SecondsSince(t);
@@ -296,6 +286,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       {"points", model.points.size()},
       {"tracks", {{"count", tracks.tracks.size()},
                   {"mean_length", tracks.tracks.empty() ? 0.0 : double(track_observations) / tracks.tracks.size()}}},
+      {"front_end", front_end.summary},
       {"sub_reconstructions", local.runs.size()},
       {"segments", segments_json},
       {"model_segment", chosen},

@@ -1,5 +1,6 @@
 // Structure from motion of a keyframe sequence, end to end (spec
-// §A.3): KLT tracks (klt_tracker.h) → geometry of consecutive keyframes
+// §A.3): KLT tracks (klt_tracker.h), or descriptor tracks for an image set
+// that is not a video (sfm_front_end.h) → geometry of consecutive keyframes
 // (local_reconstruction.h) → hierarchical merge with bundle adjustment and
 // self-calibration (hierarchical_sfm.h) → a COLMAP text model in the sparse
 // stage's layout, so that `depth` and every later stage read it unchanged.
@@ -21,6 +22,7 @@
 #include "v2m/sfm/hierarchical_sfm.h"
 #include "v2m/sfm/klt_tracker.h"
 #include "v2m/sfm/local_reconstruction.h"
+#include "v2m/sfm/sfm_front_end.h"
 
 #include <nlohmann/json.hpp>
 
@@ -43,6 +45,9 @@ struct SfmJobOptions {
   // frames and the keyframes are not undistorted yet.
   void HoldIntrinsics(bool refine_principal_point, bool refine_distortion);
   TrackerOptions tracker;
+  // KLT along a video or descriptor matches between the images of a set
+  // (auto by default: sfm_front_end.h).
+  FrontEndOptions front_end;
   LocalReconstructionOptions local;
   HierarchicalSfmOptions global;
   // The focal length guess in pixels that self-calibration starts from;
