@@ -103,7 +103,8 @@ colmap = {"steps": steps, "models": int(open(c + "models.txt").read()), "score":
 ours = {"score": score(w + "/ours-eval.json"), **(times(w + "/ours.time") or {})}
 if os.path.exists(w + "/ours/sfm.json"):
     s = json.load(open(w + "/ours/sfm.json"))
-    ours["seconds"] = s["seconds"]; ours["front_end"] = s.get("front_end")
+    ours["seconds"] = s["seconds"]
+    ours["front_end"] = {k: v for k, v in (s.get("front_end") or {}).items() if k not in ("per_pair", "order")}
 def row(prog, r, extra):
     sc = r["score"]
     if sc is None:

@@ -67,6 +67,34 @@ TEST_F(SfmCli, RegistersEveryFrameOfAFlightAndMatchesTheTruth) {
   EXPECT_NE(log.find("16"), std::string::npos) << log;
 }
 
+// A ring of photos 24° apart (the lab's orbit with 15 frames, as the
+// Middlebury temple's 22.5°): KLT loses its tracks between the first frames,
+// so the descriptor front end takes over (auto), matches every pair, orders
+// the frames along the ring and registers all of them, with the focal length
+// self-calibrated from the default guess.
+TEST(SfmCliRing, AnImageSetThatIsNotAVideoIsMatchedByDescriptors) {
+  testing::ScratchDir dir;
+  const std::string cli = testing::CliPath().string() + " --progress none --log-level warn";
+  std::string log;
+  ASSERT_EQ(RunCommand(cli + " synth --frames 15 --size 320x240 --gt-points 500 --out " + (dir / "ring").string(), &log),
+            0)
+      << log;
+  ASSERT_EQ(RunCommand(cli + " sfm --images " + (dir / "ring" / "images").string() + " --out " +
+                           (dir / "sfm").string() + " --reference colmap:" + (dir / "ring" / "sparse").string(),
+                       &log),
+            0)
+      << log;
+  const auto s = nlohmann::json::parse(testing::ReadFileBytes(dir / "sfm" / "sfm.json"));
+  EXPECT_EQ(s["front_end"]["method"], "descriptors");
+  EXPECT_EQ(s["front_end"]["order"].size(), 15u);
+  EXPECT_EQ(s["registered"], 15);
+  EXPECT_LT(s["reference"]["rotation_deg"]["median"].get<double>(), 0.5);
+  EXPECT_LT(s["reference"]["centre_percent"]["median"].get<double>(), 0.5);
+  const double focal = 160 / std::tan(30 * M_PI / 180);  // the lab's 60° field of view; the guess is 384
+  EXPECT_NEAR(s["intrinsics"]["f"].get<double>(), focal, 0.03 * focal);
+  EXPECT_LT(s["reprojection_error"]["mean_px"].get<double>(), 0.5);
+}
+
 // `run` without --poses: the sparse stage is structure from motion, aligned
 // to --gt's cameras; a rerun skips it; --holdout needs poses.
 TEST_F(SfmCli, RunWithoutPosesFindsTheCamerasAndResumes) {
@@ -113,6 +141,7 @@ TEST_F(SfmCli, BadInputExitsTwoAndNamesTheProblem) {
       {Sfm((out / "one").string(), o), "at least 2 frames"},
       {Sfm((out / "still").string(), o), "could be reconstructed"},
       {Sfm((out / "sizes").string(), o), "160x120"},
+      {Sfm((out / "sizes").string(), o) + " --matcher descriptors", "160x120"},
       {Sfm(images.string(), o) + " --focal -5", "--focal"},
       {Sfm(images.string(), o) + " --reference colmap:/nonexistent/sparse", "/nonexistent/sparse"},
   };
