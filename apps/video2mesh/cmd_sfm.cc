@@ -49,13 +49,14 @@ Command RegisterSfm(CLI::App& app) {
                  "Known poses of some frames (colmap:DIR, par:FILE or projmatrix:DIR): the model is aligned to "
                  "them by a similarity, taking their scale, and sfm.json reports the pose errors");
   app.add_option("--matcher", c->matcher,
-                 "Feature tracks: klt (along a video), descriptors (SIFT matches between each image and its next "
-                 "--neighbours, for an image set such as a ring of photos), or auto (klt unless it loses most "
-                 "tracks between the first frames)")
+                 "Feature tracks: klt (along a video), descriptors (SIFT matches for an image set such as a ring "
+                 "of photos: every pair up to 60 images, the frames then ordered along the strongest chain of "
+                 "matches; else each image with its next --neighbours), or auto (klt unless it loses most tracks "
+                 "between the first frames)")
       ->capture_default_str()->check(CLI::IsMember({"auto", "klt", "descriptors"}));
   app.add_option("--neighbours", c->o.front_end.descriptors.neighbours,
-                 "With descriptor matching: later images each image is matched with (the order wraps around: the "
-                 "last images also neighbour the first)")
+                 "With descriptor matching of more than 60 images: later images each image is matched with (the "
+                 "order wraps around: the last images also neighbour the first)")
       ->capture_default_str()->check(CLI::PositiveNumber);
   app.add_option("--seed", c->o.local.seed, "Seed of the RANSAC and of the feature budget")->capture_default_str();
   app.footer(
