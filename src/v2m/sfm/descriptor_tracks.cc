@@ -240,6 +240,30 @@ std::vector<FrameTrackStats> TrackStatsOf(const TrackSet& tracks) {
   return stats;
 }
 
+// The tracks of the matches with the images renumbered: frame k is image order[k].
+TrackSet TracksInOrder(const std::vector<ImageFeatures>& features, const std::vector<std::string>& names,
+                       const std::vector<PairMatches>& pairs, const std::vector<int>& order, int* inconsistent) {
+  std::vector<int> position(order.size());
+  std::vector<ImageFeatures> ordered;
+  std::vector<std::string> ordered_names;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    position[static_cast<std::size_t>(order[k])] = static_cast<int>(k);
+    ordered.push_back(features[static_cast<std::size_t>(order[k])]);
+    ordered_names.push_back(names[static_cast<std::size_t>(order[k])]);
+  }
+  std::vector<PairMatches> renumbered = pairs;
+  for (PairMatches& m : renumbered) {
+    m.image1 = position[m.image1], m.image2 = position[m.image2];
+    if (m.image1 > m.image2) {
+      std::swap(m.image1, m.image2);
+      for (auto& [a, b] : m.inliers) std::swap(a, b);
+    }
+  }
+  TrackSet tracks = TracksFromMatches(ordered, renumbered, inconsistent);
+  tracks.frame_names = std::move(ordered_names);
+  return tracks;
+}
+
 DescriptorTrackResult BuildDescriptorTracks(const std::vector<ImageFeatures>& features,
                                             const std::vector<std::string>& names, const Intrinsics& initial,
                                             const DescriptorTrackOptions& options) {
@@ -260,24 +284,7 @@ DescriptorTrackResult BuildDescriptorTracks(const std::vector<ImageFeatures>& fe
   out.order.resize(static_cast<std::size_t>(n));
   std::iota(out.order.begin(), out.order.end(), 0);
   if (exhaustive) out.order = ChainOrder(n, out.pairs);
-  // The features and matches renumbered into that order.
-  std::vector<int> position(static_cast<std::size_t>(n));
-  std::vector<ImageFeatures> ordered;
-  for (int k = 0; k < n; ++k) {
-    position[out.order[k]] = k;
-    ordered.push_back(features[out.order[k]]);
-    out.tracks.frame_names.push_back(names[out.order[k]]);
-  }
-  std::vector<PairMatches> renumbered = out.pairs;
-  for (PairMatches& m : renumbered) {
-    m.image1 = position[m.image1], m.image2 = position[m.image2];
-    if (m.image1 > m.image2) {
-      std::swap(m.image1, m.image2);
-      for (auto& [a, b] : m.inliers) std::swap(a, b);
-    }
-  }
-  TrackSet tracks = TracksFromMatches(ordered, renumbered, &out.inconsistent_tracks);
-  out.tracks.tracks = std::move(tracks.tracks);
+  out.tracks = TracksInOrder(features, names, out.pairs, out.order, &out.inconsistent_tracks);
   out.tracks.width = initial.width;
   out.tracks.height = initial.height;
   out.stats = TrackStatsOf(out.tracks);
