@@ -53,11 +53,11 @@ run_colmap() {  # $1 = work folder: the images (links), database, models, step t
   rm -rf "$c"; mkdir -p "$c/sparse" "$c/images"
   for f in "$images"/*; do case "${f,,}" in *.png|*.jpg|*.jpeg) ln -s "$f" "$c/images/";; esac; done
   timed "$c/features.time" colmap feature_extractor --database_path "$c/db.db" --image_path "$c/images" \
-    --SiftExtraction.use_gpu 0 --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL > "$c/features.log" 2>&1
+    --SiftExtraction.use_gpu 0 --ImageReader.single_camera 1 --ImageReader.camera_model SIMPLE_RADIAL > "$c/features.log" 2>&1 || true
   timed "$c/matching.time" colmap "${matcher}_matcher" --database_path "$c/db.db" --SiftMatching.use_gpu 0 \
-    > "$c/matching.log" 2>&1
+    > "$c/matching.log" 2>&1 || true
   timed "$c/mapper.time" colmap mapper --database_path "$c/db.db" --image_path "$c/images" --output_path "$c/sparse" \
-    > "$c/mapper.log" 2>&1
+    > "$c/mapper.log" 2>&1 || true  # a failed step leaves no model: the table says so
   local best="" best_n=-1 models=0
   for m in "$c"/sparse/*/; do
     [ -f "$m/cameras.bin" ] || continue
