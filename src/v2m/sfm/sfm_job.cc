@@ -31,19 +31,35 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-bool ShareAFrame(const Reconstruction& a, const Reconstruction& b) {
-  for (const auto& [frame, pose] : b.poses)
-    if (a.poses.count(frame)) return true;
-  return false;
+// Points of both reconstructions (same track) observed in a frame both have:
+// what fixes the scale of their merge (similarity_merge.h).
+int CommonPointsInCommonFrames(const Reconstruction& a, const Reconstruction& b) {
+  int count = 0;
+  for (const auto& [track, point] : b.points) {
+    const auto it = a.points.find(track);
+    if (it == a.points.end()) continue;
+    bool seen = false;
+    for (const Observation& o : point.observations)
+      seen |= a.poses.count(o.frame) > 0 && std::any_of(it->second.observations.begin(), it->second.observations.end(),
+                                                        [&](const Observation& p) { return p.frame == o.frame; });
+    count += seen;
+  }
+  return count;
 }
 
-// Consecutive sub-reconstructions that share frames form a segment; a run
-// that shares none with its predecessor starts the next one.
+// Consecutive sub-reconstructions that share a frame and at least
+// kMinLinkPoints points seen in a shared frame form a segment; a run that
+// shares less with its predecessor starts the next one (a merge through a
+// handful of points gets its scale wrong, and its BA may have no point left:
+// frames 16–19 of the interior scene).
+constexpr int kMinLinkPoints = 10;
+
 std::vector<std::vector<const SubReconstruction*>> Segments(const LocalReconstruction& local) {
   std::vector<std::vector<const SubReconstruction*>> segments;
   for (const SubReconstruction& run : local.runs) {
     if (!run.ok()) continue;
-    if (segments.empty() || !ShareAFrame(segments.back().back()->reconstruction, run.reconstruction))
+    if (segments.empty() ||
+        CommonPointsInCommonFrames(segments.back().back()->reconstruction, run.reconstruction) < kMinLinkPoints)
       segments.emplace_back();
     segments.back().push_back(&run);
   }
@@ -103,7 +119,8 @@ json CalibrationJson(const SelfCalibration& c) {
 }
 
 json FramesJson(const TrackSet& tracks, const std::vector<FrameTrackStats>& stats, const LocalReconstruction& local,
-                const Reconstruction& model, const std::vector<Segment>& segments, std::size_t chosen) {
+                const Reconstruction& model, const std::vector<Segment>& segments, std::size_t chosen,
+                const std::map<int, std::string>& failed_frames) {
   std::map<int, int> observations;
   for (const auto& [id, p] : model.points)
     for (const Observation& o : p.observations) ++observations[o.frame];
@@ -126,6 +143,7 @@ json FramesJson(const TrackSet& tracks, const std::vector<FrameTrackStats>& stat
       for (std::size_t s = 0; s < segments.size() && why.empty(); ++s)
         if (s != chosen && segments[s].reconstruction.poses.count(f))
           why = fmt::format("in segment {} (the sequence breaks; segments/{}/)", s, s);
+      if (why.empty() && failed_frames.count(f)) why = failed_frames.at(f);
       j["reason"] = why.empty() ? "no sub-reconstruction registered it" : why;
     }
     frames.push_back(j);
@@ -241,6 +259,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   std::unique_ptr<Progress> progress;
   std::int64_t reported = 0;
   std::vector<Segment> segments;
+  std::map<int, std::string> failed_frames;  // frame → why its segment was left out
   for (std::size_t s = 0; s < groups.size(); ++s) {
     ThrowIfInterrupted();
     progress = std::make_unique<Progress>(fmt::format("sfm: bundle adjustment{}", groups.size() > 1 ? fmt::format(
@@ -251,9 +270,22 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       if (now > reported) progress->Advance(now - reported);
       reported = std::max(reported, now);
     };
-    segments.push_back(MergeSegment(groups[s], global));
+    // A segment whose bundle adjustments fail (sub-reconstructions too weak
+    // to adjust: two frames, a few points at small angles) is left out with
+    // the reason; the other segments stand.
+    try {
+      segments.push_back(MergeSegment(groups[s], global));
+    } catch (const GeometryError& e) {
+      const int first = groups[s].front()->first_frame, last = groups[s].back()->last_frame;
+      V2M_LOG_WARN("sfm: frames {}–{} could not be adjusted and are left out: {}", first, last, e.what());
+      for (int f = first; f <= last; ++f) failed_frames.emplace(f, fmt::format("segment of frames {}–{} could not be "
+                                                                                "adjusted: {}", first, last, e.what()));
+    }
     progress->Finish();
   }
+  if (segments.empty())
+    throw GeometryError(fmt::format("sfm: no part of the {} frames could be adjusted: {}", frames.size(),
+                                    failed_frames.begin()->second));
   const double global_s = SecondsSince(t);
   std::size_t chosen = 0;
   for (std::size_t s = 1; s < segments.size(); ++s)
@@ -262,7 +294,8 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   json pose_errors = nullptr;
   if (!options.reference_poses.empty()) pose_errors = AlignToReference(model, tracks, options.reference_poses);
   if (segments.size() > 1)
-    V2M_LOG_WARN("sfm: the sequence breaks into {} segments (no common frame between sub-reconstructions); the model "
+    V2M_LOG_WARN("sfm: the sequence breaks into {} segments (sub-reconstructions without a common frame or with fewer than "
+                 "10 common points); the model "
                  "is segment {} (frames {}–{}, {} registered), the others are in {}",
                  segments.size(), chosen, segments[chosen].first_frame, segments[chosen].last_frame,
                  model.poses.size(), (out / "segments").string());
@@ -303,7 +336,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
                     : "that of the reference poses (the model is aligned to them by a similarity of the camera "
                       "centres)"},
       {"reference", pose_errors},
-      {"per_frame", FramesJson(tracks, track_stats, local, model, segments, chosen)},
+      {"per_frame", FramesJson(tracks, track_stats, local, model, segments, chosen, failed_frames)},
       {"seconds", {{"tracking", tracking_s}, {"local", local_s}, {"bundle_adjustment", global_s},
                    {"total", SecondsSince(start)}}}};
   WriteFileAtomically(out / "sfm.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);
