@@ -5,8 +5,11 @@
 // self-calibration (hierarchical_sfm.h) → a COLMAP text model in the sparse
 // stage's layout, so that `depth` and every later stage read it unchanged.
 //
-// Breaks: sub-reconstructions that share no frame with the previous ones (a
-// cut, a stretch without texture or parallax) start a new segment. Each
+// Breaks: sub-reconstructions that share no frame with the previous ones, or
+// fewer than 10 points seen in a shared frame (a cut, a stretch without
+// texture or parallax), start a new segment; a segment whose bundle
+// adjustment fails (sub-reconstructions too weak to adjust) is left out, its
+// frames unregistered with the reason. Each
 // segment is merged on its own; the one with the most registered frames is
 // the model (OUT/cameras.txt, images.txt, points3D.txt), the others go to
 // OUT/segments/<k>/ with a warning — never silently joined into one wrong
