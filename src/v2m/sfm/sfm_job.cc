@@ -51,16 +51,21 @@ int CommonPointsInCommonFrames(const Reconstruction& a, const Reconstruction& b)
 // kMinLinkPoints points seen in a shared frame form a segment; a run that
 // shares less with its predecessor starts the next one (a merge through a
 // handful of points gets its scale wrong, and its BA may have no point left:
-// frames 16–19 of the interior scene).
-constexpr int kMinLinkPoints = 10;
+// frames 16–19 of the interior scene share none. The temple's weakest link
+// that merges well has 9.)
+constexpr int kMinLinkPoints = 5;
 
 std::vector<std::vector<const SubReconstruction*>> Segments(const LocalReconstruction& local) {
   std::vector<std::vector<const SubReconstruction*>> segments;
   for (const SubReconstruction& run : local.runs) {
     if (!run.ok()) continue;
-    if (segments.empty() ||
-        CommonPointsInCommonFrames(segments.back().back()->reconstruction, run.reconstruction) < kMinLinkPoints)
-      segments.emplace_back();
+    const int link = segments.empty() ? 0
+                                      : CommonPointsInCommonFrames(segments.back().back()->reconstruction,
+                                                                   run.reconstruction);
+    if (!segments.empty())
+      V2M_LOG_DEBUG("sfm: sub-reconstructions ending at frames {} and {} share {} points",
+                    segments.back().back()->last_frame, run.last_frame, link);
+    if (segments.empty() || link < kMinLinkPoints) segments.emplace_back();
     segments.back().push_back(&run);
   }
   return segments;
@@ -295,7 +300,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   if (!options.reference_poses.empty()) pose_errors = AlignToReference(model, tracks, options.reference_poses);
   if (segments.size() > 1)
     V2M_LOG_WARN("sfm: the sequence breaks into {} segments (sub-reconstructions without a common frame or with fewer than "
-                 "10 common points); the model "
+                 "5 common points); the model "
                  "is segment {} (frames {}–{}, {} registered), the others are in {}",
                  segments.size(), chosen, segments[chosen].first_frame, segments[chosen].last_frame,
                  model.poses.size(), (out / "segments").string());

@@ -6,7 +6,7 @@
 // stage's layout, so that `depth` and every later stage read it unchanged.
 //
 // Breaks: sub-reconstructions that share no frame with the previous ones, or
-// fewer than 10 points seen in a shared frame (a cut, a stretch without
+// fewer than 5 points seen in a shared frame (a cut, a stretch without
 // texture or parallax), start a new segment; a segment whose bundle
 // adjustment fails (sub-reconstructions too weak to adjust) is left out, its
 // frames unregistered with the reason. Each
