@@ -441,10 +441,11 @@ void BundleAdjustmentOptions::Check() const {
 
 std::string BundleAdjustmentSummary::ToString() const {
   std::string s = fmt::format(
-      "BA: {} frames, {} points ({} in budget), {} observations; RMS {:.4f} -> {:.4f} px; {} iterations, {:.3f} s, "
-      "{}; removed {} observations, {} points",
-      frames, points, points_in_budget, observations, initial_rms_px, final_rms_px, iterations, time_s, termination,
-      removed_observations, removed_points);
+      "BA: {} frames, {} points ({} in budget), {} observations; RMS {:.4f} -> {:.4f} px; {} iterations, {:.3f} s "
+      "(Ceres: preprocessing {:.3f}, linear solver {:.3f}, residuals {:.3f}, Jacobians {:.3f}), {}; removed {} "
+      "observations, {} points",
+      frames, points, points_in_budget, observations, initial_rms_px, final_rms_px, iterations, time_s,
+      preprocessor_s, linear_solver_s, residual_s, jacobian_s, termination, removed_observations, removed_points);
   for (std::size_t i = 0; i < intrinsic_stddev.size(); ++i)
     s += fmt::format("; {} = {:.6g} ± {:.3g}", intrinsic_names[i], intrinsic_values[i], intrinsic_stddev[i]);
   if (!covariance_error.empty()) s += "; covariance: " + covariance_error;
@@ -495,6 +496,10 @@ BundleAdjustmentSummary BundleAdjust(Reconstruction& rec, const BundleAdjustment
     if (round == 0) s.initial_rms_px = initial;
     s.final_rms_px = Rms(ba, params, *model);
     s.iterations += static_cast<int>(cs.iterations.size()) - 1;
+    s.preprocessor_s += cs.preprocessor_time_in_seconds;
+    s.linear_solver_s += cs.linear_solver_time_in_seconds;
+    s.residual_s += cs.residual_evaluation_time_in_seconds;
+    s.jacobian_s += cs.jacobian_evaluation_time_in_seconds;
     s.termination = ceres::TerminationTypeToString(cs.termination_type);
     s.usable = cs.IsSolutionUsable();
     s.frames = static_cast<int>(ba.frames.size());

@@ -98,6 +98,10 @@ struct BundleAdjustmentSummary {
   double initial_rms_px = 0, final_rms_px = 0;   // over the joint solve's observations
   int iterations = 0;                            // over all rounds
   double time_s = 0;
+  // Where Ceres spent the time (wall, over all rounds): building the
+  // problem's internal structures, the linear solves (Schur elimination and
+  // factorisation), the residual and Jacobian evaluations.
+  double preprocessor_s = 0, linear_solver_s = 0, residual_s = 0, jacobian_s = 0;
   std::string termination;  // Ceres' termination of the last joint solve
   bool usable = false;      // Ceres reported a usable solution
   int removed_observations = 0, removed_points = 0;

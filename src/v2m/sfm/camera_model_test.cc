@@ -63,7 +63,7 @@ TEST(PerspectiveRadial, RejectsIntrinsicsItCannotRepresent) {
   EXPECT_THROW(ParseCameraModelId("fisheye"), InvalidArgument);
 }
 
-// The model's reprojection cost: autodiff Jacobians against central
+// The model's reprojection cost: its Jacobians against central
 // differences of the same residual, for every parameter block.
 TEST(PerspectiveRadial, CostJacobianMatchesNumericDifferentiation) {
   const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
@@ -128,6 +128,61 @@ TEST(PerspectiveRadial, FixedCameraCostEqualsTheFullCost) {
   for (int k = 0; k < 14; ++k) EXPECT_EQ(jp1[k], jp2[k]);
   for (int k = 0; k < 6; ++k) EXPECT_EQ(jx1[k], jx2[k]);
   EXPECT_THROW(model->NewReprojectionCostFixedCamera(Vec2d(0, 0), {500, 1, 2}), InvalidArgument);
+}
+
+// The analytic cost against Ceres' autodiff of the templated projection (the
+// definition of the model) on random poses, points and cameras.
+struct AutodiffRadialResidual {
+  template <typename T>
+  bool operator()(const T* pose, const T* point, const T* params, T* residual) const {
+    T p[3];
+    ceres::UnitQuaternionRotatePoint(pose, point, p);
+    for (int k = 0; k < 3; ++k) p[k] += pose[4 + k];
+    T pixel[2];
+    PerspectiveRadial::Project(params, p, pixel);
+    residual[0] = pixel[0] - T(observed.x());
+    residual[1] = pixel[1] - T(observed.y());
+    return true;
+  }
+  Vec2d observed;
+};
+
+TEST(PerspectiveRadial, AnalyticCostEqualsAutodiff) {
+  const auto model = MakeCameraModel(CameraModelId::kPerspectiveRadial);
+  synth::Rng rng(5);
+  for (int trial = 0; trial < 50; ++trial) {
+    const Vec2d observed(rng.Uniform(0, 640), rng.Uniform(0, 480));
+    std::vector<double> cam = {rng.Uniform(300, 900), rng.Uniform(300, 340), rng.Uniform(220, 260),
+                               rng.Uniform(-0.2, 0.2), rng.Uniform(-0.05, 0.05)};
+    double pose[7] = {1, rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5), rng.Uniform(-0.5, 0.5),
+                      rng.Uniform(-1, 1), rng.Uniform(-1, 1), rng.Uniform(-1, 1)};
+    const double n = std::sqrt(pose[0] * pose[0] + pose[1] * pose[1] + pose[2] * pose[2] + pose[3] * pose[3]);
+    for (int k = 0; k < 4; ++k) pose[k] /= n;
+    double X[3] = {rng.Uniform(-2, 2), rng.Uniform(-2, 2), rng.Uniform(5, 10)};
+    std::unique_ptr<ceres::CostFunction> analytic(model->NewReprojectionCost(observed));
+    std::unique_ptr<ceres::CostFunction> fixed(model->NewReprojectionCostFixedCamera(observed, cam));
+    ceres::AutoDiffCostFunction<AutodiffRadialResidual, 2, 7, 3, 5> reference(new AutodiffRadialResidual{observed});
+    double* blocks[3] = {pose, X, cam.data()};
+    double ra[2], rr[2], rf[2], jpa[14], jxa[6], jca[10], jpr[14], jxr[6], jcr[10], jpf[14], jxf[6];
+    double* ja[3] = {jpa, jxa, jca};
+    double* jr[3] = {jpr, jxr, jcr};
+    double* jf[2] = {jpf, jxf};
+    ASSERT_TRUE(analytic->Evaluate(blocks, ra, ja));
+    ASSERT_TRUE(reference.Evaluate(blocks, rr, jr));
+    ASSERT_TRUE(fixed->Evaluate(blocks, rf, jf));
+    const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b)); };
+    for (int r = 0; r < 2; ++r) EXPECT_TRUE(near(ra[r], rr[r])) << ra[r] << " vs " << rr[r];
+    for (int k = 0; k < 14; ++k) EXPECT_TRUE(near(jpa[k], jpr[k])) << "pose " << k << ": " << jpa[k] << " vs " << jpr[k];
+    for (int k = 0; k < 6; ++k) EXPECT_TRUE(near(jxa[k], jxr[k])) << "point " << k;
+    for (int k = 0; k < 10; ++k) EXPECT_TRUE(near(jca[k], jcr[k])) << "camera " << k;
+    for (int k = 0; k < 14; ++k) EXPECT_EQ(jpf[k], jpa[k]);
+    for (int k = 0; k < 6; ++k) EXPECT_EQ(jxf[k], jxa[k]);
+    // Residual only (no Jacobians requested) is the same number.
+    double r0[2];
+    ASSERT_TRUE(analytic->Evaluate(blocks, r0, nullptr));
+    EXPECT_EQ(r0[0], ra[0]);
+    EXPECT_EQ(r0[1], ra[1]);
+  }
 }
 
 // The point block of the cost against core's analytic ProjectJacobian.

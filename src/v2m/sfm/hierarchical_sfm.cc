@@ -1,12 +1,15 @@
 #include "v2m/sfm/hierarchical_sfm.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/logging.h"
+#include "v2m/core/parallel.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <exception>
 #include <set>
 
 namespace v2m::sfm {
@@ -89,6 +92,28 @@ SelfCalibration Calibration(const BundleAdjustmentSummary& ba, const Reconstruct
   return c;
 }
 
+// The merge BA of a and b: budget, window, a few iterations; the intrinsics
+// from merge_refine_focal_frames frames on.
+MergeOptions MergeOptionsFor(const HierarchicalSfmOptions& o, const Reconstruction& a, const Reconstruction& b,
+                             std::uint64_t seed) {
+  MergeOptions mo;
+  mo.window = o.merge_window;
+  mo.ba = o.ba;
+  mo.ba.max_iterations = o.merge_max_iterations;
+  mo.ba.function_tolerance = o.merge_function_tolerance;
+  mo.ba.filter_rounds = o.merge_filter_rounds;
+  mo.ba.num_threads = 1;  // the merges of a level run in parallel instead
+  std::set<int> frames = Frames(a);
+  for (const auto& [f, pose] : b.poses) frames.insert(f);
+  mo.ba.refine_intrinsics = o.refine_intrinsics && o.merge_refine_focal_frames > 0 &&
+                            static_cast<int>(frames.size()) >= o.merge_refine_focal_frames;
+  mo.ba.constant_intrinsics = o.constant_intrinsics;
+  mo.ba.compute_intrinsics_covariance = false;
+  mo.ba.feature_budget = o.feature_budget;
+  mo.ba.budget_seed = seed;
+  return mo;
+}
+
 }  // namespace
 
 std::string HierarchicalSfmSummary::ToString() const {
@@ -111,6 +136,17 @@ Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const Hierarch
     throw InvalidArgument(fmt::format("hierarchical SfM: feature_budget = {} must be >= 0", o.feature_budget));
   if (o.merge_window < 0)
     throw InvalidArgument(fmt::format("hierarchical SfM: merge_window = {} must be >= 0", o.merge_window));
+  if (o.merge_max_iterations < 0)
+    throw InvalidArgument(
+        fmt::format("hierarchical SfM: merge_max_iterations = {} must be >= 0", o.merge_max_iterations));
+  if (!(o.merge_function_tolerance > 0))
+    throw InvalidArgument(
+        fmt::format("hierarchical SfM: merge_function_tolerance = {} must be > 0", o.merge_function_tolerance));
+  if (o.merge_filter_rounds < 1)
+    throw InvalidArgument(fmt::format("hierarchical SfM: merge_filter_rounds = {} must be >= 1", o.merge_filter_rounds));
+  if (o.merge_refine_focal_frames < 0)
+    throw InvalidArgument(fmt::format("hierarchical SfM: merge_refine_focal_frames = {} must be >= 0",
+                                      o.merge_refine_focal_frames));
   o.ba.Check();
   CheckNeighboursOverlap(parts);
   HierarchicalSfmSummary local;
@@ -128,26 +164,35 @@ Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const Hierarch
   };
   std::uint64_t stream = 0;
 
-  // Step 2: pairs, then pairs of pairs.
+  // Step 2: pairs, then pairs of pairs; the merges of a level in parallel.
   while (parts.size() > 1) {
-    std::vector<Reconstruction> next;
-    for (std::size_t i = 0; i < parts.size(); i += 2) {
-      if (i + 1 == parts.size()) {
-        next.push_back(std::move(parts[i]));
-        continue;
+    const std::size_t pairs = parts.size() / 2;
+    std::vector<Reconstruction> next(pairs + parts.size() % 2);
+    std::vector<MergeRecord> records(pairs);
+    std::vector<std::exception_ptr> failures(pairs);
+    ParallelFor(0, static_cast<std::int64_t>(pairs), [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t k = b; k < e; ++k) {
+        const Reconstruction& a = parts[2 * k];
+        const Reconstruction& c = parts[2 * k + 1];
+        V2M_LOG_DEBUG("hierarchical SfM: level {} merge of frames {}–{} ({} points) and {}–{} ({} points)",
+                      s.levels, a.poses.begin()->first, a.poses.rbegin()->first, a.points.size(),
+                      c.poses.begin()->first, c.poses.rbegin()->first, c.points.size());
+        try {
+          const MergeOptions mo = MergeOptionsFor(o, a, c, o.seed + stream + static_cast<std::uint64_t>(k));
+          records[k].level = s.levels;
+          next[k] = MergeReconstructions(a, c, mo, &records[k].merge);
+          records[k].frames = static_cast<int>(next[k].poses.size());
+        } catch (...) {
+          failures[k] = std::current_exception();
+        }
       }
-      MergeOptions mo;
-      mo.window = o.merge_window;
-      mo.ba = o.ba;
-      mo.ba.refine_intrinsics = false;
-      mo.ba.compute_intrinsics_covariance = false;
-      mo.ba.feature_budget = o.feature_budget;
-      mo.ba.budget_seed = o.seed + stream++;
-      MergeRecord record;
-      record.level = s.levels;
-      next.push_back(MergeReconstructions(parts[i], parts[i + 1], mo, &record.merge));
-      record.frames = static_cast<int>(next.back().poses.size());
-      s.merges.push_back(std::move(record));
+    });
+    for (const std::exception_ptr& f : failures)  // the first failure in sequence order
+      if (f) std::rethrow_exception(f);
+    if (parts.size() % 2) next.back() = std::move(parts.back());
+    stream += pairs;
+    for (MergeRecord& r : records) {
+      s.merges.push_back(std::move(r));
       advance();
     }
     parts = std::move(next);
@@ -170,6 +215,7 @@ Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const Hierarch
   advance();
   s.calibration = Calibration(s.refine_all, rec, o);
   s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  V2M_LOG_DEBUG("{}", s.ToString());
   return rec;
 }
 

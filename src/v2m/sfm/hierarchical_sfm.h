@@ -4,9 +4,13 @@
 // Step 2: the ordered sub-reconstructions (each in its own frame and scale,
 // consecutive ones sharing at least one frame) are merged pairwise, level by
 // level — (0,1), (2,3), … then pairs of pairs — with a bundle adjustment at
-// each merge (intrinsics fixed, feature budget n0, only a window of frames
-// around the junction adjusted). A balanced tree keeps every BA's input
-// already adjusted on both sides; with the window, step 2 costs O(frames).
+// each merge (feature budget n0, only a window of frames around the junction
+// adjusted, a few iterations: the final BAs decide the accuracy; the
+// intrinsics fixed in small merges and refined from merge_refine_focal_frames
+// on). A balanced tree keeps every BA's input already adjusted on both
+// sides; with the window, step 2 costs O(frames). The merges of one level
+// are independent and run in parallel, each BA on one thread, so the result
+// does not depend on the thread count.
 // Step 3: a BA of everything refining the shared intrinsics too (budget on).
 // Step 4: the same without the budget; the covariance of the intrinsics at
 // its solution (bundle_adjustment.h) says how well the camera is determined.
@@ -32,6 +36,20 @@ struct HierarchicalSfmOptions {
   // Frames adjusted on each side of the junction in a merge BA (0 = all):
   // see MergeOptions::window. Steps 3–4 adjust everything anyway.
   int merge_window = 10;
+  // The merge BAs' Levenberg–Marquardt limits (ba.max_iterations and
+  // ba.function_tolerance apply to steps 3–4). The merges start close to
+  // the solution (the similarity of two adjusted halves): on the synthetic
+  // flights 3–11 iterations reach what 100 would, and the last ones change
+  // the cost by less than 1e-4.
+  int merge_max_iterations = 10;
+  double merge_function_tolerance = 1e-4;
+  int merge_filter_rounds = 1;
+  // Merges whose result has at least this many frames also refine the
+  // intrinsics (as steps 3–4 do: refine_intrinsics, constant_intrinsics),
+  // so a long sequence is not assembled with the initial focal length (at
+  // 1000 frames, from a focal length 3 % off, that left 0.5° of rotation
+  // error after steps 3–4). 0 = never.
+  int merge_refine_focal_frames = 10;
   std::uint64_t seed = 0;    // of the budget's random order (one stream per BA)
   bool refine_intrinsics = true;            // steps 3–4; false: the camera stays as given
   std::vector<std::string> constant_intrinsics;  // held in steps 3–4 (e.g. {"k2"})

@@ -1,6 +1,7 @@
 #include "v2m/sfm/hierarchical_sfm.h"
 
 #include "v2m/core/error.h"
+#include "v2m/core/parallel.h"
 #include "v2m/sfm/ba_test_scene.h"
 
 #include <gtest/gtest.h>
@@ -97,6 +98,30 @@ TEST(HierarchicalSfm, DeterministicForTheSameInput) {
     EXPECT_EQ(pose.R, b.poses.at(f).R);
     EXPECT_EQ(pose.t, b.poses.at(f).t);
   }
+  EXPECT_EQ(a.intrinsics.fx, b.intrinsics.fx);
+}
+
+// The merges of a level run in parallel: the result is bit-identical for 1
+// and 2 threads (each merge BA is single-threaded and seeded by its index).
+TEST(HierarchicalSfm, IndependentOfTheThreadCount) {
+  BaTestSceneOptions so;
+  so.frames = 30;
+  const BaTestScene scene = MakeBaTestScene(so);
+  HierarchicalSfmOptions o;
+  o.feature_budget = 200;
+  const int threads = ThreadCount();
+  SetThreadCount(1);
+  const Reconstruction a = HierarchicalSfm(Parts(scene, 6, 2, 1.03, 3), o);
+  SetThreadCount(2);
+  const Reconstruction b = HierarchicalSfm(Parts(scene, 6, 2, 1.03, 3), o);
+  SetThreadCount(threads);
+  ASSERT_EQ(a.poses.size(), b.poses.size());
+  for (const auto& [f, pose] : a.poses) {
+    EXPECT_EQ(pose.R, b.poses.at(f).R) << "frame " << f;
+    EXPECT_EQ(pose.t, b.poses.at(f).t) << "frame " << f;
+  }
+  ASSERT_EQ(a.points.size(), b.points.size());
+  for (const auto& [id, p] : a.points) EXPECT_EQ(p.xyz, b.points.at(id).xyz) << "point " << id;
   EXPECT_EQ(a.intrinsics.fx, b.intrinsics.fx);
 }
 
