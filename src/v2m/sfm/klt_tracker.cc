@@ -60,17 +60,6 @@ std::uint64_t PairSeed(int a, int b) {
 // Tomasi's feature monitoring), so that every observation of a track is the
 // same scene point and an occluded or drifted track fails the correlation.
 
-// Bilinear sample of a CV_8UC1 image at (x, y); false outside the image.
-bool Sample(const cv::Mat& grey, double x, double y, double* out) {
-  if (!(x >= 0 && y >= 0 && x < grey.cols - 1 && y < grey.rows - 1)) return false;
-  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
-  const double fx = x - x0, fy = y - y0;
-  const std::uint8_t* r0 = grey.ptr<std::uint8_t>(y0) + x0;
-  const std::uint8_t* r1 = grey.ptr<std::uint8_t>(y0 + 1) + x0;
-  *out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-  return true;
-}
-
 struct AffineFit {
   bool ok = false;
   Eigen::Matrix2d A = Eigen::Matrix2d::Identity();
@@ -128,6 +117,36 @@ AffineTemplate MakeTemplate(const cv::Mat& grey, const cv::Point2f& centre, int 
   return tf;
 }
 
+// Samples the patch warped by (A, t) into `out` (bilinear, float); false
+// when a corner of the warped patch leaves the image (the patch is convex,
+// so its corners bound it, and no pixel needs its own test).
+bool SampleWarpedPatch(const cv::Mat& grey, const Eigen::Matrix2d& A, const Vec2d& t, int radius, float* out) {
+  const double xmax = grey.cols - 1, ymax = grey.rows - 1;
+  for (int sy : {-radius, radius})
+    for (int sx : {-radius, radius}) {
+      const Vec2d c = t + A * Vec2d(sx, sy);
+      if (!(c.x() >= 0 && c.y() >= 0 && c.x() < xmax && c.y() < ymax)) return false;
+    }
+  const int side = 2 * radius + 1;
+  const std::size_t step = grey.step1();
+  const std::uint8_t* data = grey.ptr<std::uint8_t>(0);
+  for (int j = 0, k = 0; j < side; ++j) {
+    // The row's first sample and its increment along i, in double so that
+    // the positions do not drift across the row.
+    const Vec2d row = t + A * Vec2d(-radius, j - radius);
+    const double ax = A(0, 0), ay = A(1, 0);
+    for (int i = 0; i < side; ++i, ++k) {
+      const double x = row.x() + ax * i, y = row.y() + ay * i;
+      const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+      const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
+      const std::uint8_t* r0 = data + y0 * step + x0;
+      const std::uint8_t* r1 = r0 + step;
+      out[k] = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
+    }
+  }
+  return true;
+}
+
 // Inverse compositional Gauss–Newton with the appearance projected out
 // (Baker & Matthews, "Lucas–Kanade 20 years on", §4.4 and part 3): the
 // steepest-descent images of the template are made orthogonal to the
@@ -135,25 +154,26 @@ AffineTemplate MakeTemplate(const cv::Mat& grey, const cv::Point2f& centre, int 
 // Hessian is the template's own (MakeTemplate, computed once per track).
 // Per iteration: sample the image at the warped offsets, Δp = H⁻¹ Σ SD·e,
 // W ← W ∘ W(Δp)⁻¹. Converged when the centre moves by less than 0.002 px.
+// The samples are floats and the patch is tested against the image once per
+// iteration (its corners), not per pixel: the fit was most of the tracker's
+// CPU time. The correlation is that of the last iteration's samples (the
+// warp moved by < 0.002 px since).
 AffineFit FitAffine(const cv::Mat& grey, const AffineTemplate& tf, int radius, const Eigen::Matrix2d& A0,
                     const Vec2d& t0, double min_ncc) {
   AffineFit fit;
   fit.A = A0;
   fit.t = t0;
   const int side = 2 * radius + 1, n = side * side;
-  std::vector<double> warped(n);
+  std::vector<float> warped(n);
   constexpr int kIterations = 20;
   if (!tf.valid) return fit;
+  const Eigen::Map<const Eigen::Matrix<float, Eigen::Dynamic, 6, Eigen::RowMajor>> sd(tf.sd.data(), n, 6);
+  const Eigen::Map<const Eigen::VectorXf> patch(tf.patch.data(), n);
+  const Eigen::Map<Eigen::VectorXf> w(warped.data(), n);
   for (int it = 0; it < kIterations && !fit.ok; ++it) {
-    Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
-    for (int j = 0, k = 0; j < side; ++j)
-      for (int i = 0; i < side; ++i, ++k) {
-        const Vec2d w = fit.t + fit.A * Vec2d(i - radius, j - radius);
-        if (!Sample(grey, w.x(), w.y(), &warped[k])) return fit;
-        const double e = warped[k] - tf.patch[k];
-        for (int q = 0; q < 6; ++q) b(q) += tf.sd[6 * k + q] * e;
-      }
-    const Eigen::Matrix<double, 6, 1> dp = tf.inverse_hessian * b;
+    if (!SampleWarpedPatch(grey, fit.A, fit.t, radius, warped.data())) return fit;
+    const Eigen::Matrix<float, 6, 1> b = sd.transpose() * (w - patch);
+    const Eigen::Matrix<double, 6, 1> dp = tf.inverse_hessian * b.cast<double>();
     if (!dp.allFinite()) return fit;
     Eigen::Matrix2d Md;
     Md << 1 + dp(0), dp(1), dp(2), 1 + dp(3);
@@ -169,18 +189,9 @@ AffineFit FitAffine(const cv::Mat& grey, const AffineTemplate& tf, int radius, c
     return fit;
   }
   // Normalised cross-correlation of the template and the warped patch.
-  double st = 0, si = 0, stt = 0, sii = 0, sti = 0;
-  for (int j = 0, k = 0; j < side; ++j)
-    for (int i = 0; i < side; ++i, ++k) {
-      const Vec2d w = fit.t + fit.A * Vec2d(i - radius, j - radius);
-      double s;
-      if (!Sample(grey, w.x(), w.y(), &s)) {
-        fit.ok = false;
-        return fit;
-      }
-      const double T = tf.patch[k];
-      st += T, si += s, stt += T * T, sii += s * s, sti += T * s;
-    }
+  const double st = patch.cast<double>().sum(), si = w.cast<double>().sum();
+  const double stt = patch.cast<double>().squaredNorm(), sii = w.cast<double>().squaredNorm();
+  const double sti = patch.cast<double>().dot(w.cast<double>());
   const double vt = stt - st * st / n, vi = sii - si * si / n;
   fit.ncc = vt > 0 && vi > 0 ? (sti - st * si / n) / std::sqrt(vt * vi) : 0;
   fit.ok = fit.ncc >= min_ncc;

@@ -62,8 +62,13 @@ struct TrackerOptions {
   // 4 at 1280 × 720). With the motion prediction this follows shifts of a
   // quarter of the image width.
   int pyramid_levels = 0;
-  int max_iterations = 30;
-  double epsilon_px = 0.01;  // KLT stops when an update is smaller
+  // KLT's iterations per level and the update size that stops it. Looser
+  // than OpenCV's defaults (30, 0.01 px): every kept position is the affine
+  // fit's (below), which needs KLT only within its reach, and the
+  // forward–backward check's 1 px does not need 0.01 px steps; KLT was
+  // three quarters of the tracker's CPU time.
+  int max_iterations = 10;
+  double epsilon_px = 0.03;
   // Forward–backward check: the track tracked back from f to f−1 must land
   // within this distance (px) of where it started.
   double max_forward_backward_px = 1.0;

@@ -92,6 +92,7 @@ class WindowBuilder {
       TriangulateTracks();
     }
     Summarize();
+    RejectIfTooFewPoints();
     return std::move(run_);
   }
 
@@ -219,6 +220,21 @@ class WindowBuilder {
     }
   }
 
+  void RejectIfTooFewPoints() {
+    const int points = static_cast<int>(run_.reconstruction.points.size());
+    if (points >= options_.min_points) return;
+    const std::string why = "only " + std::to_string(points) + " point(s) triangulated in frames " +
+                            std::to_string(run_.first_frame) + "-" + std::to_string(run_.last_frame) + " (need " +
+                            std::to_string(options_.min_points) + "): too little texture or parallax";
+    for (FrameRegistration& reg : run_.frames) {
+      reg.registered = false;
+      reg.method.clear();
+      reg.failure = why;
+    }
+    run_.reconstruction.poses.clear();
+    run_.reconstruction.points.clear();
+  }
+
   void Summarize() {
     std::vector<double> angles;
     double sum2 = 0;
@@ -272,6 +288,7 @@ void LocalReconstructionOptions::Check() const {
   if (max_base_gap < 1) throw InvalidArgument("maximum base gap " + std::to_string(max_base_gap) + ": expected >= 1");
   if (refinement_rounds < 0)
     throw InvalidArgument("refinement rounds " + std::to_string(refinement_rounds) + ": expected >= 0");
+  if (min_points < 0) throw InvalidArgument("minimum points " + std::to_string(min_points) + ": expected >= 0");
 }
 
 LocalReconstruction ReconstructLocally(const TrackSet& tracks, const Intrinsics& intrinsics,

@@ -58,6 +58,12 @@ struct LocalReconstructionOptions {
   int run_overlap = 2;
   int max_base_gap = 2;
   int refinement_rounds = 1;
+  // A window that ends with fewer triangulated points is not a
+  // reconstruction (its frames are reported unregistered): the merges need
+  // common points for the scale and the BA points to adjust, and a pose
+  // resting on a handful of points is not one to build on (the lab's
+  // interior had windows with 0 and 4 points, on which the merge BA failed).
+  int min_points = 20;
   // The noise angles and seeds of these are set from noise_px and seed.
   RelativePoseOptions relative;
   AbsolutePoseOptions absolute;
