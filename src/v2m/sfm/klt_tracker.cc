@@ -137,7 +137,9 @@ bool SampleWarpedPatch(const cv::Mat& grey, const Eigen::Matrix2d& A, const Vec2
     const double ax = A(0, 0), ay = A(1, 0);
     for (int i = 0; i < side; ++i, ++k) {
       const double x = row.x() + ax * i, y = row.y() + ay * i;
-      const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+      // Clamped against rounding at the corners (the test above is exact only for them).
+      const int x0 = std::clamp(static_cast<int>(x), 0, grey.cols - 2);
+      const int y0 = std::clamp(static_cast<int>(y), 0, grey.rows - 2);
       const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
       const std::uint8_t* r0 = data + y0 * step + x0;
       const std::uint8_t* r1 = r0 + step;
@@ -155,9 +157,9 @@ bool SampleWarpedPatch(const cv::Mat& grey, const Eigen::Matrix2d& A, const Vec2
 // Per iteration: sample the image at the warped offsets, Δp = H⁻¹ Σ SD·e,
 // W ← W ∘ W(Δp)⁻¹. Converged when the centre moves by less than 0.002 px.
 // The samples are floats and the patch is tested against the image once per
-// iteration (its corners), not per pixel: the fit was most of the tracker's
-// CPU time. The correlation is that of the last iteration's samples (the
-// warp moved by < 0.002 px since).
+// iteration (its corners), not per pixel (the fit was a quarter of the
+// tracker's CPU time, KLT the rest). The correlation is that of the last
+// iteration's samples (the warp moved by < 0.002 px since).
 AffineFit FitAffine(const cv::Mat& grey, const AffineTemplate& tf, int radius, const Eigen::Matrix2d& A0,
                     const Vec2d& t0, double min_ncc) {
   AffineFit fit;
