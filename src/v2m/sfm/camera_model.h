@@ -83,8 +83,9 @@ class CameraModel {
   // The caller owns the result (or hands it to a ceres::Problem).
   virtual ceres::CostFunction* NewReprojectionCost(const Vec2d& observed) const = 0;
   // The same residual with the camera fixed at `camera` (parameter blocks:
-  // pose, point), for BAs that keep the intrinsics: autodiff then carries 10
-  // derivatives instead of 15 (measured: the BA ~20 % faster).
+  // pose, point), for BAs that keep the intrinsics: no camera Jacobian, and
+  // a smaller block in the reduced camera system. Both costs have analytic
+  // Jacobians (camera_model.cc).
   virtual ceres::CostFunction* NewReprojectionCostFixedCamera(const Vec2d& observed,
                                                               const std::vector<double>& camera) const = 0;
   // The residual's norm (px) for a camera-frame point; +inf behind the camera.
