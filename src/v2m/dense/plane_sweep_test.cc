@@ -72,7 +72,9 @@ TEST_P(PlaneSweepTest, FrontoParallelPlaneGivesTheExactLabel) {
     for (int x = 10; x < kW - 10; ++x, ++checked) exact += wta.label[y * kW + x] == expected;
   EXPECT_EQ(exact, checked) << SweepCostName(GetParam());
   // SAD and census are exactly zero at the true plane (integer samples).
-  if (GetParam() != SweepCost::kZncc) EXPECT_EQ(volume.at(40, 30, expected), 0);
+  if (GetParam() != SweepCost::kZncc) {
+    EXPECT_EQ(volume.at(40, 30, expected), 0);
+  }
 }
 
 TEST_P(PlaneSweepTest, LabelRangesGiveTheSameCostsInsideAndInfinityOutside) {
@@ -118,7 +120,9 @@ TEST_P(PlaneSweepTest, LabelRangesGiveTheSameCostsInsideAndInfinityOutside) {
       for (int x = 0; x < kW; ++x)
         for (int j = 0; j < ranged.stride(); ++j) {
           ASSERT_EQ(row[x * ranged.stride() + j], ranged.pixel(x, y)[j]) << x << " " << y << " " << j;
-          if (j <= 8) ASSERT_EQ(stored.at(x, y, j), ranged.at(x, y, j));
+          if (j <= 8) {
+            ASSERT_EQ(stored.at(x, y, j), ranged.at(x, y, j));
+          }
         }
   }
   r.lo.pop_back();

@@ -3,6 +3,7 @@
 #include "v2m/dense/subsequence.h"
 
 #include "v2m/core/error.h"
+#include "v2m/testing/testing.h"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +23,7 @@ Mat34d Camera(const Vec3d& center, const Mat3d& R = Mat3d::Identity()) {
 // Frames along the x axis, 0.5 m apart, looking along +z at a scene 20 m away.
 std::vector<FrameView> Line(int count, double step = 0.5) {
   std::vector<FrameView> f;
-  for (int i = 0; i < count; ++i) f.push_back({"f" + std::to_string(i), Camera(Vec3d(i * step, 0, 0)), kW, kH, {}});
+  for (int i = 0; i < count; ++i) f.push_back({v2m::testing::Numbered("f", i), Camera(Vec3d(i * step, 0, 0)), kW, kH, {}});
   return f;
 }
 

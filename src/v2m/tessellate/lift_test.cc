@@ -4,6 +4,7 @@
 #include "v2m/core/parallel.h"
 #include "v2m/tessellate/sequence.h"
 #include "v2m/tessellate/test_scenes.h"
+#include "v2m/testing/testing.h"
 
 #include <gtest/gtest.h>
 
@@ -141,7 +142,7 @@ TEST(Lift, FusedSequenceHoldsASurfaceSeenTwiceOnce) {
     SequenceOptions o;
     o.fusion = mode;
     SequenceFuser fuser(o);
-    for (int i = 0; i < 2; ++i) fuser.AddFrame({"f" + std::to_string(i), c, Ground(c), {}, i});
+    for (int i = 0; i < 2; ++i) fuser.AddFrame({v2m::testing::Numbered("f", i), c, Ground(c), {}, i});
     const FusedModel m = fuser.Finish();
     EXPECT_NEAR(m.mesh.SurfaceArea(), (mode == FusionMode::kNone ? 2 : 1) * footprint, 1e-3 * footprint);
     EXPECT_EQ(m.face_frame.size(), m.mesh.faces.size());
@@ -205,7 +206,7 @@ TEST(Sequence, SameMeshForAnyThreadCount) {
       o.lift.dominant_planes = true;
       o.vertex_fusion.enabled = true;
       SequenceFuser fuser(o, cams);
-      for (int i = 0; i < 3; ++i) fuser.AddFrame({"f" + std::to_string(i), cams[i], depth_of(cams[i]), {}, i});
+      for (int i = 0; i < 3; ++i) fuser.AddFrame({v2m::testing::Numbered("f", i), cams[i], depth_of(cams[i]), {}, i});
       meshes.push_back(fuser.Finish().mesh);
     }
     SetThreadCount(0);

@@ -100,4 +100,10 @@ LogCapture::~LogCapture() {
 
 std::string LogCapture::text() const { return state_->stream.str(); }
 
+std::string Numbered(const char* prefix, int i) {
+  std::string name = prefix;
+  name += std::to_string(i);
+  return name;
+}
+
 }  // namespace v2m::testing

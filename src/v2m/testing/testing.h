@@ -47,6 +47,11 @@ class LogCapture {
   State* state_;
 };
 
+// prefix + the decimal i ("f3"). Tests use it instead of `"f" + std::to_string(i)`,
+// on which GCC 12 warns -Wrestrict from inside libstdc++ (a false positive of
+// operator+(const char*, string&&), GCC bug 105329): appending does not warn.
+std::string Numbered(const char* prefix, int i);
+
 std::string ReadFileBytes(const std::filesystem::path& path);
 void WriteFileBytes(const std::filesystem::path& path, const std::string& bytes);
 

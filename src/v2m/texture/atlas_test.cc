@@ -1,6 +1,7 @@
 #include "v2m/texture/atlas.h"
 
 #include "v2m/texture/test_scene.h"
+#include "v2m/testing/testing.h"
 
 #include <gtest/gtest.h>
 
@@ -22,7 +23,7 @@ Scene MakeScene() {
   testing::AddGrid(s.mesh, -4, -3, 0, 24, 0.25);
   for (int i = 0; i < 3; ++i) {
     const Camera cam = testing::LookAt({-1.0 + i, 0.5 * i, 9.0 + i}, {0, 0, 0});
-    TextureView v = testing::MakeView("v" + std::to_string(i), cam, cv::Scalar());
+    TextureView v = testing::MakeView(v2m::testing::Numbered("v", i), cam, cv::Scalar());
     cv::randu(v.image, 0, 256);
     s.views.push_back(v);
   }
