@@ -22,7 +22,7 @@ void WriteDataset(const fs::path& dir, const std::string& last_t = "-4") {
   const std::vector<cv::Mat> frames = {View(t, 0), View(t, 0.4), View(t, 12), View(t, 12, 0, 3), View(t, 24)};
   std::string par = "5\n";
   for (int i = 0; i < 5; ++i) {
-    const std::string name = "v" + std::to_string(i + 1) + ".png";
+    const std::string name = v2m::testing::Numbered("v", i + 1) + ".png";
     v2m::io::WriteImage(dir / "images" / name, frames[i]);
     par += name + " 500 0 160 0 500 120 0 0 1 1 0 0 0 1 0 0 0 1 " +
            (i == 4 ? last_t : std::to_string(-i)) + " 0 0\n";

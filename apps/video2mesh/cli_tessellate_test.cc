@@ -30,7 +30,7 @@ void MakeDataset(const fs::path& root) {
   std::vector<io::FrameProjection> frames;
   fs::create_directories(root / "images");
   for (int i = 0; i < 2; ++i) {
-    const std::string name = "f" + std::to_string(i);
+    const std::string name = testing::Numbered("f", i);
     Mat3d K;
     K << kF, 0, 0.5 * (kW - 1), 0, kF, 0.5 * (kH - 1), 0, 0, 1;
     const Mat3d R = Vec3d(1, -1, -1).asDiagonal();

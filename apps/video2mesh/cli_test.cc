@@ -79,9 +79,9 @@ fs::path MakeProjMatrixDataset(const fs::path& root) {
     Mat34d Rt = Mat34d::Zero();
     Rt.leftCols<3>().setIdentity();
     Rt(0, 3) = -0.1 * i;
-    frames.push_back({"f" + std::to_string(i), K * Rt, {}, {}, {}});
+    frames.push_back({testing::Numbered("f", i), K * Rt, {}, {}, {}});
     fs::create_directories(root / "images");
-    cv::imwrite((root / "images" / ("f" + std::to_string(i) + ".png")).string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(i * 40)));
+    cv::imwrite((root / "images" / (testing::Numbered("f", i) + ".png")).string(), cv::Mat(24, 32, CV_8UC3, cv::Scalar::all(i * 40)));
   }
   io::WriteProjMatrixDir(frames, root / "pm");
   return root;
