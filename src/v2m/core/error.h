@@ -47,4 +47,7 @@ class InvalidArgument : public Error {
   using Error::Error;
 };
 
+// "640x480": how error messages write an image or map size.
+inline std::string SizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
+
 }  // namespace v2m

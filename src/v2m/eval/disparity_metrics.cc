@@ -12,7 +12,7 @@ namespace v2m::eval {
 
 namespace {
 
-std::string SizeText(const cv::Mat& m) { return std::to_string(m.cols) + "x" + std::to_string(m.rows); }
+std::string SizeText(const cv::Mat& m) { return v2m::SizeText(m.cols, m.rows); }
 
 }  // namespace
 

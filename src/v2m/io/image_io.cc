@@ -232,8 +232,8 @@ void WriteMjpegVideo(const fs::path& path, const std::vector<fs::path>& frames, 
       const cv::Mat frame = file == frames.front() ? first : ReadImage(file);
       if (frame.size() != first.size())
         throw Error("cannot write video " + path.string() + ": " + file.string() + " is " +
-                    std::to_string(frame.cols) + "x" + std::to_string(frame.rows) + ", " + frames.front().string() +
-                    " is " + std::to_string(first.cols) + "x" + std::to_string(first.rows) +
+                    SizeText(frame.cols, frame.rows) + ", " + frames.front().string() + " is " +
+                    SizeText(first.cols, first.rows) +
                     " (a video's frames have one size)");
       writer.write(frame);
     }

@@ -106,15 +106,14 @@ void WriteDecisions(const fs::path& path, const json& decisions) {
   WriteFileAtomically(path, [&](std::ostream& out) { out << text; }, /*binary=*/false);
 }
 
-std::string SizeText(const cv::Size& size) { return std::to_string(size.width) + "x" + std::to_string(size.height); }
-
 // The frames of one sequence share one camera: a differing size is an error
 // naming the first such file, its size and the first frame's.
 void CheckOneSize(const std::vector<fs::path>& images, const std::vector<cv::Size>& sizes) {
   for (std::size_t i = 1; i < images.size(); ++i) {
     if (sizes[i] == sizes[0]) continue;
-    throw InvalidArgument(images[i].string() + " is " + SizeText(sizes[i]) + ", but " +
-                          images[0].filename().string() + " (the first frame) is " + SizeText(sizes[0]) +
+    throw InvalidArgument(images[i].string() + " is " + SizeText(sizes[i].width, sizes[i].height) + ", but " +
+                          images[0].filename().string() + " (the first frame) is " +
+                          SizeText(sizes[0].width, sizes[0].height) +
                           ": the frames of a sequence must have one size");
   }
 }

@@ -18,8 +18,6 @@ void Require(bool ok, const char* field, const std::string& value, const char* e
   if (!ok) throw InvalidArgument(std::string("TrackerOptions.") + field + " = " + value + ": expected " + expected);
 }
 
-std::string SizeText(int width, int height) { return std::to_string(width) + "x" + std::to_string(height); }
-
 double Distance(const cv::Point2f& a, const cv::Point2f& b) { return std::hypot(a.x - b.x, a.y - b.y); }
 
 bool Inside(const cv::Point2f& p, int width, int height, double border) {
