@@ -18,6 +18,8 @@ if(V2M_BUILD_TESTS)
   v2m_cli_test(v2m_cli_tessellate_test cli_tessellate_test.cc cli)
   v2m_cli_test(v2m_cli_run_test cli_run_test.cc cli v2m_pipeline)
   v2m_cli_test(v2m_cli_sfm_test cli_sfm_test.cc cli)
+  # `run` with poses for a video, or the SfM's scale from --align-poses / --known-distance.
+  v2m_cli_test(v2m_cli_run_scale_test cli_run_scale_test.cc cli v2m_pipeline)
   v2m_cli_test(v2m_cli_eval_poses_test cli_eval_poses_test.cc cli)
   # `run --holdout` and `eval --model` on one synthetic flight and its run.
   v2m_cli_test(v2m_cli_eval_model_test cli_eval_model_test.cc cli)

@@ -22,6 +22,7 @@
 #include "v2m/pipeline/stage_runner.h"
 #include "v2m/report/report_stage.h"
 
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <memory>
@@ -41,6 +42,11 @@ struct RunCliOptions {
   int holdout = 0;  // every K-th keyframe held out of the reconstruction; 0 = none
   int render_every = 1;  // the report renders the model from every K-th input camera
   std::optional<double> blur_ratio, min_parallax_px;  // override the config's keyframes section
+  std::optional<double> focal_px;                       // overrides sfm.focal_px
+  // The SfM model's frame and scale without --gt: poses of some frames, or a
+  // known distance between two keyframes' camera centres (FRAME FRAME D).
+  std::string align_poses;
+  std::vector<std::string> known_distance;
 };
 
 const char* ActionName(pipeline::StageAction action) {
@@ -56,6 +62,7 @@ json RunConfig(const RunCliOptions& o) {
   json config = run::LoadRunConfig(o.preset, o.config);
   if (o.blur_ratio) config["keyframes"]["blur_ratio"] = *o.blur_ratio;
   if (o.min_parallax_px) config["keyframes"]["min_parallax_px"] = *o.min_parallax_px;
+  if (o.focal_px) config["sfm"]["focal_px"] = *o.focal_px;
   return config;
 }
 
@@ -109,13 +116,32 @@ void RemoveIfNothingCompleted(const fs::path& out) {
   fs::remove_all(out, ec);
 }
 
+// --known-distance FRAME FRAME D, checked (the frames are looked up among
+// the keyframes when the sfm stage runs).
+run::KnownDistance KnownDistance(const std::vector<std::string>& words) {
+  run::KnownDistance known{words.at(0), words.at(1), 0};
+  try {
+    std::size_t used = 0;
+    known.distance = std::stod(words.at(2), &used);
+    if (used != words[2].size()) throw std::invalid_argument(words[2]);
+  } catch (const std::exception&) {
+    throw InvalidArgument("run: --known-distance FRAME FRAME DISTANCE: '" + words[2] + "' is not a number");
+  }
+  if (!(std::isfinite(known.distance) && known.distance > 0))
+    throw InvalidArgument("run: --known-distance: the distance must be positive, got " + words[2]);
+  return known;
+}
+
 // frames, sparse (the poses given, or structure from motion), depth,
 // tessellate, model and report.
 void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner& runner) {
   runner.Add(pipeline::MakeFramesStage({o.images, o.video, {}}, pipeline::KeyframeOptionsFromJson(config["keyframes"]),
                                        o.holdout));
   if (o.poses.empty()) {
-    runner.Add(run::MakeSfmStage(config["sfm"], o.gt.empty() ? "" : "colmap:" + (o.gt / "sparse").string()));
+    run::SfmScaleSource scale;
+    scale.reference = o.gt.empty() ? o.align_poses : "colmap:" + (o.gt / "sparse").string();
+    if (!o.known_distance.empty()) scale.known_distance = KnownDistance(o.known_distance);
+    runner.Add(run::MakeSfmStage(config["sfm"], scale));
   } else {
     runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));
   }
@@ -130,9 +156,22 @@ void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner
 
 void Run(const RunCliOptions& o) {
   if (o.images.empty() == o.video.empty()) throw InvalidArgument("run: give exactly one of --images and --video");
-  if (!o.video.empty() && !o.poses.empty()) {
-    throw InvalidArgument("run: --poses with --video is not supported yet (poses are paired with image files)");
-  }
+  if (!o.video.empty() && !o.poses.empty() && io::PoseSource::Parse(o.poses).kind != io::PoseSource::Kind::kColmap)
+    throw InvalidArgument("run: with --video the poses must be a COLMAP model (colmap:DIR, images paired with the "
+                          "decoded frames by frame number); par: and projmatrix: need the image files: extract "
+                          "the frames and give --images");
+  const bool scaled = !o.align_poses.empty() || !o.known_distance.empty();
+  if (scaled && !o.poses.empty())
+    throw InvalidArgument("run: --align-poses and --known-distance scale the structure from motion; with --poses "
+                          "there is none");
+  if (scaled && !o.gt.empty())
+    throw InvalidArgument("run: with --gt the model is aligned to the ground truth's cameras; --align-poses and "
+                          "--known-distance are for runs without it");
+  if (!o.align_poses.empty() && !o.known_distance.empty())
+    throw InvalidArgument("run: give one of --align-poses and --known-distance");
+  if (o.focal_px && !o.poses.empty())
+    throw InvalidArgument("run: --focal is the guess structure from motion starts from; with --poses the cameras "
+                          "are given");
   if (o.holdout > 0 && o.poses.empty())
     throw InvalidArgument("run: --holdout needs --poses (held-out keyframes need poses to be scored)");
   const json config = RunConfig(o);
@@ -140,6 +179,7 @@ void Run(const RunCliOptions& o) {
   // reported before any stage runs (the sparse stage loads them again).
   if (!o.images.empty()) io::ListImages(o.images);  // Error naming the folder when it holds no image
   if (!o.poses.empty()) io::LoadPoses(io::PoseSource::Parse(o.poses), o.images);
+  if (!o.align_poses.empty()) io::LoadPoses(io::PoseSource::Parse(o.align_poses), {});
   json inputs = o.images.empty() ? json{{"video", fs::absolute(o.video).string()}}
                                  : json{{"images", fs::absolute(o.images).string()}};
   if (!o.poses.empty()) inputs["poses"] = o.poses;
@@ -173,7 +213,8 @@ Command RegisterRun(CLI::App& app) {
   app.add_option("--images", o->images, "Folder of frames");
   app.add_option("--video", o->video, "Video file (keyframes are selected from it)");
   app.add_option("--poses", o->poses,
-                 "Pose source: colmap:DIR, par:FILE or projmatrix:DIR (with --images); without it, structure "
+                 "Pose source: colmap:DIR, par:FILE or projmatrix:DIR (with --video: colmap:DIR, its images "
+                 "paired with the decoded frames by the number in their names, from 0); without it, structure "
                  "from motion finds the cameras");
   app.add_option("--out", o->out, "Workspace folder (created; reruns resume)")->required();
   app.add_option("--preset", o->preset, "Option preset: fast, default or quality")->capture_default_str();
@@ -191,6 +232,17 @@ Command RegisterRun(CLI::App& app) {
                  "The report renders the model from every K-th input camera (and every held-out one) against "
                  "its photo; 1 = all")
       ->capture_default_str()->check(CLI::Range(1, 1000000));
+  app.add_option("--focal", o->focal_px,
+                 "Focal length guess in pixels that self-calibration starts from (sfm.focal_px; without --poses)")
+      ->check(CLI::PositiveNumber);
+  app.add_option("--align-poses", o->align_poses,
+                 "Poses known for some keyframes (at least 3, e.g. from a survey; colmap:DIR, par:FILE or "
+                 "projmatrix:DIR, paired by file stem or frame number): the structure from motion is moved onto "
+                 "them, taking their frame and scale (without --poses and --gt)");
+  app.add_option("--known-distance", o->known_distance,
+                 "FRAME FRAME DISTANCE: the camera centres of two keyframes (file name, stem or frame number) are "
+                 "DISTANCE apart: the structure from motion takes that scale (without --poses and --gt)")
+      ->expected(3);
   app.add_flag("--force", o->force, "Reuse a workspace that holds another run's inputs");
   app.add_option("--blur-ratio", o->blur_ratio,
                  "Drop frames whose sharpness is below this fraction of the median (keyframes.blur_ratio)");

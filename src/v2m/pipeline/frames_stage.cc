@@ -6,6 +6,7 @@
 #include "v2m/core/parallel.h"
 #include "v2m/core/progress.h"
 
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <set>
@@ -191,6 +192,15 @@ void SelectFromVideo(const FramesInput& input, const KeyframeOptions& options, i
 }
 
 }  // namespace
+
+long long FrameNumberInName(const std::string& name) {
+  const std::string stem = fs::path(name).stem().string();
+  const std::size_t end = stem.find_last_of("0123456789");
+  if (end == std::string::npos) return -1;
+  std::size_t begin = end;
+  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  return std::stoll(stem.substr(begin, end - begin + 1));
+}
 
 Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options, int holdout_every) {
   if (input.images_dir.empty() == input.video.empty()) {

@@ -34,6 +34,13 @@ KeyframeOptions KeyframeOptionsFromJson(const nlohmann::json& json);
 // The subfolder of the frames and sparse stages' folders for held-out keyframes.
 inline constexpr const char* kHoldoutFolder = "holdout";
 
+// Keyframes from a video are named frame_NNNNNN.png by the index of the
+// decoded frame, counting from 0; keyframes.json calls them "frame N".
+// FrameNumberInName gives that number back from any name that carries one:
+// the last run of digits in its stem (frame_000012.png, frame 12, 12.jpg →
+// 12); -1 when there is none.
+long long FrameNumberInName(const std::string& name);
+
 // InvalidArgument when neither or both inputs are given, or holdout_every is
 // negative or 1 (which would hold out every keyframe).
 Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options, int holdout_every = 0);

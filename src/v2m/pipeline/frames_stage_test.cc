@@ -136,5 +136,17 @@ TEST(FramesStage, FramesOfDifferentSizesAreRefusedNamingFileAndSizes) {
   EXPECT_FALSE(fs::exists(dir / "work/frames/keyframes.json"));
 }
 
+// The number poses for a video pair by: the last run of digits of the stem,
+// whatever the padding, prefix or extension; none → -1.
+TEST(FramesStage, FrameNumberInNameIsTheLastRunOfDigitsOfTheStem) {
+  EXPECT_EQ(FrameNumberInName("frame_000012.png"), 12);
+  EXPECT_EQ(FrameNumberInName("frame 12"), 12);
+  EXPECT_EQ(FrameNumberInName("12.jpg"), 12);
+  EXPECT_EQ(FrameNumberInName("cam2/shot_0003_v7.png"), 7);
+  EXPECT_EQ(FrameNumberInName("img0.2024.jpg"), 2024);  // the stem is img0.2024
+  EXPECT_EQ(FrameNumberInName("frame_0000.png"), 0);
+  EXPECT_EQ(FrameNumberInName("still.png"), -1);
+}
+
 }  // namespace
 }  // namespace v2m::pipeline

@@ -72,6 +72,33 @@ KeptFrames ReadKeptFrames(const fs::path& keyframes_json) {
   return kept;
 }
 
+// Keyframes of a video ("frame N" in keyframes.json) pair with the posed
+// images whose names carry frame number N (FrameNumberInName): returns the
+// map keyed by the pose's image name that KeepImages takes.
+std::map<std::string, std::string> PairVideoKeyframes(const SparseModel& model,
+                                                      const std::map<std::string, std::string>& kept,
+                                                      const std::string& source) {
+  std::map<long long, std::string> by_number;
+  for (const auto& [id, image] : model.images) {
+    const long long n = FrameNumberInName(image.name);
+    if (n < 0) continue;
+    if (!by_number.emplace(n, image.name).second)
+      throw InvalidArgument(source + ": images " + by_number[n] + " and " + image.name + " both carry frame number " +
+                            std::to_string(n) + "; with --video, poses pair with the frames by that number");
+  }
+  std::map<std::string, std::string> renames;
+  for (const auto& [frame, output] : kept) {
+    const long long n = FrameNumberInName(frame);
+    const auto it = by_number.find(n);
+    if (it == by_number.end())
+      throw InvalidArgument(source + ": keyframe " + frame + " of the video has no pose (with --video, poses pair "
+                            "with the decoded frames by the number in their image names, counting from 0: "
+                            "frame_000000.png is the first frame)");
+    renames[it->second] = output;
+  }
+  return renames;
+}
+
 }  // namespace
 
 Stage MakeSparseStage(const io::PoseSource& poses, const fs::path& images_dir) {
@@ -90,9 +117,14 @@ Stage MakeSparseStage(const io::PoseSource& poses, const fs::path& images_dir) {
     }
     const SparseModel model = io::LoadPoses(poses, images_dir);
     const KeptFrames kept = ReadKeptFrames(keyframes_json);
-    io::WriteColmapModel(KeepImages(model, kept.input, poses.ToString()), context.output_dir, io::ColmapFormat::kText);
+    const std::string source = poses.ToString();
+    // Frames from a video (no image folder) pair by frame number.
+    const auto renames = [&](const std::map<std::string, std::string>& frames) {
+      return images_dir.empty() ? PairVideoKeyframes(model, frames, source) : frames;
+    };
+    io::WriteColmapModel(KeepImages(model, renames(kept.input), source), context.output_dir, io::ColmapFormat::kText);
     if (!kept.held_out.empty())
-      io::WriteColmapModel(KeepImages(model, kept.held_out, poses.ToString()), context.output_dir / kHoldoutFolder,
+      io::WriteColmapModel(KeepImages(model, renames(kept.held_out), source), context.output_dir / kHoldoutFolder,
                            io::ColmapFormat::kText);
   };
   return stage;

@@ -16,6 +16,9 @@
 namespace v2m::pipeline {
 
 // Reads the frames stage's keyframes.json. Error when a keyframe has no pose.
+// An empty `images_dir` means the frames came from a video: the posed images
+// then pair with its keyframes by the frame number in their names (a COLMAP
+// source only: the others need the image files).
 Stage MakeSparseStage(const io::PoseSource& poses, const std::filesystem::path& images_dir);
 
 // The part of `model` seen by the images named in `renames` (old name → new

@@ -4,11 +4,13 @@
 #include "v2m/dense/depth_job.h"
 #include "v2m/io/image_io.h"
 #include "v2m/io/pose_source.h"
+#include "v2m/pipeline/frames_stage.h"
 #include "v2m/run/run_config.h"
 #include "v2m/sfm/sfm_job.h"
 #include "v2m/tessellate/tessellate_job.h"
 #include "v2m/texture/texture_job.h"
 
+#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <map>
@@ -21,16 +23,6 @@ namespace {
 
 std::string SparsePoses(const pipeline::StageContext& ctx) { return "colmap:" + ctx.workspace.folder("sparse").string(); }
 
-// The frame number in a file name: the last run of digits of its stem; -1 = none.
-long long FrameNumber(const std::string& name) {
-  const std::string stem = std::filesystem::path(name).stem().string();
-  const std::size_t end = stem.find_last_of("0123456789");
-  if (end == std::string::npos) return -1;
-  std::size_t begin = end;
-  while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
-  return std::stoll(stem.substr(begin, end - begin + 1));
-}
-
 // Reference poses by keyframe file name (see MakeSfmStage).
 std::map<std::string, Pose> ReferencePoses(const std::string& source, const std::vector<std::filesystem::path>& frames) {
   const SparseModel model = io::LoadPoses(io::PoseSource::Parse(source), {});
@@ -38,13 +30,13 @@ std::map<std::string, Pose> ReferencePoses(const std::string& source, const std:
   std::map<long long, Pose> by_number;
   for (const auto& [id, image] : model.images) {
     by_stem[std::filesystem::path(image.name).stem().string()] = image.pose();
-    by_number[FrameNumber(image.name)] = image.pose();
+    by_number[pipeline::FrameNumberInName(image.name)] = image.pose();
   }
   std::map<std::string, Pose> poses;
   for (const auto& f : frames) {
     const std::string name = f.filename().string();
     if (const auto it = by_stem.find(f.stem().string()); it != by_stem.end()) poses[name] = it->second;
-    else if (const auto jt = by_number.find(FrameNumber(name)); jt != by_number.end() && jt->first >= 0)
+    else if (const auto jt = by_number.find(pipeline::FrameNumberInName(name)); jt != by_number.end() && jt->first >= 0)
       poses[name] = jt->second;
   }
   if (poses.size() < 3)
@@ -53,19 +45,40 @@ std::map<std::string, Pose> ReferencePoses(const std::string& source, const std:
   return poses;
 }
 
+// The keyframe file name `name` stands for: the file name itself, its stem,
+// or (all digits) its frame number.
+std::string FindKeyframe(const std::string& name, const std::vector<std::filesystem::path>& frames) {
+  const bool number = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) {
+    return std::isdigit(c);
+  });
+  for (const auto& f : frames) {
+    const std::string file = f.filename().string();
+    if (file == name || f.stem().string() == name || (number && pipeline::FrameNumberInName(file) == std::stoll(name))) return file;
+  }
+  throw InvalidArgument("--known-distance: " + name + " is not a keyframe (" + std::to_string(frames.size()) +
+                        " keyframes, " + frames.front().filename().string() + " … " +
+                        frames.back().filename().string() + "; frames the keyframe selection dropped are not)");
+}
+
 }  // namespace
 
-pipeline::Stage MakeSfmStage(const nlohmann::json& section, const std::string& reference) {
+pipeline::Stage MakeSfmStage(const nlohmann::json& section, const SfmScaleSource& scale) {
   SfmOptionsFromJson(section);
   pipeline::Stage stage;
   stage.name = "sparse";
   stage.reads = {"frames"};
-  stage.options = {{"sfm", section}, {"reference", reference}};
-  if (!reference.empty()) stage.input_paths.push_back(io::PoseSource::Parse(reference).path);  // hashed
-  stage.run = [section, reference](const pipeline::StageContext& ctx) {
+  stage.options = {{"sfm", section}, {"reference", scale.reference}};
+  if (scale.known_distance) {
+    const KnownDistance& k = *scale.known_distance;
+    stage.options["known_distance"] = {{"frames", {k.frame_a, k.frame_b}}, {"distance", k.distance}};
+  }
+  if (!scale.reference.empty()) stage.input_paths.push_back(io::PoseSource::Parse(scale.reference).path);  // hashed
+  stage.run = [section, scale](const pipeline::StageContext& ctx) {
     sfm::SfmJobOptions o = SfmOptionsFromJson(section);
     const std::vector<std::filesystem::path> frames = io::ListImages(ctx.workspace.folder("frames"));
-    if (!reference.empty()) o.reference_poses = ReferencePoses(reference, frames);
+    if (!scale.reference.empty()) o.reference_poses = ReferencePoses(scale.reference, frames);
+    if (const auto& k = scale.known_distance)
+      o.known_distance = {FindKeyframe(k->frame_a, frames), FindKeyframe(k->frame_b, frames), k->distance};
     sfm::RunSfmJob(frames, o, ctx.output_dir);
   };
   return stage;

@@ -14,16 +14,32 @@
 
 #include <nlohmann/json.hpp>
 
+#include <optional>
+#include <string>
+
 namespace v2m::run {
 
+// A known distance between the camera centres of two keyframes, each named
+// by file name, stem or frame number (the last run of digits in the name).
+struct KnownDistance {
+  std::string frame_a, frame_b;
+  double distance = 0;
+};
+
+// Where the SfM model's frame and scale come from (neither: arbitrary).
+struct SfmScaleSource {
+  // A pose source for some of the keyframes (a synthetic dataset's
+  // colmap:GT/sparse, a survey): the model is aligned to those poses — their
+  // frame and scale — and sfm.json reports the pose errors; its images pair
+  // with the keyframes by file stem, else by the frame number in the name
+  // (frame_000012.png ↔ frame_0012.png).
+  std::string reference;
+  std::optional<KnownDistance> known_distance;  // the model is scaled to it
+};
+
 // The sparse stage when no poses are given: structure from motion of the
-// keyframes (sfm/sfm_job.h), WORK/sparse as a COLMAP text model plus
-// sfm.json. With `reference` (a pose source, e.g. a synthetic dataset's
-// colmap:GT/sparse) the model is aligned to those poses — their frame and
-// scale — and sfm.json reports the pose errors; reference images pair with
-// the keyframes by file stem, else by the frame number in the name
-// (frame_000012.png ↔ frame_0012.png).
-pipeline::Stage MakeSfmStage(const nlohmann::json& sfm_section, const std::string& reference = "");
+// keyframes (sfm/sfm_job.h), WORK/sparse as a COLMAP text model plus sfm.json.
+pipeline::Stage MakeSfmStage(const nlohmann::json& sfm_section, const SfmScaleSource& scale = {});
 pipeline::Stage MakeDepthStage(const nlohmann::json& depth_section);
 // `depth_section` for the reference frames (its "every"): the tessellation
 // meshes exactly the frames that have depth maps.

@@ -176,6 +176,41 @@ json AlignToReference(Reconstruction& model, const TrackSet& tracks, const std::
   return eval::ToJson(e);
 }
 
+// Scales the model about its origin so that the centres of the two named
+// frames are `known.distance` apart; returns what sfm.json records.
+json ScaleToKnownDistance(Reconstruction& model, const TrackSet& tracks, const SfmJobOptions::KnownDistance& known) {
+  const auto centre = [&](const std::string& name) {
+    for (const auto& [frame, pose] : model.poses)
+      if (tracks.frame_names.at(frame) == name) return pose.Center();
+    throw InvalidArgument(fmt::format("sfm: known distance: frame {} is not registered, so it cannot carry the scale",
+                                      name));
+  };
+  const double d = (centre(known.frame_a) - centre(known.frame_b)).norm();
+  double extent = 0;  // of the trajectory: "coincide" is relative to it
+  for (const auto& [frame, pose] : model.poses) extent = std::max(extent, (pose.Center() - centre(known.frame_a)).norm());
+  if (!(d > 1e-6 * extent))
+    throw GeometryError(fmt::format("sfm: known distance: the centres of {} and {} coincide in the model (the camera "
+                                    "did not move between them), so they cannot carry the scale",
+                                    known.frame_a, known.frame_b));
+  Similarity scale;
+  scale.scale = known.distance / d;
+  TransformReconstruction(scale, model);
+  return {{"frames", {known.frame_a, known.frame_b}}, {"distance", known.distance}, {"model_distance", d},
+          {"scale", scale.scale}};
+}
+
+// sfm.json's "scale": where the model's unit comes from.
+std::string ScaleText(const json& pose_errors, const json& known_scale) {
+  if (!pose_errors.is_null())
+    return "that of the reference poses (the model is aligned to them by a similarity of the camera centres)";
+  if (!known_scale.is_null())
+    return fmt::format("the known distance: the centres of {} and {} are {} apart",
+                       known_scale["frames"][0].get<std::string>(), known_scale["frames"][1].get<std::string>(),
+                       known_scale["distance"].get<double>());
+  return "arbitrary: monocular structure from motion fixes the model up to a similarity (the unit is the distance "
+         "between the first sub-reconstruction's base cameras)";
+}
+
 void WriteModel(const Reconstruction& r, const TrackSet& tracks, const fs::path& dir) {
   io::WriteColmapModel(ToSparseModel(r, tracks), dir, io::ColmapFormat::kText);
 }
@@ -194,6 +229,16 @@ void SfmJobOptions::Check() const {
   local.Check();
   if (focal_px && !(std::isfinite(*focal_px) && *focal_px > 0))
     throw InvalidArgument(fmt::format("sfm: focal_px must be a positive number of pixels, got {}", *focal_px));
+  if (known_distance) {
+    if (!reference_poses.empty())
+      throw InvalidArgument("sfm: give either reference poses or a known distance for the scale, not both");
+    if (!(std::isfinite(known_distance->distance) && known_distance->distance > 0))
+      throw InvalidArgument(fmt::format("sfm: the known distance must be a positive number, got {}",
+                                        known_distance->distance));
+    if (known_distance->frame_a == known_distance->frame_b)
+      throw InvalidArgument("sfm: the known distance needs two different frames, got " + known_distance->frame_a +
+                            " twice");
+  }
 }
 
 SparseModel ToSparseModel(const Reconstruction& r, const TrackSet& tracks) {
@@ -298,6 +343,8 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   Reconstruction& model = segments[chosen].reconstruction;
   json pose_errors = nullptr;
   if (!options.reference_poses.empty()) pose_errors = AlignToReference(model, tracks, options.reference_poses);
+  json known_scale = nullptr;
+  if (options.known_distance) known_scale = ScaleToKnownDistance(model, tracks, *options.known_distance);
   if (segments.size() > 1)
     V2M_LOG_WARN("sfm: the sequence breaks into {} segments (sub-reconstructions without a common frame or with fewer than "
                  "5 common points); the model "
@@ -335,12 +382,9 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       {"bundle_adjustment", {{"merges", g.merges.size()}, {"levels", g.levels},
                              {"final_rms_px", g.refine_all.final_rms_px}, {"iterations", g.refine_all.iterations},
                              {"termination", g.refine_all.termination}}},
-      {"scale", pose_errors.is_null()
-                    ? "arbitrary: monocular structure from motion fixes the model up to a similarity (the unit is "
-                      "the distance between the first sub-reconstruction's base cameras)"
-                    : "that of the reference poses (the model is aligned to them by a similarity of the camera "
-                      "centres)"},
+      {"scale", ScaleText(pose_errors, known_scale)},
       {"reference", pose_errors},
+      {"known_distance", known_scale},
       {"per_frame", FramesJson(tracks, track_stats, local, model, segments, chosen, failed_frames)},
       {"seconds", {{"tracking", tracking_s}, {"local", local_s}, {"bundle_adjustment", global_s},
                    {"total", SecondsSince(start)}}}};

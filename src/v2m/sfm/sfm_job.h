@@ -62,6 +62,15 @@ struct SfmJobOptions {
   // the pose errors after the alignment. At least 3 registered frames with
   // non-collinear centres must have one.
   std::map<std::string, Pose> reference_poses;
+  // Or a known distance between the camera centres of two frames (by file
+  // name; a baseline measured on site, or from two GPS fixes): the model is
+  // scaled about its origin so that the two centres are `distance` apart, in
+  // the user's unit. Exclusive with reference_poses.
+  struct KnownDistance {
+    std::string frame_a, frame_b;
+    double distance = 0;
+  };
+  std::optional<KnownDistance> known_distance;
   void Check() const;  // InvalidArgument naming the field
 };
 
