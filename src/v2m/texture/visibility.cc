@@ -132,6 +132,35 @@ float DepthAt(const ViewGeom& g, const Vec2d& pixel) {
   return d.at(x, y);
 }
 
+// The dissertation's depth test, min over the centroid and the vertices
+// (all of them with depth_strict):
+//   |D(P X_i) − d(X_i)| < 2·eps·D(P G).
+// Samples where the depth map has no depth (0: filtered as unreliable, or
+// no texture to match) are left out, and D(P G) is then the sample's own
+// depth. A face with no depth under any sample gets no evidence from the
+// map: the occlusion rays decide alone (`unknown` is set). Rejecting it
+// instead dropped 3.6 % of the temple's object pixels to the fill (its
+// depth maps are valid on 85–95 % of the object).
+bool DepthTestPasses(const ViewGeom& g, const Vec3d& centroid_cam, const std::array<Vec3d, 3>& cam,
+                     const std::array<Vec2d, 3>& px, const VisibilityOptions& o, bool* unknown) {
+  const float dg = DepthAt(g, g.k->Project(centroid_cam));
+  std::array<double, 4> measured{dg, DepthAt(g, px[0]), DepthAt(g, px[1]), DepthAt(g, px[2])};
+  const std::array<double, 4> model{centroid_cam.z(), cam[0].z(), cam[1].z(), cam[2].z()};
+  int valid = 0;
+  bool any = false, all = true;
+  for (int i = 0; i < 4; ++i) {
+    if (!(measured[i] > 0)) continue;
+    ++valid;
+    const double reference = dg > 0 ? dg : measured[i];
+    const bool pass = std::abs(measured[i] - model[i]) < 2 * o.depth_eps * reference;
+    any = any || pass;
+    all = all && pass;
+  }
+  *unknown = valid == 0;
+  if (valid == 0) return true;
+  return o.depth_strict ? all : any;
+}
+
 double Median(std::vector<double>& v) {
   const std::size_t mid = v.size() / 2;
   std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
@@ -187,6 +216,7 @@ struct Record {
   std::uint32_t view;
   Kind kind;
   bool depth_ok;
+  bool depth_unknown;  // the depth map has no depth under the face's samples
   std::uint32_t ray_begin, ray_end;
   float area_px, c1, resolution, extent_px;
 };
@@ -231,6 +261,7 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   r.max_partial_extent_px = 0;
   r.sharper_partial_extent_px = 0;
   r.rays = r.rejected_occluded = r.rejected_depth = r.rejected_photo = r.rejected_capped = 0;
+  r.without_depth = r.rejected_unconfirmed = 0;
 
   const Vec3d cross = (b - a).cross(c - a);
   const double area2 = cross.norm();
@@ -283,28 +314,10 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
       double max_edge = 0;
       for (int i = 0; i < 3; ++i) max_edge = std::max(max_edge, (px[i] - px[(i + 1) % 3]).norm());
       const int n = std::clamp(static_cast<int>(std::ceil(max_edge / o.sample_spacing_px)), 1, o.max_samples_per_edge);
-      Record rec{vi, Kind::kWhole, true, static_cast<std::uint32_t>(s.rays.size()), 0,
+      Record rec{vi, Kind::kWhole, true, false, static_cast<std::uint32_t>(s.rays.size()), 0,
                  static_cast<float>(area_px), static_cast<float>(dist * (1 - cos_a)),
                  static_cast<float>(std::sqrt(area_px / world_area)), static_cast<float>(max_edge)};
-      // The dissertation's depth test (min over vertices and centroid, or all with depth_strict).
-      if (g.depth) {
-        const Vec3d gc = g.R * centroid + g.t;
-        const float dg = DepthAt(g, g.k->Project(gc));
-        if (!(dg > 0)) {
-          rec.depth_ok = false;
-        } else {
-          const double tol = 2 * o.depth_eps * dg;
-          double best = std::abs(dg - gc.z());
-          bool all = best < tol;
-          for (int i = 0; i < 3; ++i) {
-            const float di = DepthAt(g, px[i]);
-            const double dev = di > 0 ? std::abs(di - cam[i].z()) : 1e300;
-            best = std::min(best, dev);
-            all = all && dev < 2 * o.depth_eps * std::max(di, 0.0f);
-          }
-          rec.depth_ok = o.depth_strict ? all : best < tol;
-        }
-      }
+      if (g.depth) rec.depth_ok = DepthTestPasses(g, g.R * centroid + g.t, cam, px, o, &rec.depth_unknown);
       const std::size_t first = s.points.size();
       Lattice(a, b, c, n, 1e-3, &s.points);
       add_rays(g, first);
@@ -335,7 +348,7 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
     for (int i = 1; i + 1 < n; ++i) part_area += 0.5 * (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]).norm();
     if (!(part_area > 0) || !(area_px > 0)) continue;
     const double extent = (hi - lo).norm();
-    Record rec{vi, Kind::kPartial, true, static_cast<std::uint32_t>(s.rays.size()), 0, static_cast<float>(area_px), 0,
+    Record rec{vi, Kind::kPartial, true, false, static_cast<std::uint32_t>(s.rays.size()), 0, static_cast<float>(area_px), 0,
                static_cast<float>(std::sqrt(area_px / part_area)), static_cast<float>(extent)};
     // Sample points: a coarse lattice on each fan triangle of the part, in world coordinates.
     const int lattice = std::clamp(static_cast<int>(std::ceil(extent / (4 * o.sample_spacing_px))), 1, 6);
@@ -355,18 +368,35 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   r.rays = static_cast<std::uint32_t>(s.rays.size());
 
   // Classify.
+  auto visible_rays = [&](const Record& rec) {
+    std::uint32_t visible = 0;
+    for (std::uint32_t i = rec.ray_begin; i < rec.ray_end; ++i) visible += s.occluded[i] == 0;
+    return visible;
+  };
+  // Views whose depth map confirms the face come first: one with no depth
+  // under the face is a candidate only when no view confirms it. (No depth
+  // is typical beside silhouettes and depth edges, where a misregistered
+  // face would take the background's colour.)
+  bool any_confirmed = false;
+  for (const Record& rec : s.records)
+    any_confirmed = any_confirmed || (rec.kind == Kind::kWhole && rec.depth_ok && !rec.depth_unknown &&
+                                      visible_rays(rec) == rec.ray_end - rec.ray_begin);
   s.colors.clear();
   float best_whole_res = 0;
   for (const Record& rec : s.records) {
-    std::uint32_t visible = 0;
-    for (std::uint32_t i = rec.ray_begin; i < rec.ray_end; ++i) visible += s.occluded[i] == 0;
+    const std::uint32_t visible = visible_rays(rec);
     const std::uint32_t total = rec.ray_end - rec.ray_begin;
     if (rec.kind == Kind::kWhole && visible == total) {
       if (!rec.depth_ok) {
         ++r.rejected_depth;
         continue;
       }
+      if (rec.depth_unknown && any_confirmed) {
+        ++r.rejected_unconfirmed;
+        continue;
+      }
       r.candidates.push_back({rec.view, rec.area_px, rec.c1});
+      r.without_depth += rec.depth_unknown;
       best_whole_res = std::max(best_whole_res, rec.resolution);
       if (o.reject_outliers) {
         // Mean colour over the sample points.
@@ -467,7 +497,7 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
   Progress progress("texture: visibility", static_cast<std::int64_t>(F0));
   for (int round = 0;; ++round) {
     struct Counters {
-      std::uint64_t rays = 0, occluded = 0, depth = 0, photo = 0, capped = 0;
+      std::uint64_t rays = 0, occluded = 0, depth = 0, photo = 0, capped = 0, without_depth = 0, unconfirmed = 0;
     };
     constexpr std::int64_t kChunk = 256;
     const Counters counts = DeterministicReduce(
@@ -493,6 +523,8 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
             c.depth += r.rejected_depth;
             c.photo += r.rejected_photo;
             c.capped += r.rejected_capped;
+            c.without_depth += r.without_depth;
+            c.unconfirmed += r.rejected_unconfirmed;
           }
           if (round == 0) progress.Advance(e - b);
           return c;
@@ -503,6 +535,8 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
           x.depth += y.depth;
           x.photo += y.photo;
           x.capped += y.capped;
+          x.without_depth += y.without_depth;
+          x.unconfirmed += y.unconfirmed;
           return x;
         });
     rays += counts.rays;
@@ -510,6 +544,8 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
     st.rejected_depth += counts.depth;
     st.rejected_photo += counts.photo;
     st.rejected_capped += counts.capped;
+    st.without_depth += counts.without_depth;
+    st.rejected_unconfirmed += counts.unconfirmed;
     if (round == 0) progress.Finish();
     if (!refine.enabled) break;
 

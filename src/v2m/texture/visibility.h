@@ -11,10 +11,12 @@
 //   3. no surface of the mesh lies between C_k and any of a lattice of
 //      points on T (the vertices, the centroid and, for faces larger than
 //      sample_spacing_px in the image, interior points at most that far
-//      apart): one Embree occlusion ray per point, stopped 1e-4 of its
-//      length short of the face;
+//      apart): one Embree occlusion ray per point, stopped
+//      occlusion_margin of its length short of the face;
 //   4. when the view has a depth map, the dissertation's 2·eps test passes
-//      (texture_options.h; nearest depth pixel).
+//      (texture_options.h; nearest depth pixel) over the samples that have a
+//      depth; with none (the map has no depth under the face), step 3 decides,
+//      but only when no other view's depth map confirms the face.
 // Candidates that pass are then checked for photo-consistency (mean face
 // colour against the median of the candidates) and capped at
 // max_candidates (the largest projections).
@@ -76,6 +78,8 @@ struct VisibilityStats {
   std::size_t rejected_depth = 0;             // ... by the depth test
   std::size_t rejected_photo = 0;             // ... by photo-consistency
   std::size_t rejected_capped = 0;            // beyond max_candidates
+  std::size_t without_depth = 0;              // candidates whose view's depth map has no depth under the face
+  std::size_t rejected_unconfirmed = 0;       // views without depth under a face that another view's depth confirms
   std::uint64_t rays = 0;                     // occlusion rays cast
   double seconds = 0;
 };
@@ -106,6 +110,8 @@ class FaceViewTester {
     // than resolution_ratio times its best whole resolution.
     float sharper_partial_extent_px = 0;
     std::uint32_t rays = 0, rejected_occluded = 0, rejected_depth = 0, rejected_photo = 0, rejected_capped = 0;
+    std::uint32_t without_depth = 0;         // candidates accepted on the rays alone (no depth under the face)
+    std::uint32_t rejected_unconfirmed = 0;  // no depth under the face, and another view's depth confirms it
   };
   // Reuses `result`'s storage. `resolution_ratio` as in RefineOptions.
   void Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double resolution_ratio, Result* result) const;

@@ -163,6 +163,76 @@ TEST(Visibility, DepthTestUsesTwoEps) {
   EXPECT_EQ(r.rejected_depth, 1u);
 }
 
+// Front() moved by dx along x (still looking along +z).
+Camera FrontAt(double dx) {
+  Camera c = Front();
+  c.pose.t = Vec3d(-dx, 0, 0);
+  return c;
+}
+
+TEST(Visibility, NoDepthUnderTheFaceLeavesTheDecisionToTheRays) {
+  // The depth map has no depth anywhere (0: filtered, or no texture to
+  // match): no evidence against the view, and the rays see the face.
+  Fixture f;
+  TextureView v = MakeView("front", Front(), cv::Scalar(90, 90, 90));
+  v.depth = DepthMap(200, 200);
+  f.views.push_back(v);
+  f.Add(kA, kC, kB);
+  auto r = f.Test(kA, kC, kB);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.rejected_depth, 0u);
+  EXPECT_EQ(r.without_depth, 1u);
+  // An occluder still hides it: the rays decide.
+  f.Add({-3, -3, 5}, {0, 3, 5}, {3, -3, 5});
+  f.caster.reset();
+  r = f.Test(kA, kC, kB);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.rejected_occluded, 1u);
+}
+
+TEST(Visibility, DepthMissingAtTheCentroidIsJudgedAtTheVertices) {
+  // No depth in an 11 × 11 block around the centroid's pixel, the right depth
+  // elsewhere: the vertices' depths confirm the face.
+  Fixture f;
+  TextureView v = MakeView("front", Front(), cv::Scalar(90, 90, 90));
+  v.depth = DepthMap(200, 200);
+  std::fill(v.depth.depth().begin(), v.depth.depth().end(), 10.0f);
+  const Vec2d g = Front().intrinsics.Project((kA + kB + kC) / 3);
+  for (int y = -5; y <= 5; ++y)
+    for (int x = -5; x <= 5; ++x) v.depth.at(static_cast<int>(g.x()) + x, static_cast<int>(g.y()) + y) = 0;
+  f.views.push_back(v);
+  f.Add(kA, kC, kB);
+  auto r = f.Test(kA, kC, kB);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.without_depth, 0u);
+  // A wrong depth at the vertices (8 against 10) rejects it there.
+  for (float& d : f.views[0].depth.depth())
+    if (d > 0) d = 8.0f;
+  r = f.Test(kA, kC, kB);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.rejected_depth, 1u);
+}
+
+TEST(Visibility, ViewsWithoutDepthYieldToAViewWhoseDepthConfirmsTheFace) {
+  Fixture f;
+  TextureView confirmed = MakeView("confirmed", FrontAt(0.5), cv::Scalar(90, 90, 90));
+  confirmed.depth = DepthMap(200, 200);
+  std::fill(confirmed.depth.depth().begin(), confirmed.depth.depth().end(), 10.0f);
+  TextureView unknown = MakeView("unknown", FrontAt(-0.5), cv::Scalar(90, 90, 90));
+  unknown.depth = DepthMap(200, 200);
+  f.views = {confirmed, unknown};
+  f.Add(kA, kC, kB);
+  auto r = f.Test(kA, kC, kB);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.candidates[0].view, 0u);
+  EXPECT_EQ(r.rejected_unconfirmed, 1u);
+  // Without the confirming view's depth both are candidates again.
+  std::fill(f.views[0].depth.depth().begin(), f.views[0].depth.depth().end(), 0.0f);
+  r = f.Test(kA, kC, kB);
+  EXPECT_EQ(r.candidates.size(), 2u);
+  EXPECT_EQ(r.without_depth, 2u);
+}
+
 TEST(Visibility, RefinementSplitsFacesSeenOnlyInPart) {
   Fixture f;
   f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
