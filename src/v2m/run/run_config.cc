@@ -86,6 +86,7 @@ json DefaultTexture() {
           {"color_adjust", o.color.enabled},
           {"untextured", texture::ToString(o.untextured)},
           {"min_cos", o.visibility.min_cos_angle},
+          {"fallback_min_cos", o.visibility.fallback_min_cos},
           {"refine", o.refine.enabled},
           {"max_faces", 150000},  // the model's face budget (DefaultTessellate)
           {"min_textured_area", o.min_textured_area},
@@ -286,6 +287,7 @@ texture::TextureOptions TextureOptionsFromJson(const json& s) {
   o.color.enabled = s.at("color_adjust");
   o.untextured = texture::ParseUntexturedMode(s.at("untextured"));
   o.visibility.min_cos_angle = s.at("min_cos");
+  o.visibility.fallback_min_cos = s.at("fallback_min_cos");
   o.refine.enabled = s.at("refine");
   o.refine.max_faces = s.at("max_faces");
   o.min_textured_area = s.at("min_textured_area");

@@ -41,7 +41,13 @@ TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   EXPECT_EQ(x.color.enabled, xd.color.enabled);
   EXPECT_EQ(x.untextured, xd.untextured);
   EXPECT_EQ(x.atlas.texel_scale, xd.atlas.texel_scale);
+  EXPECT_EQ(x.visibility.fallback_min_cos, xd.visibility.fallback_min_cos);
   EXPECT_EQ(x.refine.max_faces, 150000);
+  nlohmann::json s = c["texture"];
+  s["fallback_min_cos"] = 0.3;  // >= min_cos: the fallback off
+  EXPECT_EQ(TextureOptionsFromJson(s).visibility.fallback_min_cos, 0.3);
+  s["fallback_min_cos"] = 1.5;
+  EXPECT_THROW(TextureOptionsFromJson(s), InvalidArgument);
   EXPECT_EQ(c["keyframes"], pipeline::ToJson(pipeline::KeyframeOptions{}));
 }
 

@@ -52,6 +52,7 @@ json SummaryJson(const TexturedModel& m, const TextureOptions& o, std::size_t vi
                           {"rejected_photo", s.visibility.rejected_photo},
                           {"without_depth", s.visibility.without_depth},
                           {"rejected_unconfirmed", s.visibility.rejected_unconfirmed},
+                          {"grazing", s.visibility.grazing},
                           {"seconds", s.visibility.seconds}}},
           {"labeling", {{"patches", s.labeling.patches}, {"seam_edges", s.labeling.seam_edges},
                         {"seam_length_px", s.labeling.seam_length_px}, {"energy", s.labeling.energy},

@@ -44,6 +44,8 @@ const char* ToString(UntexturedMode mode) {
 void TextureOptions::Check() const {
   const VisibilityOptions& v = visibility;
   Require(Finite(v.min_cos_angle) && v.min_cos_angle >= 0 && v.min_cos_angle < 1, "min_cos_angle", "a value in [0, 1)");
+  Require(Finite(v.fallback_min_cos) && v.fallback_min_cos >= 0 && v.fallback_min_cos < 1, "fallback_min_cos",
+          "a value in [0, 1)");
   Require(Finite(v.sample_spacing_px) && v.sample_spacing_px >= 0.5, "sample_spacing_px", "at least 0.5 pixels");
   Require(v.max_samples_per_edge >= 1 && v.max_samples_per_edge <= 256, "max_samples_per_edge", "1 ... 256");
   Require(Finite(v.image_margin_px) && v.image_margin_px >= 0, "image_margin_px", "a margin >= 0");

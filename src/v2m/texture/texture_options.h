@@ -13,6 +13,12 @@ struct VisibilityOptions {
   // The dissertation's "reasonable angle": cos(alpha) >= min_cos_angle, alpha
   // between the face normal and the ray to the camera (spec §6 step 4).
   double min_cos_angle = 0.2;
+  // A face that no view sees wholly at min_cos_angle takes the views that
+  // see it down to this angle (cos; >= min_cos_angle: off): the texture is
+  // stretched, but it is the colour that was seen, where the fill could only
+  // guess it from the neighbours (the temple's steep facets, which the ring
+  // of cameras sees only at grazing angles).
+  double fallback_min_cos = 0.05;
   // Accept faces seen from their back side (for meshes whose orientation
   // is not consistent). Off: the normal must face the camera.
   bool two_sided = false;

@@ -217,6 +217,7 @@ struct Record {
   Kind kind;
   bool depth_ok;
   bool depth_unknown;  // the depth map has no depth under the face's samples
+  bool grazing;        // whole view at fallback_min_cos <= cos < min_cos_angle
   std::uint32_t ray_begin, ray_end;
   float area_px, c1, resolution, extent_px;
 };
@@ -261,7 +262,7 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   r.max_partial_extent_px = 0;
   r.sharper_partial_extent_px = 0;
   r.rays = r.rejected_occluded = r.rejected_depth = r.rejected_photo = r.rejected_capped = 0;
-  r.without_depth = r.rejected_unconfirmed = 0;
+  r.without_depth = r.rejected_unconfirmed = r.grazing = 0;
 
   const Vec3d cross = (b - a).cross(c - a);
   const double area2 = cross.norm();
@@ -309,12 +310,13 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
       const double dist = to_cam.norm();
       double cos_a = normal.dot(to_cam) / dist;
       if (o.two_sided) cos_a = std::abs(cos_a);
-      if (!(cos_a >= o.min_cos_angle)) continue;
+      const bool grazing = !(cos_a >= o.min_cos_angle);
+      if (grazing && !(cos_a >= o.fallback_min_cos && o.fallback_min_cos < o.min_cos_angle)) continue;
       const double area_px = Area2d(px.data(), 3);
       double max_edge = 0;
       for (int i = 0; i < 3; ++i) max_edge = std::max(max_edge, (px[i] - px[(i + 1) % 3]).norm());
       const int n = std::clamp(static_cast<int>(std::ceil(max_edge / o.sample_spacing_px)), 1, o.max_samples_per_edge);
-      Record rec{vi, Kind::kWhole, true, false, static_cast<std::uint32_t>(s.rays.size()), 0,
+      Record rec{vi, Kind::kWhole, true, false, grazing, static_cast<std::uint32_t>(s.rays.size()), 0,
                  static_cast<float>(area_px), static_cast<float>(dist * (1 - cos_a)),
                  static_cast<float>(std::sqrt(area_px / world_area)), static_cast<float>(max_edge)};
       if (g.depth) rec.depth_ok = DepthTestPasses(g, g.R * centroid + g.t, cam, px, o, &rec.depth_unknown);
@@ -348,7 +350,7 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
     for (int i = 1; i + 1 < n; ++i) part_area += 0.5 * (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]).norm();
     if (!(part_area > 0) || !(area_px > 0)) continue;
     const double extent = (hi - lo).norm();
-    Record rec{vi, Kind::kPartial, true, false, static_cast<std::uint32_t>(s.rays.size()), 0, static_cast<float>(area_px), 0,
+    Record rec{vi, Kind::kPartial, true, false, false, static_cast<std::uint32_t>(s.rays.size()), 0, static_cast<float>(area_px), 0,
                static_cast<float>(std::sqrt(area_px / part_area)), static_cast<float>(extent)};
     // Sample points: a coarse lattice on each fan triangle of the part, in world coordinates.
     const int lattice = std::clamp(static_cast<int>(std::ceil(extent / (4 * o.sample_spacing_px))), 1, 6);
@@ -373,14 +375,17 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
     for (std::uint32_t i = rec.ray_begin; i < rec.ray_end; ++i) visible += s.occluded[i] == 0;
     return visible;
   };
-  // Views whose depth map confirms the face come first: one with no depth
-  // under the face is a candidate only when no view confirms it. (No depth
-  // is typical beside silhouettes and depth edges, where a misregistered
-  // face would take the background's colour.)
-  bool any_confirmed = false;
+  // Candidates come in tiers, and a face takes the views of the best tier
+  // that has any: 0 = the view's depth map confirms the face, 1 = the map
+  // has no depth under it (typical beside silhouettes and depth edges, where
+  // a misregistered face would take the background's colour), 2 = seen only
+  // at a grazing angle (fallback_min_cos <= cos < min_cos_angle: a stretched
+  // texture, but still the colour that was seen, better than a fill).
+  auto tier = [](const Record& rec) { return rec.grazing ? 2 : rec.depth_unknown ? 1 : 0; };
+  int best_tier = 3;
   for (const Record& rec : s.records)
-    any_confirmed = any_confirmed || (rec.kind == Kind::kWhole && rec.depth_ok && !rec.depth_unknown &&
-                                      visible_rays(rec) == rec.ray_end - rec.ray_begin);
+    if (rec.kind == Kind::kWhole && rec.depth_ok && visible_rays(rec) == rec.ray_end - rec.ray_begin)
+      best_tier = std::min(best_tier, tier(rec));
   s.colors.clear();
   float best_whole_res = 0;
   for (const Record& rec : s.records) {
@@ -391,12 +396,13 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
         ++r.rejected_depth;
         continue;
       }
-      if (rec.depth_unknown && any_confirmed) {
-        ++r.rejected_unconfirmed;
+      if (tier(rec) > best_tier) {
+        r.rejected_unconfirmed += tier(rec) == 1;
         continue;
       }
       r.candidates.push_back({rec.view, rec.area_px, rec.c1});
       r.without_depth += rec.depth_unknown;
+      r.grazing += rec.grazing;
       best_whole_res = std::max(best_whole_res, rec.resolution);
       if (o.reject_outliers) {
         // Mean colour over the sample points.
@@ -408,6 +414,7 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
       }
       continue;
     }
+    if (rec.grazing) continue;  // a fallback only: neither occluded nor a partial view
     if (rec.kind == Kind::kWhole) ++r.rejected_occluded;
     if (visible > 0) {
       r.partly_seen = true;
@@ -417,6 +424,7 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   if (!r.candidates.empty()) r.partly_seen = true;
   if (!r.candidates.empty() && resolution_ratio > 0) {
     for (const Record& rec : s.records) {
+      if (rec.grazing) continue;
       if (rec.kind == Kind::kWhole && rec.ray_end > rec.ray_begin) {
         bool all_visible = true;
         for (std::uint32_t i = rec.ray_begin; i < rec.ray_end && all_visible; ++i) all_visible = s.occluded[i] == 0;
@@ -497,7 +505,7 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
   Progress progress("texture: visibility", static_cast<std::int64_t>(F0));
   for (int round = 0;; ++round) {
     struct Counters {
-      std::uint64_t rays = 0, occluded = 0, depth = 0, photo = 0, capped = 0, without_depth = 0, unconfirmed = 0;
+      std::uint64_t rays = 0, occluded = 0, depth = 0, photo = 0, capped = 0, without_depth = 0, unconfirmed = 0, grazing = 0;
     };
     constexpr std::int64_t kChunk = 256;
     const Counters counts = DeterministicReduce(
@@ -525,6 +533,7 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
             c.capped += r.rejected_capped;
             c.without_depth += r.without_depth;
             c.unconfirmed += r.rejected_unconfirmed;
+            c.grazing += r.grazing;
           }
           if (round == 0) progress.Advance(e - b);
           return c;
@@ -537,6 +546,7 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
           x.capped += y.capped;
           x.without_depth += y.without_depth;
           x.unconfirmed += y.unconfirmed;
+          x.grazing += y.grazing;
           return x;
         });
     rays += counts.rays;
@@ -546,6 +556,7 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
     st.rejected_capped += counts.capped;
     st.without_depth += counts.without_depth;
     st.rejected_unconfirmed += counts.unconfirmed;
+    st.grazing += counts.grazing;
     if (round == 0) progress.Finish();
     if (!refine.enabled) break;
 

@@ -7,7 +7,8 @@
 //      image (at least image_margin_px from its border);
 //   2. the face turns towards the camera at a reasonable angle:
 //      cos(alpha) = n_T · (C_k − G) / |C_k − G| >= min_cos_angle
-//      (|cos| with two_sided);
+//      (|cos| with two_sided); a face that no view sees so gets the views
+//      down to fallback_min_cos instead;
 //   3. no surface of the mesh lies between C_k and any of a lattice of
 //      points on T (the vertices, the centroid and, for faces larger than
 //      sample_spacing_px in the image, interior points at most that far
@@ -80,6 +81,7 @@ struct VisibilityStats {
   std::size_t rejected_capped = 0;            // beyond max_candidates
   std::size_t without_depth = 0;              // candidates whose view's depth map has no depth under the face
   std::size_t rejected_unconfirmed = 0;       // views without depth under a face that another view's depth confirms
+  std::size_t grazing = 0;                    // candidates at the fallback angle (no view at min_cos_angle)
   std::uint64_t rays = 0;                     // occlusion rays cast
   double seconds = 0;
 };
@@ -112,6 +114,7 @@ class FaceViewTester {
     std::uint32_t rays = 0, rejected_occluded = 0, rejected_depth = 0, rejected_photo = 0, rejected_capped = 0;
     std::uint32_t without_depth = 0;         // candidates accepted on the rays alone (no depth under the face)
     std::uint32_t rejected_unconfirmed = 0;  // no depth under the face, and another view's depth confirms it
+    std::uint32_t grazing = 0;               // candidates at the fallback angle
   };
   // Reuses `result`'s storage. `resolution_ratio` as in RefineOptions.
   void Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double resolution_ratio, Result* result) const;

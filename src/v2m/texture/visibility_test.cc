@@ -133,20 +133,50 @@ TEST(Visibility, OccluderBeyondTheMarginStillOccludes) {
   EXPECT_EQ(r.rejected_occluded, 1u);
 }
 
-TEST(Visibility, GrazingAngleIsRejected) {
+// A face tilted so that cos α ≈ 0.1 in Front(): normal (0, −0.995, −0.0995) roughly.
+struct GrazingFace {
+  Vec3d a{-1, 0, 10}, b{1, 0, 10}, c{0, 0.1, 9};  // spans x and a slope of dz/dy = −10
+  double Cos() const {
+    const Vec3d n = (c - a).cross(b - a).normalized();
+    const Vec3d g = (a + b + c) / 3;
+    return n.dot(-g) / g.norm();
+  }
+};
+
+TEST(Visibility, GrazingAngleIsRejectedWithoutTheFallback) {
   Fixture f;
   f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
-  // A face tilted so that cos α ≈ 0.1 (< 0.2): normal (0, −0.995, −0.0995) roughly.
-  const Vec3d a(-1, 0, 10), b(1, 0, 10), c(0, 0.1, 9);  // spans x and a slope of dz/dy = −10
-  const Vec3d n = (c - a).cross(b - a).normalized();
-  const Vec3d g = (a + b + c) / 3;
-  const double cos_a = n.dot(-g) / g.norm();
-  ASSERT_GT(cos_a, 0);
+  const GrazingFace t;
+  const double cos_a = t.Cos();
+  ASSERT_GT(cos_a, 0.05);
   ASSERT_LT(cos_a, 0.2);
-  f.Add(a, c, b);
-  EXPECT_TRUE(f.Test(a, c, b).candidates.empty());
+  f.Add(t.a, t.c, t.b);
+  f.options.fallback_min_cos = f.options.min_cos_angle;  // off
+  EXPECT_TRUE(f.Test(t.a, t.c, t.b).candidates.empty());
+  f.options.fallback_min_cos = 1.5 * cos_a;  // on, but the face is more grazing still
+  EXPECT_TRUE(f.Test(t.a, t.c, t.b).candidates.empty());
   f.options.min_cos_angle = 0.5 * cos_a;
-  EXPECT_EQ(f.Test(a, c, b).candidates.size(), 1u);
+  EXPECT_EQ(f.Test(t.a, t.c, t.b).candidates.size(), 1u);
+}
+
+TEST(Visibility, AFaceSeenOnlyAtAGrazingAngleTakesThatView) {
+  Fixture f;
+  f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
+  const GrazingFace t;
+  f.Add(t.a, t.c, t.b);
+  auto r = f.Test(t.a, t.c, t.b);  // default fallback_min_cos 0.05 < cos α < min_cos_angle 0.2
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.grazing, 1u);
+  EXPECT_EQ(r.rejected_occluded, 0u);
+  // A view from below that sees it squarely (cos ≈ 1, 20 units along its
+  // normal from the centroid) is the only candidate: the grazing one is a fallback.
+  const Vec3d n = (t.c - t.a).cross(t.b - t.a).normalized();
+  const Vec3d g = (t.a + t.b + t.c) / 3;
+  f.views.push_back(MakeView("below", testing::LookAt(g + 20 * n, g, 200, 200, 100), cv::Scalar(90, 90, 90)));
+  r = f.Test(t.a, t.c, t.b);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.candidates[0].view, 1u);
+  EXPECT_EQ(r.grazing, 0u);
 }
 
 TEST(Visibility, DepthTestUsesTwoEps) {
