@@ -350,8 +350,9 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
     for (int i = 1; i + 1 < n; ++i) part_area += 0.5 * (poly[i] - poly[0]).cross(poly[i + 1] - poly[0]).norm();
     if (!(part_area > 0) || !(area_px > 0)) continue;
     const double extent = (hi - lo).norm();
-    Record rec{vi, Kind::kPartial, true, false, false, static_cast<std::uint32_t>(s.rays.size()), 0, static_cast<float>(area_px), 0,
-               static_cast<float>(std::sqrt(area_px / part_area)), static_cast<float>(extent)};
+    Record rec{vi, Kind::kPartial, true, false, false, static_cast<std::uint32_t>(s.rays.size()), 0,
+               static_cast<float>(area_px), 0, static_cast<float>(std::sqrt(area_px / part_area)),
+               static_cast<float>(extent)};
     // Sample points: a coarse lattice on each fan triangle of the part, in world coordinates.
     const int lattice = std::clamp(static_cast<int>(std::ceil(extent / (4 * o.sample_spacing_px))), 1, 6);
     const std::size_t first = s.points.size();
@@ -505,7 +506,8 @@ VisibleMesh ComputeVisibility(const TriangleMesh& mesh, const std::vector<Textur
   Progress progress("texture: visibility", static_cast<std::int64_t>(F0));
   for (int round = 0;; ++round) {
     struct Counters {
-      std::uint64_t rays = 0, occluded = 0, depth = 0, photo = 0, capped = 0, without_depth = 0, unconfirmed = 0, grazing = 0;
+      std::uint64_t rays = 0, occluded = 0, depth = 0, photo = 0, capped = 0;
+      std::uint64_t without_depth = 0, unconfirmed = 0, grazing = 0;
     };
     constexpr std::int64_t kChunk = 256;
     const Counters counts = DeterministicReduce(
