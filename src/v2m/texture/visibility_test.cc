@@ -133,20 +133,50 @@ TEST(Visibility, OccluderBeyondTheMarginStillOccludes) {
   EXPECT_EQ(r.rejected_occluded, 1u);
 }
 
-TEST(Visibility, GrazingAngleIsRejected) {
+// A face tilted so that cos α ≈ 0.1 in Front(): normal (0, −0.995, −0.0995) roughly.
+struct GrazingFace {
+  Vec3d a{-1, 0, 10}, b{1, 0, 10}, c{0, 0.1, 9};  // spans x and a slope of dz/dy = −10
+  double Cos() const {
+    const Vec3d n = (c - a).cross(b - a).normalized();
+    const Vec3d g = (a + b + c) / 3;
+    return n.dot(-g) / g.norm();
+  }
+};
+
+TEST(Visibility, GrazingAngleIsRejectedWithoutTheFallback) {
   Fixture f;
   f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
-  // A face tilted so that cos α ≈ 0.1 (< 0.2): normal (0, −0.995, −0.0995) roughly.
-  const Vec3d a(-1, 0, 10), b(1, 0, 10), c(0, 0.1, 9);  // spans x and a slope of dz/dy = −10
-  const Vec3d n = (c - a).cross(b - a).normalized();
-  const Vec3d g = (a + b + c) / 3;
-  const double cos_a = n.dot(-g) / g.norm();
-  ASSERT_GT(cos_a, 0);
+  const GrazingFace t;
+  const double cos_a = t.Cos();
+  ASSERT_GT(cos_a, 0.05);
   ASSERT_LT(cos_a, 0.2);
-  f.Add(a, c, b);
-  EXPECT_TRUE(f.Test(a, c, b).candidates.empty());
+  f.Add(t.a, t.c, t.b);
+  f.options.fallback_min_cos = f.options.min_cos_angle;  // off
+  EXPECT_TRUE(f.Test(t.a, t.c, t.b).candidates.empty());
+  f.options.fallback_min_cos = 1.5 * cos_a;  // on, but the face is more grazing still
+  EXPECT_TRUE(f.Test(t.a, t.c, t.b).candidates.empty());
   f.options.min_cos_angle = 0.5 * cos_a;
-  EXPECT_EQ(f.Test(a, c, b).candidates.size(), 1u);
+  EXPECT_EQ(f.Test(t.a, t.c, t.b).candidates.size(), 1u);
+}
+
+TEST(Visibility, AFaceSeenOnlyAtAGrazingAngleTakesThatView) {
+  Fixture f;
+  f.views.push_back(MakeView("front", Front(), cv::Scalar(90, 90, 90)));
+  const GrazingFace t;
+  f.Add(t.a, t.c, t.b);
+  auto r = f.Test(t.a, t.c, t.b);  // default fallback_min_cos 0.05 < cos α < min_cos_angle 0.2
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.grazing, 1u);
+  EXPECT_EQ(r.rejected_occluded, 0u);
+  // A view from below that sees it squarely (cos ≈ 1, 20 units along its
+  // normal from the centroid) is the only candidate: the grazing one is a fallback.
+  const Vec3d n = (t.c - t.a).cross(t.b - t.a).normalized();
+  const Vec3d g = (t.a + t.b + t.c) / 3;
+  f.views.push_back(MakeView("below", testing::LookAt(g + 20 * n, g, 200, 200, 100), cv::Scalar(90, 90, 90)));
+  r = f.Test(t.a, t.c, t.b);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.candidates[0].view, 1u);
+  EXPECT_EQ(r.grazing, 0u);
 }
 
 TEST(Visibility, DepthTestUsesTwoEps) {
@@ -161,6 +191,76 @@ TEST(Visibility, DepthTestUsesTwoEps) {
   const auto r = f.Test(kA, kC, kB);
   EXPECT_TRUE(r.candidates.empty());
   EXPECT_EQ(r.rejected_depth, 1u);
+}
+
+// Front() moved by dx along x (still looking along +z).
+Camera FrontAt(double dx) {
+  Camera c = Front();
+  c.pose.t = Vec3d(-dx, 0, 0);
+  return c;
+}
+
+TEST(Visibility, NoDepthUnderTheFaceLeavesTheDecisionToTheRays) {
+  // The depth map has no depth anywhere (0: filtered, or no texture to
+  // match): no evidence against the view, and the rays see the face.
+  Fixture f;
+  TextureView v = MakeView("front", Front(), cv::Scalar(90, 90, 90));
+  v.depth = DepthMap(200, 200);
+  f.views.push_back(v);
+  f.Add(kA, kC, kB);
+  auto r = f.Test(kA, kC, kB);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.rejected_depth, 0u);
+  EXPECT_EQ(r.without_depth, 1u);
+  // An occluder still hides it: the rays decide.
+  f.Add({-3, -3, 5}, {0, 3, 5}, {3, -3, 5});
+  f.caster.reset();
+  r = f.Test(kA, kC, kB);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.rejected_occluded, 1u);
+}
+
+TEST(Visibility, DepthMissingAtTheCentroidIsJudgedAtTheVertices) {
+  // No depth in an 11 × 11 block around the centroid's pixel, the right depth
+  // elsewhere: the vertices' depths confirm the face.
+  Fixture f;
+  TextureView v = MakeView("front", Front(), cv::Scalar(90, 90, 90));
+  v.depth = DepthMap(200, 200);
+  std::fill(v.depth.depth().begin(), v.depth.depth().end(), 10.0f);
+  const Vec2d g = Front().intrinsics.Project((kA + kB + kC) / 3);
+  for (int y = -5; y <= 5; ++y)
+    for (int x = -5; x <= 5; ++x) v.depth.at(static_cast<int>(g.x()) + x, static_cast<int>(g.y()) + y) = 0;
+  f.views.push_back(v);
+  f.Add(kA, kC, kB);
+  auto r = f.Test(kA, kC, kB);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.without_depth, 0u);
+  // A wrong depth at the vertices (8 against 10) rejects it there.
+  for (float& d : f.views[0].depth.depth())
+    if (d > 0) d = 8.0f;
+  r = f.Test(kA, kC, kB);
+  EXPECT_TRUE(r.candidates.empty());
+  EXPECT_EQ(r.rejected_depth, 1u);
+}
+
+TEST(Visibility, ViewsWithoutDepthYieldToAViewWhoseDepthConfirmsTheFace) {
+  Fixture f;
+  TextureView confirmed = MakeView("confirmed", FrontAt(0.5), cv::Scalar(90, 90, 90));
+  confirmed.depth = DepthMap(200, 200);
+  std::fill(confirmed.depth.depth().begin(), confirmed.depth.depth().end(), 10.0f);
+  TextureView unknown = MakeView("unknown", FrontAt(-0.5), cv::Scalar(90, 90, 90));
+  unknown.depth = DepthMap(200, 200);
+  f.views = {confirmed, unknown};
+  f.Add(kA, kC, kB);
+  auto r = f.Test(kA, kC, kB);
+  ASSERT_EQ(r.candidates.size(), 1u);
+  EXPECT_EQ(r.candidates[0].view, 0u);
+  EXPECT_EQ(r.rejected_unconfirmed, 1u);
+  // Without the confirming view's depth both are candidates again.
+  std::fill(f.views[0].depth.depth().begin(), f.views[0].depth.depth().end(), 0.0f);
+  r = f.Test(kA, kC, kB);
+  EXPECT_EQ(r.candidates.size(), 2u);
+  EXPECT_EQ(r.without_depth, 2u);
 }
 
 TEST(Visibility, RefinementSplitsFacesSeenOnlyInPart) {
