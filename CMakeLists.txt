@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(V2M_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(V2M_FUZZ "Build the libFuzzer targets of fuzz/ (clang; with ASan + UBSan)" OFF)
 option(V2M_BUILD_TESTS "Build the unit tests" ON)
 option(V2M_BUILD_BENCH "Build the benchmarks in bench/" ON)
 
@@ -20,6 +21,15 @@ endif()
 
 if(V2M_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(V2M_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "V2M_FUZZ needs clang (libFuzzer): configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  # Coverage feedback for libFuzzer in every library the readers use.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
                       -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()
@@ -45,4 +55,8 @@ add_subdirectory(apps/video2mesh)
 if(V2M_BUILD_BENCH)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+if(V2M_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()

@@ -15,7 +15,8 @@ PACKAGES=(cmake ninja-build ccache g++ pkg-config
           libeigen3-dev libopencv-dev libtbb-dev libspdlog-dev libfmt-dev
           nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
           libcgal-dev libgmp-dev libmpfr-dev libembree-dev
-          libtinygltf-dev libassimp-dev libceres-dev libopengv-dev)
+          libtinygltf-dev libassimp-dev libceres-dev libopengv-dev
+          clang libclang-rt-14-dev)  # the last two: libFuzzer (scripts/test.sh, docs/fuzzing.md)
 # Peers: COLMAP (interoperability), OpenCV's Python bindings and Open3D
 # (benchmark baselines), opencv-doc (the Middlebury Aloe pair), chromium
 # (the report's headless browser test).
