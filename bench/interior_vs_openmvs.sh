@@ -82,7 +82,7 @@ mvs_stage mesh scene_dense_mesh.ply ReconstructMesh scene_dense.mvs --max-thread
 # TextureMesh 2.3 crashes writing OBJ when the atlas has one page (Mesh::SaveOBJ indexes the empty
 # faceTexindices; SavePLY checks it): export the textured PLY and write the OBJ from it.
 mvs_stage texture scene_dense_texture.ply TextureMesh scene_dense.mvs --mesh-file scene_dense_mesh.ply --max-threads 2
-cat "$w"/{interface,densify,mesh,texture}.time | awk '{ s += $1 } END { printf "%.1f\n", s }' >"$out/openmvs.time"
+awk '{ s += $1 } END { printf "%.1f\n", s }' "$w"/{interface,densify,mesh,texture}.time >"$out/openmvs.time"  # one record per file: the .time files end without a newline
 echo "OpenMVS: $(cat "$out/openmvs.time") s (interface $(cat "$w/interface.time"), densify $(cat "$w/densify.time")," \
   "mesh $(cat "$w/mesh.time"), texture $(cat "$w/texture.time"))"
 /usr/bin/python3 - "$w/scene_dense_texture.ply" "$w/scene_dense_texture.obj" <<'EOF'
