@@ -1,16 +1,11 @@
-// The only translation unit of the stage that sees CGAL's triangulation (it
-// is linked PRIVATE: its -frounding-math stays here).
 #include "v2m/tessellate/delaunay_graph_cut.h"
 
 #include "v2m/core/error.h"
 #include "v2m/core/max_flow.h"
 #include "v2m/core/parallel.h"
 #include "v2m/tessellate/rtdqt.h"
+#include "v2m/tessellate/tetrahedra.h"
 
-#include <CGAL/Delaunay_triangulation_3.h>
-#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
-#include <CGAL/Triangulation_cell_base_with_info_3.h>
-#include <CGAL/Triangulation_vertex_base_with_info_3.h>
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
@@ -25,12 +20,6 @@ namespace v2m::tessellate {
 
 namespace {
 
-using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
-using VertexBase = CGAL::Triangulation_vertex_base_with_info_3<std::uint32_t, Kernel>;
-using CellBase = CGAL::Triangulation_cell_base_with_info_3<std::int32_t, Kernel>;
-using Tds = CGAL::Triangulation_data_structure_3<VertexBase, CellBase, CGAL::Sequential_tag>;
-using Delaunay = CGAL::Delaunay_triangulation_3<Kernel, Tds>;
-
 double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
@@ -40,88 +29,6 @@ std::uint64_t SplitMix(std::uint64_t x) {
   x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ull;
   x = (x ^ (x >> 27)) * 0x94d049bb133111ebull;
   return x ^ (x >> 31);
-}
-
-// The tetrahedralisation as flat arrays, read by the ray walks in parallel
-// (CGAL's incident-cell queries mark cells and are not thread-safe).
-struct Mesh3 {
-  std::vector<Vec3d> points;           // per vertex
-  std::vector<std::int32_t> vertex;    // 4 per cell: vertex ids
-  std::vector<std::int32_t> neighbor;  // 4 per cell: the cell across facet k (opposite vertex k), −1 = infinite
-  std::vector<std::int8_t> mirror;     // 4 per cell: k of this cell's facet as seen from the neighbour
-  std::vector<std::int32_t> star_begin, star;  // CSR: the finite cells around each vertex
-  std::int32_t cells() const { return static_cast<std::int32_t>(vertex.size() / 4); }
-};
-
-// Ray (origin o, unit direction d) against triangle (a, b, c), Möller–Trumbore
-// without culling: the distance t along the ray and the smallest barycentric
-// coordinate of the hit (negative: it misses by that much).
-struct Hit {
-  double t = -1, score = -std::numeric_limits<double>::infinity();
-};
-Hit RayTriangle(const Vec3d& o, const Vec3d& d, const Vec3d& a, const Vec3d& b, const Vec3d& c) {
-  const Vec3d e1 = b - a, e2 = c - a, p = d.cross(e2);
-  const double det = e1.dot(p);
-  Hit h;
-  if (std::abs(det) < 1e-300) return h;
-  const double inv = 1.0 / det;
-  const Vec3d s = o - a;
-  const double u = s.dot(p) * inv;
-  const Vec3d q = s.cross(e1);
-  const double v = d.dot(q) * inv;
-  h.t = e2.dot(q) * inv;
-  h.score = std::min({u, v, 1 - u - v});
-  return h;
-}
-
-// The cell of p's star that the ray from vertex p along d enters, and its
-// facet opposite p (crossed at distance t); cell −1 when the ray leaves the
-// hull at once (p on the hull, d pointing out).
-struct Step {
-  std::int32_t cell = -1;
-  int facet = -1;
-  double t = 0;
-};
-constexpr double kMiss = -1e-3;  // a hit may miss a triangle by this (barycentric) and still count
-
-Step FirstStep(const Mesh3& m, std::int32_t p, const Vec3d& d) {
-  Step best;
-  double best_score = kMiss;
-  const Vec3d& o = m.points[p];
-  for (std::int32_t s = m.star_begin[p]; s < m.star_begin[p + 1]; ++s) {
-    const std::int32_t c = m.star[s];
-    int k = 0;
-    while (m.vertex[4 * c + k] != p) ++k;
-    std::array<Vec3d, 3> tri;
-    for (int j = 0, n = 0; j < 4; ++j)
-      if (j != k) tri[n++] = m.points[m.vertex[4 * c + j]];
-    const Hit h = RayTriangle(o, d, tri[0], tri[1], tri[2]);
-    if (h.t > 0 && h.score > best_score) {
-      best_score = h.score;
-      best = {c, k, h.t};
-    }
-  }
-  return best;
-}
-
-// The facet through which the ray leaves cell c, entered through facet
-// `entry` at distance t_in; facet −1 when none is found (degenerate).
-Step NextStep(const Mesh3& m, std::int32_t c, int entry, double t_in, const Vec3d& o, const Vec3d& d) {
-  Step best{c, -1, 0};
-  double best_score = kMiss;
-  for (int k = 0; k < 4; ++k) {
-    if (k == entry) continue;
-    std::array<Vec3d, 3> tri;
-    for (int j = 0, n = 0; j < 4; ++j)
-      if (j != k) tri[n++] = m.points[m.vertex[4 * c + j]];
-    const Hit h = RayTriangle(o, d, tri[0], tri[1], tri[2]);
-    if (h.t >= t_in * (1 - 1e-9) - 1e-12 && h.score > best_score) {
-      best_score = h.score;
-      best.facet = k;
-      best.t = h.t;
-    }
-  }
-  return best;
 }
 
 struct Weights {
@@ -138,43 +45,41 @@ struct WalkCounts {
 };
 
 // One observation: point p seen from camera centre `camera`.
-void WalkRay(const Mesh3& m, std::int32_t p, const Vec3d& camera, double sigma, double depth_inside, Weights* w,
+void WalkRay(const Tetrahedra& m, std::int32_t p, const Vec3d& camera, double sigma, double depth_inside, Weights* w,
              WalkCounts* counts) {
-  const Vec3d& o = m.points[p];
-  Vec3d d = camera - o;
+  Vec3d d = camera - m.points[p];
   const double length = d.norm();
   if (!(length > 0)) return;
   d /= length;
   auto add = [](std::atomic<std::int64_t>& a, std::int64_t v) { a.fetch_add(v, std::memory_order_relaxed); };
   const std::int64_t unit = static_cast<std::int64_t>(kUnit);
+  RayWalk front, behind;
+  RayWalk::Start(m, p, d, &front, &behind);
   // Behind the point, up to `depth_inside`: inside.
-  Step behind = FirstStep(m, p, -d);
-  for (int guard = 0; behind.cell >= 0 && guard < 10000; ++guard) {
-    add(w->inside[behind.cell], unit);
-    if (behind.facet < 0 || behind.t >= depth_inside) break;
-    const std::int32_t next = m.neighbor[4 * behind.cell + behind.facet];
-    if (next < 0) break;
-    behind = NextStep(m, next, m.mirror[4 * behind.cell + behind.facet], behind.t, o, -d);
+  for (int guard = 0; !behind.outside() && guard < 10000; ++guard) {
+    add(w->inside[behind.cell()], unit);
+    if (behind.exit_t() >= depth_inside || !behind.Advance()) break;
   }
-  // In front: free space up to the camera.
-  Step s = FirstStep(m, p, d);
-  const double inv2s2 = 1.0 / (2 * sigma * sigma);
-  for (int guard = 0; s.cell >= 0; ++guard) {
-    if (s.facet < 0 || guard > 1000000) {
+  // In front: free space up to the camera. Beyond 3.9 σ the weight rounds to
+  // a whole α (exp(−7.6) < 0.0005): no exp there.
+  const double inv2s2 = 1.0 / (2 * sigma * sigma), full = 7.7 / inv2s2;
+  for (int guard = 0; !front.outside(); ++guard) {
+    if (guard > 1000000) {
       ++counts->lost;
       return;
     }
-    if (s.t >= length) {  // the camera is in this cell
-      add(w->outside[s.cell], unit);
+    const double t = front.exit_t();
+    if (t >= length) {  // the camera is in this cell
+      add(w->outside[front.cell()], unit);
       return;
     }
-    const std::int64_t cost = std::llround(kUnit * (1 - std::exp(-s.t * s.t * inv2s2)));
-    if (cost > 0) add(w->facet[4 * static_cast<std::size_t>(s.cell) + s.facet], cost);
+    const double t2 = t * t;
+    const std::int64_t cost = t2 >= full ? unit : std::llround(kUnit * (1 - std::exp(-t2 * inv2s2)));
+    if (cost > 0) add(w->facet[4 * static_cast<std::size_t>(front.cell()) + front.exit_facet()], cost);
     ++counts->facets;
-    const std::int32_t next = m.neighbor[4 * s.cell + s.facet];
-    if (next < 0) return;  // out of the hull: the facet's weight ties the cell to outside
-    s = NextStep(m, next, m.mirror[4 * s.cell + s.facet], s.t, o, d);
+    if (!front.Advance()) break;  // out of the hull: the facet's weight ties the cell to outside
   }
+  if (front.lost()) ++counts->lost;
 }
 
 }  // namespace
@@ -287,46 +192,6 @@ void DelaunayGraphCut::AddFrame(const FrameGeometry& g, const DepthMap& depth, c
   stats_.seconds_points += Seconds(t0);
 }
 
-namespace {
-
-// The triangulation of the points, flattened (vertex i = points[i]).
-Mesh3 Tetrahedralise(const std::vector<Vec3d>& points) {
-  std::vector<std::pair<Kernel::Point_3, std::uint32_t>> input;
-  input.reserve(points.size());
-  for (std::size_t i = 0; i < points.size(); ++i)
-    input.emplace_back(Kernel::Point_3(points[i].x(), points[i].y(), points[i].z()), static_cast<std::uint32_t>(i));
-  Delaunay dt(input.begin(), input.end());
-  if (dt.dimension() < 3)
-    throw GeometryError("graph cut: the " + std::to_string(points.size()) +
-                        " points lie on one plane, line or point: there is no tetrahedron to label");
-  Mesh3 m;
-  m.points = points;
-  std::int32_t n = 0;
-  for (auto c = dt.all_cells_begin(); c != dt.all_cells_end(); ++c) c->info() = dt.is_infinite(c) ? -1 : n++;
-  m.vertex.resize(4 * static_cast<std::size_t>(n));
-  m.neighbor.resize(m.vertex.size());
-  m.mirror.resize(m.vertex.size());
-  for (auto c = dt.finite_cells_begin(); c != dt.finite_cells_end(); ++c) {
-    const std::size_t base = 4 * static_cast<std::size_t>(c->info());
-    for (int k = 0; k < 4; ++k) {
-      m.vertex[base + k] = static_cast<std::int32_t>(c->vertex(k)->info());
-      const auto nb = c->neighbor(k);
-      m.neighbor[base + k] = nb->info();
-      m.mirror[base + k] = static_cast<std::int8_t>(nb->index(c));
-    }
-  }
-  // Duplicate input points share one vertex: the others get an empty star.
-  m.star_begin.assign(points.size() + 1, 0);
-  for (std::int32_t v : m.vertex) ++m.star_begin[v + 1];
-  std::partial_sum(m.star_begin.begin(), m.star_begin.end(), m.star_begin.begin());
-  m.star.resize(m.vertex.size());
-  std::vector<std::int32_t> fill(m.star_begin.begin(), m.star_begin.end() - 1);
-  for (std::size_t i = 0; i < m.vertex.size(); ++i) m.star[fill[m.vertex[i]]++] = static_cast<std::int32_t>(i / 4);
-  return m;
-}
-
-}  // namespace
-
 TriangleMesh DelaunayGraphCut::ExtractSurface() {
   Points& P = *points_;
   auto t0 = std::chrono::steady_clock::now();
@@ -348,8 +213,8 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
   if (keep.size() < 4)
     throw GeometryError("graph cut: " + std::to_string(keep.size()) +
                         " points from the depth maps: at least 4 are needed for a tetrahedron");
-  const Mesh3 m = Tetrahedralise(xyz);
-  const std::int32_t cells = m.cells();
+  const Tetrahedra m = Tetrahedralise(xyz);
+  const std::int32_t cells = m.size();
   stats_.cells = cells;
   stats_.seconds_delaunay = Seconds(t0);
 
@@ -386,12 +251,12 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
   for (std::int32_t c = 0; c < cells; ++c) {
     std::int64_t to_outside = w.outside[c].load();
     for (int k = 0; k < 4; ++k) {
-      const std::int32_t nb = m.neighbor[4 * c + k];
+      const std::int32_t nb = m.neighbor(c, k);
       const std::int64_t in = w.facet[4 * static_cast<std::size_t>(c) + k].load() + smooth;
       if (nb < 0) {
         to_outside += in;  // the infinite cell is outside
       } else if (nb > c) {
-        const std::int64_t out = w.facet[4 * static_cast<std::size_t>(nb) + m.mirror[4 * c + k]].load() + smooth;
+        const std::int64_t out = w.facet[4 * static_cast<std::size_t>(nb) + m.mirror(c, k)].load() + smooth;
         if (in > 0 || out > 0) flow.AddEdge(nb, c, in, out);
       }
     }
@@ -422,15 +287,15 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
   for (std::int32_t c = 0; c < cells; ++c) {
     if (!inside[c]) continue;
     for (int k = 0; k < 4; ++k) {
-      const std::int32_t nb = m.neighbor[4 * c + k];
+      const std::int32_t nb = m.neighbor(c, k);
       if (nb >= 0 && inside[nb]) continue;
       ++stats_.cut_facets;
       std::array<std::int32_t, 3> f;
       for (int j = 0, i = 0; j < 4; ++j)
-        if (j != k) f[i++] = m.vertex[4 * c + j];
+        if (j != k) f[i++] = m.cells[c].vertex[j];
       const Vec3d &a = xyz[f[0]], &b = xyz[f[1]], &cc = xyz[f[2]];
       Vec3d normal = (b - a).cross(cc - a);
-      if (normal.dot(xyz[m.vertex[4 * c + k]] - a) > 0) {  // point it away from the inside cell
+      if (normal.dot(xyz[m.cells[c].vertex[k]] - a) > 0) {  // point it away from the inside cell
         std::swap(f[1], f[2]);
         normal = -normal;
       }
