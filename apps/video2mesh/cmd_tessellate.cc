@@ -152,6 +152,16 @@ Command RegisterTessellate(CLI::App& app) {
       ->capture_default_str();
   app.add_flag("!--gc-keep-back-faces", o.graph_cut.visible_faces_only,
                "Graph cut: keep triangles that no camera sees from the front");
+  app.add_option("--gc-min-view-cos", o.graph_cut.min_view_cos,
+                 "Graph cut: drop triangles that no camera of their vertices sees at an angle with a larger cosine "
+                 "to the normal (grazing tents; 0 = only back faces)")
+      ->capture_default_str();
+  app.add_option("--gc-grazing-edge-px", o.graph_cut.grazing_edge_px,
+                 "Graph cut: --gc-min-view-cos applies to triangles with an edge longer than this many footprints")
+      ->capture_default_str();
+  app.add_option("--gc-border-px", o.graph_cut.border_px,
+                 "Graph cut: depth pixels this close to the image border give no point")
+      ->capture_default_str();
   // Clean-up
   app.add_flag("--clean", o.clean, "Clean the fused mesh: small components, small holes, decimation");
   app.add_option("--min-component", o.cleanup.min_component_fraction,

@@ -73,6 +73,9 @@ json DefaultTessellate() {
           {"gc_inside_px", o.graph_cut.inside_px},
           {"gc_smoothness", o.graph_cut.smoothness},
           {"gc_max_edge_px", o.graph_cut.max_edge_px},
+          {"gc_min_view_cos", o.graph_cut.min_view_cos},
+          {"gc_grazing_edge_px", o.graph_cut.grazing_edge_px},
+          {"gc_border_px", o.graph_cut.border_px},
           {"clean", o.clean},
           {"min_component_fraction", o.cleanup.min_component_fraction},
           {"max_hole_edges", o.cleanup.max_hole_edges},
@@ -271,6 +274,9 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.graph_cut.inside_px = s.at("gc_inside_px");
   o.graph_cut.smoothness = s.at("gc_smoothness");
   o.graph_cut.max_edge_px = s.at("gc_max_edge_px");
+  o.graph_cut.min_view_cos = s.at("gc_min_view_cos");
+  o.graph_cut.grazing_edge_px = s.at("gc_grazing_edge_px");
+  o.graph_cut.border_px = s.at("gc_border_px");
   o.clean = s.at("clean");
   o.cleanup.min_component_fraction = s.at("min_component_fraction");
   o.cleanup.max_hole_edges = s.at("max_hole_edges");

@@ -105,6 +105,9 @@ void GraphCutOptions::Check() const {
   if (!(inside_px >= 0)) throw InvalidArgument("graph cut: inside_px must be >= 0");
   if (!(smoothness >= 0)) throw InvalidArgument("graph cut: smoothness must be >= 0");
   if (!(max_edge_px >= 0)) throw InvalidArgument("graph cut: max_edge_px must be >= 0 (0 = no limit)");
+  if (!(min_view_cos >= 0 && min_view_cos < 1)) throw InvalidArgument("graph cut: min_view_cos must be in [0, 1)");
+  if (!(grazing_edge_px >= 0)) throw InvalidArgument("graph cut: grazing_edge_px must be >= 0");
+  if (border_px < 0) throw InvalidArgument("graph cut: border_px must be >= 0");
 }
 
 nlohmann::json ToJson(const GraphCutStats& s) {
@@ -121,6 +124,7 @@ nlohmann::json ToJson(const GraphCutStats& s) {
           {"cut_facets", s.cut_facets},
           {"back_facets", s.back_facets},
           {"long_facets", s.long_facets},
+          {"misoriented_facets", s.misoriented_facets},
           {"faces", s.faces},
           {"seconds", {{"points", s.seconds_points}, {"delaunay", s.seconds_delaunay}, {"rays", s.seconds_rays},
                        {"max_flow", s.seconds_max_flow}, {"extract", s.seconds_extract}}}};
@@ -168,6 +172,9 @@ void DelaunayGraphCut::AddFrame(const FrameGeometry& g, const DepthMap& depth, c
   for (int cy = 0; cy < gh; ++cy)
     for (int cx = 0; cx < gw; ++cx) {
       const int x = cx * stride + off, y = cy * stride + off;
+      if (x < o_.border_px || y < o_.border_px || x >= depth.width() - o_.border_px ||
+          y >= depth.height() - o_.border_px)
+        continue;
       const float z = depth.at(x, y);
       if (!(z > 0) || !std::isfinite(z)) continue;
       ++stats_.samples;
@@ -191,6 +198,48 @@ void DelaunayGraphCut::AddFrame(const FrameGeometry& g, const DepthMap& depth, c
   stats_.points = static_cast<std::int64_t>(P.points.size());
   stats_.seconds_points += Seconds(t0);
 }
+
+namespace {
+
+// Faces that meet along an edge in the same direction, where that edge has
+// no other face: the two come from different sheets of a non-manifold edge
+// of the cut (four faces around it) of which the filters kept one each. No
+// orientation makes both agree, and the clean-up's soup orientation would
+// turn over a whole region of the surface to reconcile them: both are
+// dropped, until no such edge is left. Returns the number of faces dropped.
+std::int64_t DropMisorientedPairs(std::vector<TriangleMesh::Face>* faces) {
+  std::int64_t dropped = 0;
+  for (;;) {
+    std::vector<std::pair<std::uint64_t, std::int64_t>> edges;  // (edge key, face · 2 + direction)
+    edges.reserve(3 * faces->size());
+    for (std::size_t f = 0; f < faces->size(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t a = (*faces)[f][k], b = (*faces)[f][(k + 1) % 3];
+        const std::uint64_t key = static_cast<std::uint64_t>(std::min(a, b)) << 32 | std::max(a, b);
+        edges.emplace_back(key, static_cast<std::int64_t>(2 * f + (a < b)));
+      }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::uint8_t> drop(faces->size(), 0);
+    bool any = false;
+    for (std::size_t i = 0; i < edges.size();) {
+      std::size_t j = i + 1;
+      while (j < edges.size() && edges[j].first == edges[i].first) ++j;
+      if (j - i == 2 && (edges[i].second & 1) == (edges[i + 1].second & 1)) {
+        drop[edges[i].second >> 1] = drop[edges[i + 1].second >> 1] = 1;
+        any = true;
+      }
+      i = j;
+    }
+    if (!any) return dropped;
+    std::size_t kept = 0;
+    for (std::size_t f = 0; f < faces->size(); ++f)
+      if (!drop[f]) (*faces)[kept++] = (*faces)[f];
+    dropped += static_cast<std::int64_t>(faces->size() - kept);
+    faces->resize(kept);
+  }
+}
+
+}  // namespace
 
 TriangleMesh DelaunayGraphCut::ExtractSurface() {
   Points& P = *points_;
@@ -284,6 +333,7 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
     }
     return static_cast<std::uint32_t>(out_id[v]);
   };
+  std::vector<TriangleMesh::Face> faces;  // in the triangulation's vertex ids
   for (std::int32_t c = 0; c < cells; ++c) {
     if (!inside[c]) continue;
     for (int k = 0; k < 4; ++k) {
@@ -299,23 +349,28 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
         std::swap(f[1], f[2]);
         normal = -normal;
       }
-      if (o_.max_edge_px > 0) {
-        const double limit = o_.max_edge_px * std::min({P.points[keep[f[0]]].scale, P.points[keep[f[1]]].scale,
-                                                        P.points[keep[f[2]]].scale});
-        if ((a - b).norm() > limit || (b - cc).norm() > limit || (cc - a).norm() > limit) {
-          ++stats_.long_facets;
-          continue;
-        }
+      // The longest edge, in footprints of the finest vertex.
+      const double footprint =
+          std::min({P.points[keep[f[0]]].scale, P.points[keep[f[1]]].scale, P.points[keep[f[2]]].scale});
+      const double edge_px = std::max({(a - b).norm(), (b - cc).norm(), (cc - a).norm()}) / footprint;
+      if (o_.max_edge_px > 0 && edge_px > o_.max_edge_px) {
+        ++stats_.long_facets;
+        continue;
       }
       if (o_.visible_faces_only) {
-        const Vec3d centroid = (a + b + cc) / 3;
+        // Seen from the front by one of its vertices' cameras — and, when it
+        // is large, at an angle to the normal below acos(min_view_cos).
+        const double min_cos = edge_px > o_.grazing_edge_px ? o_.min_view_cos : 0.0;
+        const Vec3d centroid = (a + b + cc) / 3, n = normal.normalized();
         bool seen = false;
         for (std::int32_t v : f) {
-          for (std::int32_t view : P.points[keep[v]].views)
-            if (normal.dot(P.cameras[view] - centroid) > 0) {
+          for (std::int32_t view : P.points[keep[v]].views) {
+            const Vec3d to = P.cameras[view] - centroid;
+            if (n.dot(to) > min_cos * to.norm()) {
               seen = true;
               break;
             }
+          }
           if (seen) break;
         }
         if (!seen) {
@@ -323,8 +378,14 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
           continue;
         }
       }
-      mesh.faces.push_back({vertex_id(f[0]), vertex_id(f[1]), vertex_id(f[2])});
+      faces.push_back({static_cast<std::uint32_t>(f[0]), static_cast<std::uint32_t>(f[1]),
+                       static_cast<std::uint32_t>(f[2])});
     }
+  }
+  stats_.misoriented_facets = DropMisorientedPairs(&faces);
+  for (const auto& f : faces) {
+    const auto a = vertex_id(static_cast<std::int32_t>(f[0])), b = vertex_id(static_cast<std::int32_t>(f[1]));
+    mesh.faces.push_back({a, b, vertex_id(static_cast<std::int32_t>(f[2]))});
   }
   stats_.faces = static_cast<std::int64_t>(mesh.faces.size());
   stats_.seconds_extract = Seconds(t0);
