@@ -124,6 +124,7 @@ nlohmann::json ToJson(const GraphCutStats& s) {
           {"cut_facets", s.cut_facets},
           {"back_facets", s.back_facets},
           {"long_facets", s.long_facets},
+          {"grazing_facets", s.grazing_facets},
           {"misoriented_facets", s.misoriented_facets},
           {"faces", s.faces},
           {"seconds", {{"points", s.seconds_points}, {"delaunay", s.seconds_delaunay}, {"rays", s.seconds_rays},
@@ -200,6 +201,30 @@ void DelaunayGraphCut::AddFrame(const FrameGeometry& g, const DepthMap& depth, c
 }
 
 namespace {
+
+// Whether the triangle (unit normal n, centroid x) is seen from its front at
+// an angle to n with a cosine above min_cos: by a camera of one of its
+// vertices or, with `each`, by one camera of each vertex — a triangle whose
+// corners were seen only from elsewhere is a guess between points seen from
+// different places (the tent from a roof edge to the ground behind the
+// building). The vertices' camera lists are not complete (a frame's sample
+// joins one point only), so no single camera need have seen all three.
+bool SeenFromTheFront(const Vec3d& n, const Vec3d& x, const std::array<const std::vector<std::int32_t>*, 3>& views,
+                      const std::vector<Vec3d>& cameras, double min_cos, bool each) {
+  for (int k = 0; k < 3; ++k) {
+    bool seen = false;
+    for (std::int32_t view : *views[k]) {
+      const Vec3d to = cameras[view] - x;
+      if (n.dot(to) > min_cos * to.norm()) {
+        seen = true;
+        break;
+      }
+    }
+    if (seen && !each) return true;
+    if (!seen && each) return false;
+  }
+  return each;
+}
 
 // Faces that meet along an edge in the same direction, where that edge has
 // no other face: the two come from different sheets of a non-manifold edge
@@ -358,23 +383,16 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
         continue;
       }
       if (o_.visible_faces_only) {
-        // Seen from the front by one of its vertices' cameras — and, when it
-        // is large, at an angle to the normal below acos(min_view_cos).
-        const double min_cos = edge_px > o_.grazing_edge_px ? o_.min_view_cos : 0.0;
         const Vec3d centroid = (a + b + cc) / 3, n = normal.normalized();
-        bool seen = false;
-        for (std::int32_t v : f) {
-          for (std::int32_t view : P.points[keep[v]].views) {
-            const Vec3d to = P.cameras[view] - centroid;
-            if (n.dot(to) > min_cos * to.norm()) {
-              seen = true;
-              break;
-            }
-          }
-          if (seen) break;
-        }
-        if (!seen) {
+        const std::array<const std::vector<std::int32_t>*, 3> views = {
+            &P.points[keep[f[0]]].views, &P.points[keep[f[1]]].views, &P.points[keep[f[2]]].views};
+        if (!SeenFromTheFront(n, centroid, views, P.cameras, 0.0, false)) {
           ++stats_.back_facets;
+          continue;
+        }
+        if (o_.min_view_cos > 0 && edge_px > o_.grazing_edge_px &&
+            !SeenFromTheFront(n, centroid, views, P.cameras, o_.min_view_cos, true)) {
+          ++stats_.grazing_facets;
           continue;
         }
       }

@@ -71,8 +71,9 @@ struct GraphCutOptions {
   double smoothness = 0.05;         // λ per cut triangle, in observations
   double max_edge_px = 40;          // drop triangles with a longer edge (in footprints); 0 = keep all
   bool visible_faces_only = true;   // drop triangles that no camera of their vertices sees from the front
-  double min_view_cos = 0;          // … at an angle to the normal with a cosine above this (0 = any front view),
-  double grazing_edge_px = 0;       // … when an edge is longer than this many footprints
+  double min_view_cos = 0;          // drop triangles that no camera of all three vertices sees at an angle to
+  double grazing_edge_px = 0;       //   the normal with a larger cosine, of those with an edge longer than
+                                    //   grazing_edge_px footprints (0 = no such test)
   int border_px = 0;                // depth pixels this close to the image border give no point
   void Check() const;               // throws InvalidArgument naming the field
 };
@@ -87,7 +88,7 @@ struct GraphCutStats {
   std::int64_t rays = 0;      // (point, camera) pairs
   std::int64_t facets_crossed = 0, lost_rays = 0;  // lost: the walk found no way on (degenerate geometry)
   std::int64_t inside_cells = 0;
-  std::int64_t cut_facets = 0, back_facets = 0, long_facets = 0, misoriented_facets = 0;
+  std::int64_t cut_facets = 0, back_facets = 0, long_facets = 0, grazing_facets = 0, misoriented_facets = 0;
   std::int64_t faces = 0;
   double seconds_points = 0, seconds_delaunay = 0, seconds_rays = 0, seconds_max_flow = 0, seconds_extract = 0;
 };

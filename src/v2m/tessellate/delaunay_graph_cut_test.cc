@@ -154,6 +154,88 @@ TEST(DelaunayGraphCut, ClosesACapThatNoDepthMapSaw) {
   EXPECT_EQ(Components(m).size(), 1u) << ::testing::PrintToString(Components(m));
 }
 
+// A box of 0.6 × 0.6 × 0.6 on the ground, seen by a row of cameras from one
+// side only: behind it lies ground that no camera sees, which the cut closes
+// with a tent from the box's top edge down to the ground beyond its shadow.
+constexpr double kBox = 0.3, kBoxHeight = 0.6, kGround = 2.5;
+
+DepthMap BoxOnGroundDepth(const Camera& camera) {
+  const FrameGeometry g(camera);
+  return test::DepthFrom(kW, kH, [&](int x, int y) {
+    const Vec3d d = g.Ray(x, y), o = g.center();
+    double best = 0;
+    if (d.z() < 0) {  // the ground z = 0 within |x|, |y| <= kGround
+      const double t = -o.z() / d.z();
+      const Vec3d X = o + t * d;
+      if (std::abs(X.x()) <= kGround && std::abs(X.y()) <= kGround) best = t;
+    }
+    // The box by slabs.
+    const Vec3d lo(-kBox, -kBox, 0), hi(kBox, kBox, kBoxHeight);
+    double t0 = 0, t1 = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < 3; ++k) {
+      const double a = (lo[k] - o[k]) / d[k], b = (hi[k] - o[k]) / d[k];
+      t0 = std::max(t0, std::min(a, b));
+      t1 = std::min(t1, std::max(a, b));
+    }
+    if (t0 < t1 && t0 > 0 && (best == 0 || t0 < best)) best = t0;
+    return best;
+  });
+}
+
+// Distance of X from the ground or the box's surface.
+double OffSurface(const Vec3d& X) {
+  const Vec3d c(0, 0, kBoxHeight / 2), h(kBox, kBox, kBoxHeight / 2);
+  const Vec3d q = (X - c).cwiseAbs() - h;
+  const double box = q.maxCoeff() > 0 ? q.cwiseMax(0.0).norm() : -q.maxCoeff();
+  return std::min(box, std::abs(X.z()));
+}
+
+struct BoxAreas {
+  double tent = 0, top = 0, front = 0;  // off the surface by > 5 cm; on the box's top; on its seen wall x = −kBox
+};
+BoxAreas MeasureBox(const TriangleMesh& m) {
+  BoxAreas a;
+  for (const auto& f : m.faces) {
+    const Vec3d p = Vertex(m, f[0]), q = Vertex(m, f[1]), r = Vertex(m, f[2]);
+    const double area = 0.5 * (q - p).cross(r - p).norm();
+    const Vec3d centroid = (p + q + r) / 3;
+    if (OffSurface(centroid) > 0.05) a.tent += area;
+    if (std::abs(centroid.z() - kBoxHeight) < 0.02 && centroid.head<2>().cwiseAbs().maxCoeff() < kBox) a.top += area;
+    if (std::abs(centroid.x() + kBox) < 0.02 && centroid.z() > 0.02 && std::abs(centroid.y()) < kBox)
+      a.front += area;
+  }
+  return a;
+}
+
+TEST(DelaunayGraphCut, GrazingTentOverAHiddenSideIsDroppedAndTheSeenFacesStay) {
+  std::vector<Camera> cams;
+  for (int i = 0; i < 7; ++i) {
+    Camera c = LookAtOrigin(Vec3d(-2.5, -1.2 + 0.4 * i, 2.0));
+    cams.push_back(c);
+  }
+  auto reconstruct = [&](double min_view_cos) {
+    GraphCutOptions o;
+    o.pixel_stride = 2;
+    o.min_view_cos = min_view_cos;
+    o.grazing_edge_px = 5;
+    DelaunayGraphCut cut(o);
+    for (const Camera& c : cams) cut.AddFrame(FrameGeometry(c), BoxOnGroundDepth(c), cv::Mat());
+    return MeasureBox(cut.ExtractSurface());
+  };
+  const BoxAreas kept = reconstruct(0), filtered = reconstruct(0.2);
+  // Without the angle test the hidden side is closed by a tent (the scene
+  // would not test anything otherwise).
+  EXPECT_GT(kept.tent, 0.1);
+  // What stays off the surface are a few bulges beside the box's side walls
+  // (seen at a steep angle from the outer cameras).
+  EXPECT_LT(filtered.tent, 0.2 * kept.tent);
+  const double face = (2 * kBox) * (2 * kBox);
+  EXPECT_GT(filtered.top, 0.9 * face);
+  EXPECT_GT(filtered.front, 0.8 * face);
+  EXPECT_GT(filtered.top, 0.95 * kept.top);
+  EXPECT_GT(filtered.front, 0.95 * kept.front);
+}
+
 TEST(DelaunayGraphCut, OneCameraGivesTheSurfaceItSawFacingIt) {
   GraphCutOptions o;
   o.pixel_stride = 2;
@@ -215,6 +297,9 @@ TEST(DelaunayGraphCut, RefusesBadOptions) {
   bad([](GraphCutOptions& o) { o.inside_px = -1; });
   bad([](GraphCutOptions& o) { o.smoothness = -1; });
   bad([](GraphCutOptions& o) { o.max_edge_px = -1; });
+  bad([](GraphCutOptions& o) { o.min_view_cos = 1; });
+  bad([](GraphCutOptions& o) { o.grazing_edge_px = -1; });
+  bad([](GraphCutOptions& o) { o.border_px = -1; });
 }
 
 TEST(DelaunayGraphCut, ResultDoesNotDependOnTheThreadCount) {

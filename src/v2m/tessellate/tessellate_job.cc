@@ -255,8 +255,11 @@ void PrintTessellateSummary(const json& s, std::FILE* to) {
     std::fprintf(to, "  %-34s %lld samples -> %lld points (%lld used), %lld cells, %lld rays, %lld inside cells\n",
                  "graph cut", n(g, "samples"), n(g, "points"), n(g, "points_used"), n(g, "cells"), n(g, "rays"),
                  n(g, "inside_cells"));
-    std::fprintf(to, "  %-34s %lld cut facets: %lld back-facing and %lld long dropped, %lld faces\n", "",
-                 n(g, "cut_facets"), n(g, "back_facets"), n(g, "long_facets"), n(g, "faces"));
+    std::fprintf(to,
+                 "  %-34s %lld cut facets: %lld back-facing, %lld long, %lld grazing and %lld misoriented dropped, "
+                 "%lld faces\n",
+                 "", n(g, "cut_facets"), n(g, "back_facets"), n(g, "long_facets"), n(g, "grazing_facets"),
+                 n(g, "misoriented_facets"), n(g, "faces"));
     std::fprintf(to, "  %-34s points %.2f s, Delaunay %.2f s, rays %.2f s, max-flow %.2f s, extraction %.2f s\n", "",
                  sec["points"].get<double>(), sec["delaunay"].get<double>(), sec["rays"].get<double>(),
                  sec["max_flow"].get<double>(), sec["extract"].get<double>());
