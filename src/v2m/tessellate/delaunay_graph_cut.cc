@@ -226,12 +226,8 @@ bool SeenFromTheFront(const Vec3d& n, const Vec3d& x, const std::array<const std
   return each;
 }
 
-// Faces that meet along an edge in the same direction, where that edge has
-// no other face: the two come from different sheets of a non-manifold edge
-// of the cut (four faces around it) of which the filters kept one each. No
-// orientation makes both agree, and the clean-up's soup orientation would
-// turn over a whole region of the surface to reconcile them: both are
-// dropped, until no such edge is left. Returns the number of faces dropped.
+}  // namespace
+
 std::int64_t DropMisorientedPairs(std::vector<TriangleMesh::Face>* faces) {
   std::int64_t dropped = 0;
   for (;;) {
@@ -263,8 +259,6 @@ std::int64_t DropMisorientedPairs(std::vector<TriangleMesh::Face>* faces) {
     faces->resize(kept);
   }
 }
-
-}  // namespace
 
 TriangleMesh DelaunayGraphCut::ExtractSurface() {
   Points& P = *points_;

@@ -34,14 +34,27 @@
 //   smoothness   every triangle costs λ = smoothness · α when cut: with
 //                no evidence either way, fewer triangles win (the foam
 //                dissolves; a small constant, not Labatut's quality term).
-// α = 1 per observation. The minimum cut (core/max_flow.h) labels the cells;
-// the triangles between an inside cell and an outside or infinite one form
-// the mesh, oriented towards the outside. Triangles that no camera of their
-// three vertices sees from their front are dropped (a thin layer behind a
-// surface seen from one side has such a back face, and it is not a surface
-// anyone saw); so are triangles with an edge longer than max_edge_px
-// footprints of their nearest vertex (the flaps that a cut may draw to far
-// points along the periphery of the scene; 0 = keep them all).
+// α = 1 per observation. The walks (tetrahedra.h) cross each cell with one
+// projection and three 2-D cross products. The minimum cut (core/max_flow.h)
+// labels the cells; the triangles between an inside cell and an outside or
+// infinite one form the mesh, oriented towards the outside. Dropped are:
+//   back faces   no camera of their three vertices sees them from the front
+//                (a thin layer behind a surface seen from one side has such
+//                a back face, and it is not a surface anyone saw);
+//   long faces   an edge longer than max_edge_px footprints of their finest
+//                vertex (flaps towards far points along the periphery);
+//   grazing      with an edge longer than grazing_edge_px footprints, not
+//                seen by a camera of each vertex at an angle to the normal
+//                with a cosine above min_view_cos: the tents that close what
+//                no camera saw (the hidden side of a building, the ground
+//                behind it) run along the rays that graze the occluding
+//                edge, and their corners were seen from different places;
+//   misoriented  two faces that are the only ones at an edge and run along
+//                it in the same direction (two sheets of a non-manifold edge
+//                of the cut, one face of each kept): the clean-up's soup
+//                orientation would turn a whole region over to reconcile
+//                them.
+// Depth pixels within border_px of the image border give no point.
 //
 // Deterministic: the points come in frame and pixel order, the ray weights
 // are integers summed atomically (addition commutes), and the graph is built
@@ -71,9 +84,9 @@ struct GraphCutOptions {
   double smoothness = 0.05;         // λ per cut triangle, in observations
   double max_edge_px = 40;          // drop triangles with a longer edge (in footprints); 0 = keep all
   bool visible_faces_only = true;   // drop triangles that no camera of their vertices sees from the front
-  double min_view_cos = 0;          // drop triangles that no camera of all three vertices sees at an angle to
-  double grazing_edge_px = 0;       //   the normal with a larger cosine, of those with an edge longer than
-                                    //   grazing_edge_px footprints (0 = no such test)
+  double min_view_cos = 0.2;        // drop triangles not seen by a camera of each vertex at an angle to the normal
+  double grazing_edge_px = 10;      //   with a larger cosine (0 = no such test), of those with an edge longer
+                                    //   than grazing_edge_px footprints
   int border_px = 0;                // depth pixels this close to the image border give no point
   void Check() const;               // throws InvalidArgument naming the field
 };
@@ -94,6 +107,14 @@ struct GraphCutStats {
 };
 
 nlohmann::json ToJson(const GraphCutStats& stats);
+
+// Faces that meet along an edge in the same direction, where that edge has
+// no other face: two sheets of a non-manifold edge of the cut (four faces
+// around it) of which the filters kept one each. No orientation makes both
+// agree, and the clean-up's soup orientation would turn over a whole region
+// of the surface to reconcile them: both are dropped, until no such edge is
+// left. Returns the number of faces dropped; keeps the others' order.
+std::int64_t DropMisorientedPairs(std::vector<TriangleMesh::Face>* faces);
 
 class DelaunayGraphCut {
  public:

@@ -283,6 +283,28 @@ TEST(DelaunayGraphCut, DegenerateInputIsAClearError) {
                InvalidArgument);
 }
 
+TEST(DelaunayGraphCut, DropsFacesThatMeetAlongAnEdgeInTheSameDirection) {
+  // Two triangles that share edge 1–2 in opposite directions.
+  using F = TriangleMesh::Face;
+  std::vector<F> consistent = {F{0, 1, 2}, F{2, 1, 3}};
+  EXPECT_EQ(DropMisorientedPairs(&consistent), 0);
+  EXPECT_EQ(consistent.size(), 2u);
+  // (0 1 2) and (1 2 4) both run 1 → 2: both go; (4 5 6) elsewhere stays.
+  std::vector<F> flipped = {F{0, 1, 2}, F{1, 2, 4}, F{4, 5, 6}};
+  EXPECT_EQ(DropMisorientedPairs(&flipped), 2);
+  ASSERT_EQ(flipped.size(), 1u);
+  EXPECT_EQ(flipped[0], (F{4, 5, 6}));
+  // Four faces around one edge (a non-manifold edge of a cut) are left to
+  // the clean-up, which splits such edges.
+  std::vector<F> fan = {F{0, 1, 2}, F{1, 0, 3}, F{0, 1, 4}, F{1, 0, 5}};
+  EXPECT_EQ(DropMisorientedPairs(&fan), 0);
+  // (0 1 2) and (1 2 3) clash at 1 → 2; (3 2 7) meets (1 2 3) the right way
+  // round and stays.
+  std::vector<F> chain = {F{0, 1, 2}, F{1, 2, 3}, F{3, 2, 7}};
+  EXPECT_EQ(DropMisorientedPairs(&chain), 2);
+  EXPECT_EQ(chain.size(), 1u);
+}
+
 TEST(DelaunayGraphCut, RefusesBadOptions) {
   auto bad = [](const std::function<void(GraphCutOptions&)>& change) {
     GraphCutOptions o;
