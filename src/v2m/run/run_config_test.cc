@@ -72,6 +72,19 @@ TEST(RunConfig, TheVolumeAndCleanUpFieldsReachTheTessellation) {
   EXPECT_THROW(LoadRunConfig("default", dir / "bad.json"), InvalidArgument);
 }
 
+TEST(RunConfig, TheGraphCutFilterFieldsReachTheTessellation) {
+  ScratchDir dir;
+  WriteFileBytes(dir / "g.json", R"({"tessellate": {"fusion": "graphcut", "gc_min_view_cos": 0.3,
+      "gc_grazing_edge_px": 7, "gc_border_px": 2}})");
+  const tessellate::SequenceOptions t = TessellateOptionsFromJson(LoadRunConfig("default", dir / "g.json")["tessellate"]);
+  EXPECT_EQ(t.fusion, tessellate::FusionMode::kGraphCut);
+  EXPECT_EQ(t.graph_cut.min_view_cos, 0.3);
+  EXPECT_EQ(t.graph_cut.grazing_edge_px, 7);
+  EXPECT_EQ(t.graph_cut.border_px, 2);
+  WriteFileBytes(dir / "bad.json", R"({"tessellate": {"gc_min_view_cos": 1.5}})");
+  EXPECT_THROW(LoadRunConfig("default", dir / "bad.json"), InvalidArgument);
+}
+
 // Without poses: what self-calibration refines, the focal guess, the budget.
 TEST(RunConfig, TheSfmSectionReachesStructureFromMotion) {
   const auto held = [](const sfm::SfmJobOptions& o, const char* name) {
