@@ -37,12 +37,14 @@ json DefaultDepth() {
           {"tolerance", d.tolerance}, {"every", 1}};
 }
 
-// The run fuses by volume and cleans the result: one surface, the best
-// scores on the synthetic flights (docs/tessellate.md, "Volume fusion"); the
-// `tessellate` command keeps LIFT as its default, the dissertation's method.
+// The run fuses by the Delaunay graph cut and cleans the result: one closed
+// surface, the best scores end to end on the demo flight (F at 0.5 %,
+// textured coverage, PSNR), the lab's interior and the temple
+// (docs/graph_cut_surface.md, "Which fusion by default"); the `tessellate`
+// command keeps LIFT as its default, the dissertation's method.
 json DefaultTessellate() {
   tessellate::SequenceOptions o;
-  o.fusion = tessellate::FusionMode::kVolume;
+  o.fusion = tessellate::FusionMode::kGraphCut;
   o.clean = true;
   // The model's budget is texture.max_faces (150 000): decimation stops 5 000
   // below it, room for the texture stage's splits of partly seen faces (about
@@ -163,7 +165,9 @@ json PresetConfig(const std::string& preset) {
     // labels restricted to ±8 around the triangulation (docs/dense_multiview.md:
     // no measurable accuracy cost, 40 % less time), the dissertation's
     // per-face view choice and a half-resolution atlas.
+    // Volume fusion: a faster tessellation than the graph cut.
     Overlay(config, {{"depth", {{"neighbours", 4}, {"max_labels", 96}, {"every", 2}, {"label_window", 8}}},
+                     {"tessellate", {{"fusion", "volume"}}},
                      {"texture", {{"views", "best"}, {"color_adjust", false}, {"texel_scale", 0.5}}}},
             "preset fast");
     return config;

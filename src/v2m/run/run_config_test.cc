@@ -29,7 +29,7 @@ TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   EXPECT_EQ(d.consistency, dd.consistency);
   EXPECT_EQ(ReferenceEvery(c["depth"]), 1);
   const tessellate::SequenceOptions t = TessellateOptionsFromJson(c["tessellate"]), td;
-  EXPECT_EQ(t.fusion, tessellate::FusionMode::kVolume);
+  EXPECT_EQ(t.fusion, tessellate::FusionMode::kGraphCut);  // the run's choice, not the stage's (LIFT)
   EXPECT_TRUE(t.clean);
   EXPECT_EQ(t.volume.voxel_px, td.volume.voxel_px);
   EXPECT_EQ(t.volume.min_weight, td.volume.min_weight);
@@ -56,6 +56,7 @@ TEST(RunConfig, PresetsChangeWhatTheySay) {
   EXPECT_EQ(ReferenceEvery(fast["depth"]), 2);
   EXPECT_EQ(DepthOptionsFromJson(fast["depth"]).multiview.subsequence.neighbours, 4);
   EXPECT_EQ(TextureOptionsFromJson(fast["texture"]).selection.method, texture::ViewSelectionMethod::kBest);
+  EXPECT_EQ(TessellateOptionsFromJson(fast["tessellate"]).fusion, tessellate::FusionMode::kVolume);
   EXPECT_EQ(DepthOptionsFromJson(quality["depth"]).multiview.sweep.cost, dense::SweepCost::kCensus);
   EXPECT_EQ(DepthOptionsFromJson(quality["depth"]).consistency, dense::ConsistencyMode::kFilter);
   EXPECT_EQ(quality["texture"], PresetConfig("default")["texture"]);
