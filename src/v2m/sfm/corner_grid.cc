@@ -62,6 +62,17 @@ std::pair<int, int> CellRange(int i, int n, int size) {
           static_cast<int>(static_cast<long long>(i + 1) * size / n)};
 }
 
+// The median of the response over the image (flat regions dominate it).
+double MedianResponse(const cv::Mat& eig) {
+  std::vector<float> v;
+  v.reserve(eig.total());
+  for (int y = 0; y < eig.rows; ++y) v.insert(v.end(), eig.ptr<float>(y), eig.ptr<float>(y) + eig.cols);
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 }  // namespace
 
 int CornerGridOptions::ShareOfCell() const { return std::max(1, max_corners / (grid_columns * grid_rows)); }
@@ -71,6 +82,7 @@ void CornerGridOptions::Check() const {
   Require(grid_rows >= 1, "grid_rows", std::to_string(grid_rows), ">= 1");
   Require(max_corners >= 1, "max_corners", std::to_string(max_corners), ">= 1");
   Require(quality_level > 0 && quality_level < 1, "quality_level", std::to_string(quality_level), "in (0, 1)");
+  Require(std::isfinite(noise_multiple) && noise_multiple >= 0, "noise_multiple", std::to_string(noise_multiple), ">= 0");
   Require(std::isfinite(min_distance_px) && min_distance_px >= 0, "min_distance_px", std::to_string(min_distance_px),
           ">= 0");
   Require(block_size >= 2, "block_size", std::to_string(block_size), ">= 2");
@@ -113,7 +125,8 @@ std::vector<cv::Point2f> DetectGridCorners(const cv::Mat& grey, const std::vecto
   double strongest = 0;
   cv::minMaxLoc(eig(cv::Rect(b, b, w - 2 * b, h - 2 * b)), nullptr, &strongest);
   if (strongest <= 0) return {};
-  const float threshold = static_cast<float>(o.quality_level * strongest);
+  const float threshold =
+      static_cast<float>(std::max(o.quality_level * strongest, o.noise_multiple * MedianResponse(eig)));
 
   std::vector<cv::Point2f> corners;
   std::vector<Candidate> candidates;

@@ -32,6 +32,10 @@ struct CornerGridOptions {
   // Weakest accepted response relative to the image's strongest (OpenCV's
   // goodFeaturesToTrack convention).
   double quality_level = 0.01;
+  // ... and above this multiple of the image's median response, which is
+  // that of its flat parts (plain walls, sky): their noise, not corners.
+  // 0 = no such floor.
+  double noise_multiple = 0;
   // Minimum distance of a new corner to every live track and new corner.
   double min_distance_px = 8;
   // Side of the structure-tensor window (cv::cornerMinEigenVal blockSize).

@@ -9,12 +9,14 @@
 #include "v2m/io/colmap.h"
 #include "v2m/io/image_io.h"
 #include "v2m/sfm/bearing_vectors.h"
+#include "v2m/sfm/segments.h"
 #include "v2m/sfm/sfm_front_end.h"
 #include "v2m/sfm/similarity_merge.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <limits>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -31,44 +33,30 @@ double SecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
-// Points of both reconstructions (same track) observed in a frame both have:
-// what fixes the scale of their merge (similarity_merge.h).
-int CommonPointsInCommonFrames(const Reconstruction& a, const Reconstruction& b) {
-  int count = 0;
-  for (const auto& [track, point] : b.points) {
-    const auto it = a.points.find(track);
-    if (it == a.points.end()) continue;
-    bool seen = false;
-    for (const Observation& o : point.observations)
-      seen |= a.poses.count(o.frame) > 0 && std::any_of(it->second.observations.begin(), it->second.observations.end(),
-                                                        [&](const Observation& p) { return p.frame == o.frame; });
-    count += seen;
-  }
-  return count;
+std::vector<std::vector<const SubReconstruction*>> Segments(const LocalReconstruction& local,
+                                                             const SegmentOptions& options) {
+  Segmentation s = SplitIntoSegments(local, options);
+  for (const SubReconstruction& run : local.runs)
+    if (!run.ok())
+      V2M_LOG_DEBUG("sfm: frames {}–{} not reconstructed: {}", run.first_frame, run.last_frame,
+                    run.frames.empty() ? "" : run.frames.front().failure);
+  for (const std::string& why : s.breaks) V2M_LOG_INFO("sfm: {}", why);
+  return std::move(s.segments);
 }
 
-// Consecutive sub-reconstructions that share a frame and at least
-// kMinLinkPoints points seen in a shared frame form a segment; a run that
-// shares less with its predecessor starts the next one (a merge through a
-// handful of points gets its scale wrong, and its BA may have no point left:
-// frames 16–19 of the interior scene share none. The temple's weakest link
-// that merges well has 9.)
-constexpr int kMinLinkPoints = 5;
-
-std::vector<std::vector<const SubReconstruction*>> Segments(const LocalReconstruction& local) {
-  std::vector<std::vector<const SubReconstruction*>> segments;
-  for (const SubReconstruction& run : local.runs) {
-    if (!run.ok()) continue;
-    const int link = segments.empty() ? 0
-                                      : CommonPointsInCommonFrames(segments.back().back()->reconstruction,
-                                                                   run.reconstruction);
-    if (!segments.empty())
-      V2M_LOG_DEBUG("sfm: sub-reconstructions ending at frames {} and {} share {} points",
-                    segments.back().back()->last_frame, run.last_frame, link);
-    if (segments.empty() || link < kMinLinkPoints) segments.emplace_back();
-    segments.back().push_back(&run);
-  }
-  return segments;
+// Chunks of up to `runs` consecutive sub-reconstructions of each segment,
+// for the focal-length pilots.
+std::vector<std::vector<const Reconstruction*>> PilotChunks(
+    const std::vector<std::vector<const SubReconstruction*>>& segments, int runs) {
+  std::vector<std::vector<const Reconstruction*>> chunks;
+  for (const auto& segment : segments)
+    for (std::size_t i = 0; i + 1 < segment.size(); i += static_cast<std::size_t>(runs)) {
+      chunks.emplace_back();
+      for (std::size_t j = i; j < std::min(segment.size(), i + runs); ++j)
+        chunks.back().push_back(&segment[j]->reconstruction);
+      if (chunks.back().size() < 2) chunks.pop_back();
+    }
+  return chunks;
 }
 
 struct Segment {
@@ -192,6 +180,8 @@ void SfmJobOptions::Check() const {
   tracker.Check();
   front_end.Check();
   local.Check();
+  segments.Check();
+  focal_search.Check();
   if (focal_px && !(std::isfinite(*focal_px) && *focal_px > 0))
     throw InvalidArgument(fmt::format("sfm: focal_px must be a positive number of pixels, got {}", *focal_px));
 }
@@ -239,16 +229,39 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   const auto start = std::chrono::steady_clock::now();
 
   const io::ImageSize size = io::ReadImageSize(frames.front());
-  const Intrinsics initial = InitialIntrinsics(size.width, size.height, options.focal_px);
-  FrontEndResult front_end = TrackFrames(frames, options.tracker, options.front_end, initial);
+  const Intrinsics guess = InitialIntrinsics(size.width, size.height, options.focal_px);
+  FrontEndResult front_end = TrackFrames(frames, options.tracker, options.front_end, guess);
   const TrackSet& tracks = front_end.tracks;
   const std::vector<FrameTrackStats>& track_stats = front_end.stats;
   const double tracking_s = SecondsSince(start);
 
   auto t = std::chrono::steady_clock::now();
-  const LocalReconstruction local = ReconstructLocally(tracks, initial, options.local);
-  const double local_s = SecondsSince(t);
-  const auto groups = Segments(local);
+  LocalReconstruction local = ReconstructLocally(tracks, guess, options.local);
+  double local_s = SecondsSince(t);
+
+  // The initial focal length from pilots on chunks of the guess's
+  // sub-reconstructions (focal_search.h); with a new one, the
+  // sub-reconstructions again.
+  t = std::chrono::steady_clock::now();
+  FocalSearchOptions search = options.focal_search;
+  search.enabled &= !options.focal_px && options.global.refine_intrinsics;
+  // The pilots' chunks by the link test only: at a wrong focal length the
+  // poses of correct neighbours disagree too.
+  SegmentOptions link_only = options.segments;
+  link_only.max_rotation_deg = link_only.max_direction_deg = std::numeric_limits<double>::infinity();
+  const FocalSearchResult focal =
+      search.enabled ? SearchInitialFocal(PilotChunks(SplitIntoSegments(local, link_only).segments, search.chunk_runs),
+                                          guess.fx, options.global, search)
+                     : SearchInitialFocal({}, guess.fx, options.global, search);
+  V2M_LOG_INFO("sfm: {}", focal.note);
+  const double focal_search_s = SecondsSince(t);
+  const Intrinsics initial = InitialIntrinsics(size.width, size.height, focal.focal);
+  if (focal.changed) {
+    t = std::chrono::steady_clock::now();
+    local = ReconstructLocally(tracks, initial, options.local);
+    local_s += SecondsSince(t);
+  }
+  const auto groups = Segments(local, options.segments);
   if (groups.empty()) {
     std::string reasons;
     for (std::size_t i = 0; i < local.runs.size() && i < 3; ++i)
@@ -299,8 +312,8 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   json pose_errors = nullptr;
   if (!options.reference_poses.empty()) pose_errors = AlignToReference(model, tracks, options.reference_poses);
   if (segments.size() > 1)
-    V2M_LOG_WARN("sfm: the sequence breaks into {} segments (sub-reconstructions without a common frame or with fewer than "
-                 "5 common points); the model "
+    V2M_LOG_WARN("sfm: the sequence breaks into {} segments (sub-reconstructions without a common frame, with too few "
+                 "common points, or whose poses disagree); the model "
                  "is segment {} (frames {}–{}, {} registered), the others are in {}",
                  segments.size(), chosen, segments[chosen].first_frame, segments[chosen].last_frame,
                  model.poses.size(), (out / "segments").string());
@@ -329,6 +342,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       {"segments", segments_json},
       {"model_segment", chosen},
       {"initial_intrinsics", IntrinsicsJson(initial)},
+      {"focal_search", focal.ToJson()},
       {"intrinsics", IntrinsicsJson(model.intrinsics)},
       {"self_calibration", CalibrationJson(g.calibration)},
       {"reprojection_error", ErrorStats(ReprojectionErrors(model))},
@@ -342,7 +356,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
                       "centres)"},
       {"reference", pose_errors},
       {"per_frame", FramesJson(tracks, track_stats, local, model, segments, chosen, failed_frames)},
-      {"seconds", {{"tracking", tracking_s}, {"local", local_s}, {"bundle_adjustment", global_s},
+      {"seconds", {{"tracking", tracking_s}, {"focal_search", focal_search_s}, {"local", local_s}, {"bundle_adjustment", global_s},
                    {"total", SecondsSince(start)}}}};
   WriteFileAtomically(out / "sfm.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);
   V2M_LOG_INFO("sfm: {} of {} frames registered, {} points, reprojection error {:.3f} px (mean), f = {:.1f} px ({}), "

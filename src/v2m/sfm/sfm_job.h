@@ -23,7 +23,9 @@
 
 #include "v2m/core/sparse_model.h"
 #include "v2m/sfm/hierarchical_sfm.h"
+#include "v2m/sfm/focal_search.h"
 #include "v2m/sfm/klt_tracker.h"
+#include "v2m/sfm/segments.h"
 #include "v2m/sfm/local_reconstruction.h"
 #include "v2m/sfm/sfm_front_end.h"
 
@@ -52,10 +54,15 @@ struct SfmJobOptions {
   // (auto by default: sfm_front_end.h).
   FrontEndOptions front_end;
   LocalReconstructionOptions local;
+  // Which sub-reconstructions are merged, where the sequence breaks.
+  SegmentOptions segments;
   HierarchicalSfmOptions global;
   // The focal length guess in pixels that self-calibration starts from;
   // empty = kDefaultFocalFactor × the larger image side (COLMAP's prior).
   std::optional<double> focal_px;
+  // Without focal_px (and with the intrinsics refined), the initial focal
+  // length is searched on the tracks first (focal_search.h).
+  FocalSearchOptions focal_search;
   // Poses known for some frames, by frame file name (ground truth, or a
   // survey): the model is moved onto them by the 7-DoF similarity of the
   // camera centres (which also gives it their scale), and sfm.json reports
