@@ -30,12 +30,18 @@ struct CornerGridOptions {
   // max_corners / (columns · rows), at least 1.
   int max_corners = 1500;
   // Weakest accepted response relative to the image's strongest (OpenCV's
-  // goodFeaturesToTrack convention).
-  double quality_level = 0.01;
-  // ... and above this multiple of the image's median response, which is
-  // that of its flat parts (plain walls, sky): their noise, not corners.
-  // 0 = no such floor.
-  double noise_multiple = 0;
+  // goodFeaturesToTrack convention) ...
+  double quality_level = 0.001;
+  // ... and relative to the image's median response, which is that of its
+  // flat parts (plain walls, sky, their noise): the larger threshold
+  // applies. Relative to the strongest alone, one high-contrast object (the
+  // interior's bookshelf) suppresses the weak texture of everything else:
+  // at 0.01 the interior's frames had 60–550 corners, most on the
+  // bookshelf and the furniture, none on the floor; at 0.001 with this
+  // floor, 200–1500, on the floor's tiles and the furniture's texture,
+  // while a floor of 4 × the median already takes the rendering noise of
+  // the plain walls. 0 = no such floor.
+  double noise_multiple = 6;
   // Minimum distance of a new corner to every live track and new corner.
   double min_distance_px = 8;
   // Side of the structure-tensor window (cv::cornerMinEigenVal blockSize).

@@ -4,10 +4,16 @@
 // merge (§A.3 step 2) joins by their common frames and tracks.
 //
 // Runs. The sequence is cut into windows of frames_per_run consecutive
-// frames, consecutive windows sharing run_overlap frames (default: triplets
-// i, i+1, i+2 for every i, as the 3-view geometries of the paper; each pair
-// of consecutive triplets shares two frames, whose baseline fixes the
-// relative scale of the merge). The last window ends at the last frame.
+// frames, consecutive windows sharing run_overlap frames (default: 4 frames
+// i .. i+3 for every i, the base pair up to 3 frames apart; consecutive
+// windows share three frames, whose poses the segments check against each
+// other, segments.h). The last window ends at the last frame. Triplets (the
+// paper's 3-view geometries, the earlier default) fail where a walking
+// camera turns more than it moves: on the lab's interior (0.1 m and up to
+// 12° per keyframe) their base pairs of 1–2 frames had median triangulation
+// angles of 0.3–1°; with 4-frame windows the largest correct segment grew
+// from 22 to 29 frames. On the urban flights the errors are the same
+// (0.026 / 0.012° against 0.028 / 0.012°), at about 15 % more CPU.
 // Longer windows are cheaper per frame but, with no BA inside a window,
 // less accurate: on the 80-frame urban orbit with the focal length 10 % off,
 // 4-frame windows sharing 2 frames gave a median rotation error of 0.27°
@@ -54,9 +60,9 @@ struct LocalReconstructionOptions {
   // focal length that is off by ~10 % (a model error the BA removes later).
   double noise_px = 1.0;
   double triangulation_sigmas = 3;
-  int frames_per_run = 3;
-  int run_overlap = 2;
-  int max_base_gap = 2;
+  int frames_per_run = 4;
+  int run_overlap = 3;
+  int max_base_gap = 3;
   int refinement_rounds = 1;
   // A window that ends with fewer triangulated points is not a
   // reconstruction (its frames are reported unregistered): the merges need

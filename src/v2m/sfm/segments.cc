@@ -28,20 +28,22 @@ void SegmentOptions::Check() const {
     throw InvalidArgument(fmt::format("SegmentOptions.min_link_points = {}: expected >= 0", min_link_points));
 }
 
-GeometryAgreement CompareSharedPair(const Reconstruction& a, const Reconstruction& b) {
+GeometryAgreement CompareSharedFrames(const Reconstruction& a, const Reconstruction& b) {
   std::vector<int> shared;
   for (const auto& [f, pose] : a.poses)
     if (b.poses.count(f)) shared.push_back(f);
   GeometryAgreement g;
   if (shared.size() < 2) return g;
-  const Pose &a1 = a.poses.at(shared[0]), &a2 = a.poses.at(shared[1]);
-  const Pose &b1 = b.poses.at(shared[0]), &b2 = b.poses.at(shared[1]);
-  const Mat3d ra = a2.R * a1.R.transpose(), rb = b2.R * b1.R.transpose();
-  const Vec3d da = a1.R * (a2.Center() - a1.Center()), db = b1.R * (b2.Center() - b1.Center());
-  if (da.norm() <= 0 || db.norm() <= 0) return g;
-  g.checked = true;
-  g.rotation_deg = RotationAngleDeg(ra.transpose() * rb);
-  g.direction_deg = kDegPerRad * AngleBetween(da, db);
+  const Pose &a1 = a.poses.at(shared[0]), &b1 = b.poses.at(shared[0]);
+  for (std::size_t i = 1; i < shared.size(); ++i) {
+    const Pose &a2 = a.poses.at(shared[i]), &b2 = b.poses.at(shared[i]);
+    const Mat3d ra = a2.R * a1.R.transpose(), rb = b2.R * b1.R.transpose();
+    const Vec3d da = a1.R * (a2.Center() - a1.Center()), db = b1.R * (b2.Center() - b1.Center());
+    if (da.norm() <= 0 || db.norm() <= 0) continue;
+    g.checked = true;
+    g.rotation_deg = std::max(g.rotation_deg, RotationAngleDeg(ra.transpose() * rb));
+    g.direction_deg = std::max(g.direction_deg, kDegPerRad * AngleBetween(da, db));
+  }
   return g;
 }
 
@@ -67,7 +69,7 @@ Segmentation SplitIntoSegments(const LocalReconstruction& local, const SegmentOp
   // Geometry between neighbours: agrees[k] for runs k and k+1.
   std::vector<GeometryAgreement> link(runs.size() > 1 ? runs.size() - 1 : 0);
   for (std::size_t k = 0; k + 1 < runs.size(); ++k)
-    link[k] = CompareSharedPair(runs[k]->reconstruction, runs[k + 1]->reconstruction);
+    link[k] = CompareSharedFrames(runs[k]->reconstruction, runs[k + 1]->reconstruction);
   Segmentation s;
   std::vector<const SubReconstruction*> kept;
   for (std::size_t k = 0; k < runs.size(); ++k) {
@@ -87,7 +89,7 @@ Segmentation SplitIntoSegments(const LocalReconstruction& local, const SegmentOp
   for (const SubReconstruction* run : kept) {
     if (!s.segments.empty()) {
       const SubReconstruction* prev = s.segments.back().back();
-      const GeometryAgreement g = CompareSharedPair(prev->reconstruction, run->reconstruction);
+      const GeometryAgreement g = CompareSharedFrames(prev->reconstruction, run->reconstruction);
       const int points = CommonPointsInCommonFrames(prev->reconstruction, run->reconstruction);
       if (!g.agrees(o))
         s.breaks.push_back(fmt::format("break between frames {}–{} and {}–{}: relative poses of their shared frames "

@@ -2,10 +2,11 @@
 // segments of the sequence, never one wrong model.
 //
 // Two checks between consecutive sub-reconstructions A and B:
-//   - geometry: when they share two frames, both estimate the relative pose
-//     of that pair; the relative rotations must agree within
-//     max_rotation_deg and the baseline directions (in the first shared
-//     camera) within max_direction_deg. On the lab's interior, windows with
+//   - geometry: when they share two or more frames, both estimate the
+//     relative pose of the first shared frame to each other shared frame;
+//     the relative rotations must agree within max_rotation_deg and the
+//     baseline directions (in the first shared camera) within
+//     max_direction_deg. On the lab's interior, windows with
 //     a wrong pose (plain floor, 2–6° off the truth) disagree with their
 //     neighbours by 1.8–6° and 35–120°; correct neighbours by at most 1.3°
 //     and 28°.
@@ -32,7 +33,8 @@ struct SegmentOptions {
   void Check() const;  // InvalidArgument naming the field
 };
 
-// The geometric agreement of two reconstructions on their first two shared frames.
+// The geometric agreement of two reconstructions on their shared frames
+// (the largest disagreement over the pairs first shared – other shared).
 struct GeometryAgreement {
   bool checked = false;  // false: fewer than two shared frames (or a zero baseline)
   double rotation_deg = 0, direction_deg = 0;
@@ -40,7 +42,7 @@ struct GeometryAgreement {
     return !checked || (rotation_deg <= o.max_rotation_deg && direction_deg <= o.max_direction_deg);
   }
 };
-GeometryAgreement CompareSharedPair(const Reconstruction& a, const Reconstruction& b);
+GeometryAgreement CompareSharedFrames(const Reconstruction& a, const Reconstruction& b);
 
 // Points of both (same track) observed in a frame both have.
 int CommonPointsInCommonFrames(const Reconstruction& a, const Reconstruction& b);
