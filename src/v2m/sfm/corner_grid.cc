@@ -82,6 +82,8 @@ void CornerGridOptions::Check() const {
   Require(grid_rows >= 1, "grid_rows", std::to_string(grid_rows), ">= 1");
   Require(max_corners >= 1, "max_corners", std::to_string(max_corners), ">= 1");
   Require(quality_level > 0 && quality_level < 1, "quality_level", std::to_string(quality_level), "in (0, 1)");
+  Require(min_quality_level > 0 && min_quality_level <= quality_level, "min_quality_level",
+          std::to_string(min_quality_level), "in (0, quality_level]");
   Require(std::isfinite(noise_multiple) && noise_multiple >= 0, "noise_multiple", std::to_string(noise_multiple), ">= 0");
   Require(std::isfinite(min_distance_px) && min_distance_px >= 0, "min_distance_px", std::to_string(min_distance_px),
           ">= 0");
@@ -125,8 +127,10 @@ std::vector<cv::Point2f> DetectGridCorners(const cv::Mat& grey, const std::vecto
   double strongest = 0;
   cv::minMaxLoc(eig(cv::Rect(b, b, w - 2 * b, h - 2 * b)), nullptr, &strongest);
   if (strongest <= 0) return {};
-  const float threshold =
-      static_cast<float>(std::max(o.quality_level * strongest, o.noise_multiple * MedianResponse(eig)));
+  double level = o.quality_level * strongest;
+  if (o.noise_multiple > 0)
+    level = std::min(level, std::max(o.min_quality_level * strongest, o.noise_multiple * MedianResponse(eig)));
+  const float threshold = static_cast<float>(level);
 
   std::vector<cv::Point2f> corners;
   std::vector<Candidate> candidates;

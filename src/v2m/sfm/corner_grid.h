@@ -31,17 +31,21 @@ struct CornerGridOptions {
   int max_corners = 1500;
   // Weakest accepted response relative to the image's strongest (OpenCV's
   // goodFeaturesToTrack convention) ...
-  double quality_level = 0.001;
-  // ... and relative to the image's median response, which is that of its
-  // flat parts (plain walls, sky, their noise): the larger threshold
-  // applies. Relative to the strongest alone, one high-contrast object (the
-  // interior's bookshelf) suppresses the weak texture of everything else:
-  // at 0.01 the interior's frames had 60–550 corners, most on the
-  // bookshelf and the furniture, none on the floor; at 0.001 with this
-  // floor, 200–1500, on the floor's tiles and the furniture's texture,
-  // while a floor of 4 × the median already takes the rendering noise of
-  // the plain walls. 0 = no such floor.
+  double quality_level = 0.01;
+  // ... lowered to noise_multiple × the image's median response (the level
+  // of its flat parts: plain walls, sky, their noise), but not below
+  // min_quality_level × the strongest. Relative to the strongest alone, one
+  // high-contrast object (the interior's bookshelf) suppresses the weak
+  // texture of everything else: at 0.01 the interior's frames kept 60–550
+  // corners, most on the bookshelf and the furniture's edges, none on the
+  // floor; with the lowered threshold (6 × the median ≈ 0.003 × the
+  // strongest there) the floor's tiles and the furniture's texture get
+  // corners too, while the rendering noise of the plain walls (up to about
+  // 4 × the median) gets none. On an image textured all over the median is
+  // high and the threshold stays at quality_level. noise_multiple = 0: no
+  // lowering.
   double noise_multiple = 6;
+  double min_quality_level = 0.001;
   // Minimum distance of a new corner to every live track and new corner.
   double min_distance_px = 8;
   // Side of the structure-tensor window (cv::cornerMinEigenVal blockSize).

@@ -17,7 +17,7 @@ int Points(const std::vector<const Reconstruction*>& chunk) {
   return n;
 }
 
-FocalPilot Pilot(const std::vector<const Reconstruction*>& chunk, const HierarchicalSfmOptions& global) {
+FocalPilot Pilot(const std::vector<const Reconstruction*>& chunk, const HierarchicalSfmOptions& global, int budget) {
   FocalPilot p;
   p.first_frame = chunk.front()->poses.begin()->first;
   p.last_frame = chunk.back()->poses.rbegin()->first;
@@ -27,6 +27,7 @@ FocalPilot Pilot(const std::vector<const Reconstruction*>& chunk, const Hierarch
   HierarchicalSfmOptions o = global;
   o.progress = nullptr;
   o.refine_intrinsics = true;
+  o.feature_budget = budget;
   try {
     HierarchicalSfmSummary s;
     HierarchicalSfm(std::move(parts), o, &s);
@@ -50,6 +51,7 @@ void FocalSearchOptions::Check() const {
   };
   require(chunk_runs >= 2, "chunk_runs", chunk_runs, ">= 2");
   require(max_chunks >= 1, "max_chunks", max_chunks, ">= 1");
+  require(feature_budget >= 0, "feature_budget", feature_budget, ">= 0");
   require(std::isfinite(max_relative_stddev) && max_relative_stddev > 0, "max_relative_stddev", max_relative_stddev,
           "> 0");
   require(std::isfinite(min_change) && min_change >= 0, "min_change", min_change, ">= 0");
@@ -82,7 +84,7 @@ FocalSearchResult SearchInitialFocal(const std::vector<std::vector<const Reconst
   order.resize(std::min<std::size_t>(order.size(), static_cast<std::size_t>(o.max_chunks)));
   std::sort(order.begin(), order.end());
   const FocalPilot* best = nullptr;
-  for (std::size_t i : order) result.pilots.push_back(Pilot(chunks[i], global));
+  for (std::size_t i : order) result.pilots.push_back(Pilot(chunks[i], global, o.feature_budget));
   for (const FocalPilot& p : result.pilots)
     if (p.focal > 0 && (!best || p.focal_stddev / p.focal < best->focal_stddev / best->focal)) best = &p;
   if (!best || best->focal_stddev / best->focal > o.max_relative_stddev) {

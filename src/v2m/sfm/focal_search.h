@@ -36,6 +36,9 @@ struct FocalSearchOptions {
   bool enabled = true;
   int chunk_runs = 12;      // sub-reconstructions per pilot chunk (~13 frames of triplets)
   int max_chunks = 3;       // pilots: the chunks with the most points
+  // n0 of the pilots' merges and step 3 (their step 4 takes every point):
+  // a pilot only needs f to ~1 %, the final BAs refine it.
+  int feature_budget = 200;
   double max_relative_stddev = 0.01;  // σ_f / f of the best pilot to be used
   // A pilot focal length within this fraction of the guess keeps the guess
   // (no second pass over the sequence).

@@ -246,6 +246,76 @@ int TracksThroughOcclusion(const TrackSet& set) {
   return bad;
 }
 
+// A room in miniature: a low-contrast texture (±15 grey levels, a tiled
+// floor or a rug in dim light) over the left 60 %, a plain wall with
+// rendering noise (σ 1, new every frame) on the right, and one
+// high-contrast object (a bookshelf) in the top-left corner, all
+// translating by (4, 2) px per frame.
+std::vector<cv::Mat> LowTextureSequence(int frames) {
+  cv::Mat texture;
+  NoiseTexture(520, 320, 21).convertTo(texture, CV_8U, 30.0 / 255.0, 110);
+  NoiseTexture(70, 70, 22).copyTo(texture(cv::Rect(10, 10, 70, 70)));
+  std::vector<cv::Mat> out;
+  cv::RNG rng(23);
+  for (int f = 0; f < frames; ++f) {
+    cv::Mat img = Window(texture, 4 * f, 2 * f, 320, 240).clone();
+    img(cv::Rect(192, 0, 128, 240)).setTo(126);
+    cv::Mat noise(240, 320, CV_16S);
+    rng.fill(noise, cv::RNG::NORMAL, 0, 1);
+    cv::Mat noisy;
+    img.convertTo(noisy, CV_16S);
+    noisy += noise;
+    noisy.convertTo(img, CV_8U);
+    out.push_back(img);
+  }
+  return out;
+}
+
+// Tracks of the last frame that lie in the low-contrast texture (away from
+// the high-contrast corner) and have followed the motion for 4 frames.
+int LowTextureTracks(const TrackerOptions& o) {
+  SequenceTracker tracker(o);
+  const std::vector<cv::Mat> frames = LowTextureSequence(5);
+  for (int f = 0; f < 5; ++f) tracker.AddFrame(frames[f], FrameName(f));
+  const TrackSet set = tracker.Finish();
+  int n = 0;
+  for (const Track& t : set.tracks) {
+    const Observation& last = t.observations.back();
+    if (last.frame != 4 || t.observations.size() < 5) continue;
+    const Vec2d p = last.pixel;
+    if (p.x() > 185 || (p.x() < 95 && p.y() < 95)) continue;
+    const Vec2d expected = t.observations[0].pixel - Vec2d(4, 2) * 4;
+    if ((p - expected).norm() < 0.3) ++n;
+  }
+  return n;
+}
+
+TEST(SequenceTracker, KeepsTracksOnALowContrastTextureBesideAHighContrastObject) {
+  TrackerOptions o;
+  const int tracks = LowTextureTracks(o);
+  // The single threshold relative to the strongest corner (OpenCV's 0.01,
+  // the earlier default) leaves the weak texture almost without corners.
+  TrackerOptions strongest_only;
+  strongest_only.detection.quality_level = 0.01;
+  strongest_only.detection.noise_multiple = 0;
+  const int before = LowTextureTracks(strongest_only);
+  std::printf("tracks on the low-contrast texture over 5 frames: %d (quality 0.01 alone: %d)\n", tracks, before);
+  EXPECT_GE(tracks, 150);
+  EXPECT_GE(tracks, 3 * before);
+}
+
+TEST(SequenceTracker, StartsNoTracksOnTheNoiseOfAPlainWall) {
+  TrackerOptions o;
+  o.min_track_length = 1;
+  SequenceTracker tracker(o);
+  const std::vector<cv::Mat> frames = LowTextureSequence(3);
+  for (int f = 0; f < 3; ++f) tracker.AddFrame(frames[f], FrameName(f));
+  const TrackSet set = tracker.Finish();
+  int on_wall = 0;
+  for (const Track& t : set.tracks) on_wall += t.observations.front().pixel.x() > 200;
+  EXPECT_EQ(on_wall, 0);
+}
+
 TEST(SequenceTracker, ForwardBackwardCheckEndsTracksAtAnOcclusion) {
   cv::Rect occ;
   const std::vector<cv::Mat> frames = OcclusionSequence(8, &occ);

@@ -82,7 +82,7 @@ TEST(LocalReconstruction, UrbanFlightExactFocal) {
   const SyntheticTracks& st = Flight();
   const LocalReconstruction lr = Reconstruct(st.tracks, st.intrinsics.fx);
   EXPECT_TRUE(lr.unregistered.empty());
-  EXPECT_EQ(lr.runs.size(), 78u);  // triplets i, i+1, i+2
+  EXPECT_EQ(lr.runs.size(), 77u);  // windows i .. i+3 of the 80 frames
   for (const SubReconstruction& run : lr.runs) {  // the camera they start from, for the merge's BA
     EXPECT_EQ(run.reconstruction.intrinsics.width, st.tracks.width);
     EXPECT_EQ(run.reconstruction.intrinsics.fx, st.intrinsics.fx);
@@ -111,7 +111,7 @@ TEST(LocalReconstruction, ReportsAndRejectsOutliers) {
   LocalReconstructionOptions o;
   o.noise_px = 0.5;  // the true noise (the default leaves room for a wrong focal length)
   const LocalReconstruction lr = Reconstruct(tracks, st.intrinsics.fx, o);
-  ASSERT_EQ(lr.runs.size(), 10u);
+  ASSERT_EQ(lr.runs.size(), 9u);  // windows i .. i+3 of the 12 frames
   std::int64_t straddling = 0, mixed = 0;
   for (const SubReconstruction& run : lr.runs) {
     EXPECT_EQ(run.base_frame1, run.first_frame);
@@ -235,7 +235,7 @@ TEST(LocalReconstruction, BadInputThrows) {
   bad.tracks[0].observations = {{0, Vec2d(1, 1)}, {7, Vec2d(2, 2)}};
   EXPECT_THROW(ReconstructLocally(bad, K, {}), InvalidArgument);
   LocalReconstructionOptions o;
-  o.run_overlap = 3;
+  o.run_overlap = o.frames_per_run;
   EXPECT_THROW(ReconstructLocally(Cut(Flight().tracks, 0, 3), K, o), InvalidArgument);
 }
 

@@ -6,10 +6,12 @@
 //     relative pose of the first shared frame to each other shared frame;
 //     the relative rotations must agree within max_rotation_deg and the
 //     baseline directions (in the first shared camera) within
-//     max_direction_deg. On the lab's interior, windows with
-//     a wrong pose (plain floor, 2–6° off the truth) disagree with their
-//     neighbours by 1.8–6° and 35–120°; correct neighbours by at most 1.3°
-//     and 28°.
+//     max_direction_deg. On the lab's interior (triplets), windows with
+//     a wrong pose (plain floor, 2–6° off the truth) disagreed with their
+//     neighbours by 1.8–6° and 35–120°, correct neighbours by at most 1.3°
+//     and 28°; with 4-frame windows (shared frames up to 3 keyframes, 36°
+//     of turn, apart) correct neighbours disagree by up to ~1.9° in
+//     rotation, so the direction is the sharper test.
 //   - link: they share at least min_link_points points seen in a shared
 //     frame (what fixes the scale of the merge; frames 16–19 of the
 //     interior share none; the temple's weakest link that merges well has 9).
@@ -27,7 +29,7 @@
 namespace v2m::sfm {
 
 struct SegmentOptions {
-  double max_rotation_deg = 1.5;
+  double max_rotation_deg = 3;
   double max_direction_deg = 30;
   int min_link_points = 5;
   void Check() const;  // InvalidArgument naming the field

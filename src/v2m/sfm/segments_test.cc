@@ -60,10 +60,10 @@ TEST(Segments, ConsistentWindowsFormOneSegment) {
 TEST(Segments, AWindowWithAWrongPoseIsLeftOutNotMerged) {
   const BaTestScene scene = Scene();
   LocalReconstruction local = Windows(scene, 16);
-  // Window 5 (frames 5–8) has frame 6 turned by 4°: it disagrees with
+  // Window 5 (frames 5–8) has frame 6 turned by 6°: it disagrees with
   // windows 4 (4–7) and 6 (6–9), which have frame 6 right (a wrong model if
   // merged).
-  TurnCamera(local, 5, 6, 4.0);
+  TurnCamera(local, 5, 6, 6.0);
   const Segmentation s = SplitIntoSegments(local, SegmentOptions{});
   ASSERT_EQ(s.left_out.size(), 1u);
   EXPECT_EQ(s.left_out.front(), &local.runs[5]);
