@@ -13,7 +13,8 @@
 // 12° per keyframe) their base pairs of 1–2 frames had median triangulation
 // angles of 0.3–1°; with 4-frame windows the largest correct segment grew
 // from 22 to 29 frames. On the urban flights the errors are the same
-// (0.026 / 0.012° against 0.028 / 0.012°), at about 15 % more CPU.
+// (0.026 / 0.012° against 0.028 / 0.012°); with the lower corner threshold
+// (corner_grid.h) the run costs about 20 % more CPU.
 // Longer windows are cheaper per frame but, with no BA inside a window,
 // less accurate: on the 80-frame urban orbit with the focal length 10 % off,
 // 4-frame windows sharing 2 frames gave a median rotation error of 0.27°

@@ -16,9 +16,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <limits>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 
@@ -253,7 +253,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       search.enabled ? SearchInitialFocal(PilotChunks(SplitIntoSegments(local, link_only).segments, search.chunk_runs),
                                           guess.fx, options.global, search)
                      : SearchInitialFocal({}, guess.fx, options.global, search);
-  V2M_LOG_INFO("sfm: {}", focal.note);
+  if (search.enabled) V2M_LOG_INFO("sfm: {}", focal.note);
   const double focal_search_s = SecondsSince(t);
   const Intrinsics initial = InitialIntrinsics(size.width, size.height, focal.focal);
   if (focal.changed) {
