@@ -62,7 +62,8 @@ std::pair<int, int> CellRange(int i, int n, int size) {
           static_cast<int>(static_cast<long long>(i + 1) * size / n)};
 }
 
-// The median of the response over the image (flat regions dominate it).
+// The median of the response over the image: the level of its flat parts
+// when they cover half of it (on an image textured all over it is higher).
 double MedianResponse(const cv::Mat& eig) {
   std::vector<float> v;
   v.reserve(eig.total());
