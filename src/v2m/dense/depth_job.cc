@@ -132,11 +132,62 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
                  checks, 100 * o.tolerance);
 }
 
+std::vector<NeighbourDepth> NeighbourMaps(const LoadedSequence& seq, const std::vector<DepthMap>& depth,
+                                         const std::vector<int>& neighbours) {
+  std::vector<NeighbourDepth> n;
+  for (int k : neighbours)
+    if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
+  return n;
+}
+
+// The plane fill of every computed map from the raw maps' confirmations; then,
+// with the check, filled pixels the neighbours' filled maps contradict revert.
+void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
+                     std::vector<DepthMap>& depth, const std::vector<std::vector<int>>& neighbours, json& summary) {
+  const std::vector<DepthMap> raw = depth;
+  std::vector<std::vector<std::uint8_t>> filled(depth.size());
+  long long total_filled = 0, reverted = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const int f = frames[i];
+    if (raw[f].empty()) continue;
+    std::vector<std::uint8_t> agree;
+    NeighbourAgreement(raw[f], seq.input.frames[f].P, NeighbourMaps(seq, raw, neighbours[f]), o.tolerance, &agree);
+    const PlaneFillStats s = FillPlanes(seq.input.images[f], agree, depth[f], o.plane_fill_options, &filled[f]);
+    summary[i]["plane_fill"] = {{"segments", s.segments}, {"planar_segments", s.planar_segments},
+                                {"planes", s.planes},     {"filled", s.filled},
+                                {"snapped", s.snapped}};
+    total_filled += s.filled;
+  }
+  if (o.plane_fill_check) {
+    std::vector<std::vector<std::uint8_t>> agree(depth.size()), checked(depth.size());
+    for (int f : frames)
+      if (!depth[f].empty())
+        NeighbourAgreement(depth[f], seq.input.frames[f].P, NeighbourMaps(seq, depth, neighbours[f]), o.tolerance,
+                           &agree[f], &checked[f]);
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      const int f = frames[i];
+      if (depth[f].empty()) continue;
+      long long n = 0;
+      for (std::size_t p = 0; p < filled[f].size(); ++p)
+        if (filled[f][p] && checked[f][p] > 0 && agree[f][p] == 0) {
+          depth[f].depth()[p] = raw[f].depth()[p];
+          depth[f].confidence()[p] = raw[f].confidence()[p];
+          ++n;
+        }
+      summary[i]["plane_fill"]["reverted"] = n;
+      reverted += n;
+    }
+  }
+  V2M_LOG_INFO("depth: plane fill: {} pixels filled, {} of them reverted by the neighbours' check", total_filled,
+               reverted);
+}
+
 }  // namespace
 
 json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
   o.multiview.Check();
   if (!(o.tolerance > 0)) throw InvalidArgument("depth: the consistency tolerance must be > 0");
+  if (o.plane_fill) o.plane_fill_options.Check();
   const LoadedSequence seq = LoadSequence(o.images, o.poses);
   if (o.every < 1) throw InvalidArgument("depth: every must be >= 1");
   std::vector<int> frames;
@@ -167,7 +218,7 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
     V2M_LOG_INFO("depth {}: {} neighbours, depths [{:.4g}, {:.4g}], {} labels, density {:.1f} %, {:.2f} s",
                  seq.stems[f], r.subsequence.neighbours.size(), r.range.d_min, r.range.d_max, r.S + 1,
                  100 * r.depth.Density(), r.seconds_total);
-    WriteOutputs(layout, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f]);
+    if (!o.plane_fill) WriteOutputs(layout, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f]);
     summary.push_back(FrameJson(seq.stems[f], r, seq.stems, o.multiview.mode));
     depth[f] = r.depth;
     neighbours[f] = r.subsequence.neighbours;
@@ -177,6 +228,11 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
   progress.Finish();
   if (computed == 0)
     throw GeometryError("depth: no reference frame gave a depth map; the first failure: " + first_failure);
+  if (o.plane_fill) {
+    FillPlanesOfAll(o, seq, frames, depth, neighbours, summary);
+    for (int f : frames)
+      if (!depth[f].empty()) WriteOutputs(layout, seq.stems[f], depth[f], seq.input.frames[f].P, seq.input.images[f]);
+  }
   if (o.consistency != ConsistencyMode::kOff) CheckConsistency(o, layout, seq, frames, depth, neighbours, summary);
   const std::string text = summary.dump(1);
   WriteFileAtomically(layout.summary, [&](std::ostream& s) { s << text << '\n'; }, false);

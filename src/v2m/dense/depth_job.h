@@ -5,6 +5,7 @@
 #pragma once
 
 #include "v2m/dense/multiview.h"
+#include "v2m/dense/plane_fill.h"
 
 #include <nlohmann/json.hpp>
 
@@ -27,6 +28,13 @@ struct DepthJobOptions {
   MultiViewOptions multiview;
   ConsistencyMode consistency = ConsistencyMode::kReport;
   double tolerance = 0.01;  // relative depth tolerance of the agreement check
+  // After all maps are computed: the piecewise-planar fill of plane_fill.h,
+  // from the depths `plane_fill.min_confirmations` neighbours confirm (within
+  // `tolerance`). With plane_fill_check, a filled pixel that some neighbour's
+  // filled map checks but none confirms takes its own depth back.
+  bool plane_fill = false;
+  PlaneFillOptions plane_fill_options;
+  bool plane_fill_check = true;
 };
 
 // Where the outputs go. Files are named by the frame's image stem.

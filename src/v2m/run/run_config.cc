@@ -34,7 +34,13 @@ json DefaultDepth() {
           {"snap", o.prior_options.snap},
           {"fill_border", o.fill_border},
           {"consistency", dense::ToString(d.consistency)},
-          {"tolerance", d.tolerance}, {"every", 1}};
+          {"tolerance", d.tolerance}, {"every", 1},
+          // the piecewise-planar fill (docs/dense_multiview.md, "Plain walls")
+          {"plane_fill", d.plane_fill},
+          {"plane_fill_k", d.plane_fill_options.segment_k},
+          {"plane_fill_confirmations", d.plane_fill_options.min_confirmations},
+          {"plane_fill_min_share", d.plane_fill_options.min_share},
+          {"plane_fill_check", d.plane_fill_check}};
 }
 
 // The run fuses by volume and cleans the result: one surface, the best
@@ -222,6 +228,12 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   o.fill_border = s.at("fill_border");
   d.consistency = dense::ParseConsistencyMode(s.at("consistency"));
   d.tolerance = s.at("tolerance");
+  d.plane_fill = s.at("plane_fill");
+  d.plane_fill_options.segment_k = s.at("plane_fill_k");
+  d.plane_fill_options.min_confirmations = s.at("plane_fill_confirmations");
+  d.plane_fill_options.min_share = s.at("plane_fill_min_share");
+  d.plane_fill_check = s.at("plane_fill_check");
+  d.plane_fill_options.Check();
   if (ReferenceEvery(s) < 1) throw InvalidArgument("depth.every must be >= 1");
   o.Check();
   return d;

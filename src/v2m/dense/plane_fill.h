@@ -1,0 +1,66 @@
+// Piecewise-planar fill of a depth map (issue 12, the interior's plain walls
+// and glossy floor): where the image has too little texture for matching, the
+// plane sweep's depths are noisy or wrong, but the depths that the neighbours'
+// maps confirm mostly lie on the true surface. Per image segment (the graph
+// segmentation of Felzenszwalb & Huttenlocher, OpenCV ximgproc, on the colour
+// image) the confirmed depths — of the segment and of its rim, boundary_px
+// outside it — are fitted by up to max_planes planes, found one
+// after another by RANSAC in the form
+//
+//   1 / d(x, y) = a·x + b·y + c        (d along the optical axis: a plane in
+//                                        space is affine in inverse depth)
+//
+// an inlier lying within inlier_tolerance (relative) of the plane's depth.
+// The first plane must explain at least min_share of the segment's confirmed
+// pixels (else the segment is not planar and stays as it is), every further
+// plane min_share of those still left. Each pixel of a planar segment then
+// takes the plane of the nearest inlier reached inside the segment (a
+// breadth-first flood from the inliers, 4-neighbours; the first plane when
+// no inlier lies inside the segment), except a confirmed
+// pixel that no plane explains (real structure off the planes keeps its
+// depth). Filled pixels that were not confirmed get fill_confidence × the
+// mean confidence of their plane's inliers: they are an interpolation, not a
+// measurement. Plane depths outside [0.5, 2] × the inliers' depth range are
+// not used (a grazing plane extrapolated far from its support).
+//
+// Deterministic: the segmentation is sequential, and each segment's RANSAC
+// draws from its own generator seeded by the segment's index.
+#pragma once
+
+#include "v2m/core/depth_map.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace v2m::dense {
+
+struct PlaneFillOptions {
+  int min_confirmations = 2;      // a depth is reliable when this many neighbours confirm it
+  double segment_k = 1000;        // graph segmentation: threshold scale k (larger: larger segments)
+  double segment_sigma = 0.8;     // graph segmentation: Gaussian pre-smoothing
+  int min_segment = 100;          // graph segmentation: smallest segment (pixels)
+  int boundary_px = 2;            // confirmed pixels this far outside a segment support its planes too
+  int max_planes = 3;             // planes per segment
+  double inlier_tolerance = 0.01; // relative depth
+  int min_inliers = 30;           // confirmed pixels a plane needs
+  double min_share = 0.5;         // share of the (remaining) confirmed pixels a plane must explain
+  int iterations = 150;           // RANSAC samples per plane
+  double fill_confidence = 0.5;   // confidence of a filled pixel, relative to its plane's inliers
+  void Check() const;             // InvalidArgument naming the field
+};
+
+struct PlaneFillStats {
+  long long segments = 0, planar_segments = 0, planes = 0;
+  long long filled = 0;   // pixels that were not confirmed and took a plane's depth
+  long long snapped = 0;  // confirmed inliers moved onto their plane
+};
+
+// image: the frame, CV_8UC3 (or CV_8UC1), the depth map's size; confirmations:
+// per pixel, how many neighbours confirm its depth (depth_consistency.h).
+// filled (optional): set to 1 where a pixel that was not confirmed took a plane.
+PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>& confirmations, DepthMap& depth,
+                          const PlaneFillOptions& options, std::vector<std::uint8_t>* filled = nullptr);
+
+}  // namespace v2m::dense
