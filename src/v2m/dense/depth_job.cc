@@ -155,8 +155,8 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
     const PlaneFillStats s = FillPlanes(seq.input.images[f], agree, depth[f], o.plane_fill_options, &filled[f]);
     summary[i]["plane_fill"] = {{"segments", s.segments}, {"planar_segments", s.planar_segments},
                                 {"planes", s.planes},     {"filled", s.filled},
-                                {"snapped", s.snapped}};
-    total_filled += s.filled;
+                                {"overridden", s.overridden}, {"snapped", s.snapped}};
+    total_filled += s.filled + s.overridden;
   }
   if (o.plane_fill_check) {
     std::vector<std::vector<std::uint8_t>> agree(depth.size()), checked(depth.size());

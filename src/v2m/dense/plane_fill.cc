@@ -191,18 +191,19 @@ PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>&
     if (assigned[i] < 0) assigned[i] = first_plane[seg[i]];  // a segment without inliers of its own
     if (assigned[i] < 0) continue;
     const bool confirmed = d[i] > 0 && confirmations[i] >= o.min_confirmations;
-    if (confirmed && plane_of[i] < 0) continue;  // off every plane: real structure
+    const bool inlier = plane_of[i] >= 0;
+    if (confirmed && !inlier && o.keep_off_plane) continue;
     const SegmentPlane& sp = planes[static_cast<std::size_t>(assigned[i])];
     const double inv = sp.plane.At(static_cast<double>(i % W), static_cast<double>(i / W));
     if (!(inv >= 0.5 * sp.inv_min && inv <= 2 * sp.inv_max)) continue;
     d[i] = static_cast<float>(1.0 / inv);
-    if (confirmed) {
+    if (inlier) {
       ++stats.snapped;
-    } else {
-      conf[i] = static_cast<float>(o.fill_confidence * sp.confidence);
-      ++stats.filled;
-      if (filled) (*filled)[i] = 1;
+      continue;
     }
+    conf[i] = static_cast<float>(o.fill_confidence * sp.confidence);
+    ++(confirmed ? stats.overridden : stats.filled);
+    if (filled) (*filled)[i] = 1;
   }
   return stats;
 }

@@ -16,10 +16,10 @@
 // plane min_share of those still left. Each pixel of a planar segment then
 // takes the plane of the nearest inlier reached inside the segment (a
 // breadth-first flood from the inliers, 4-neighbours; the first plane when
-// no inlier lies inside the segment), except a confirmed
-// pixel that no plane explains (real structure off the planes keeps its
-// depth). Filled pixels that were not confirmed get fill_confidence × the
-// mean confidence of their plane's inliers: they are an interpolation, not a
+// no inlier lies inside the segment) — a confirmed pixel that no plane
+// explains only when keep_off_plane is off. Pixels moved off their own depth
+// (not confirmed, or confirmed off the plane) get fill_confidence × the mean
+// confidence of their plane's inliers: they are an interpolation, not a
 // measurement. Plane depths outside [0.5, 2] × the inliers' depth range are
 // not used (a grazing plane extrapolated far from its support).
 //
@@ -42,10 +42,23 @@ struct PlaneFillOptions {
   double segment_sigma = 0.8;     // graph segmentation: Gaussian pre-smoothing
   int min_segment = 100;          // graph segmentation: smallest segment (pixels)
   int boundary_px = 2;            // confirmed pixels this far outside a segment support its planes too
-  int max_planes = 3;             // planes per segment
+  // Planes per segment. More than one lets a segment hold e.g. a table top
+  // and the floor, but on the interior's walls the further planes were wrong
+  // depths that the neighbours confirm (their maps share the error), and the
+  // flood spread them: walls within 5 % 0.60 (3 planes) vs 0.62 (1), frames
+  // 12, 45, 88 (docs/dense_multiview.md, "Plain walls").
+  int max_planes = 1;
   double inlier_tolerance = 0.01; // relative depth
   int min_inliers = 30;           // confirmed pixels a plane needs
-  double min_share = 0.5;         // share of the (remaining) confirmed pixels a plane must explain
+  // Share of the (remaining) confirmed pixels a plane must explain. Interior,
+  // frames 12, 45, 88, within 5 % walls / floor / objects: 0.62 / 0.69 / 0.95
+  // at 0.5, 0.74 / 0.69 / 0.93 at 0.3, 0.82 / 0.65 / 0.93 at 0.2.
+  double min_share = 0.3;
+  // Confirmed pixels that no plane explains keep their depth (real structure
+  // off the plane) — or, false, take the plane too: a segment is one colour
+  // region, and on the interior its confirmed off-plane depths were mostly
+  // consistent errors (walls within 5 % 0.72 kept vs 0.74 replaced).
+  bool keep_off_plane = false;
   int iterations = 150;           // RANSAC samples per plane
   double fill_confidence = 0.5;   // confidence of a filled pixel, relative to its plane's inliers
   void Check() const;             // InvalidArgument naming the field
@@ -53,13 +66,15 @@ struct PlaneFillOptions {
 
 struct PlaneFillStats {
   long long segments = 0, planar_segments = 0, planes = 0;
-  long long filled = 0;   // pixels that were not confirmed and took a plane's depth
-  long long snapped = 0;  // confirmed inliers moved onto their plane
+  long long filled = 0;      // pixels that were not confirmed and took a plane's depth
+  long long overridden = 0;  // confirmed pixels off the plane that took it (keep_off_plane off)
+  long long snapped = 0;     // confirmed inliers moved onto their plane
 };
 
 // image: the frame, CV_8UC3 (or CV_8UC1), the depth map's size; confirmations:
 // per pixel, how many neighbours confirm its depth (depth_consistency.h).
-// filled (optional): set to 1 where a pixel that was not confirmed took a plane.
+// filled (optional): set to 1 where a pixel left its own depth for a plane's
+// (filled or overridden).
 PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>& confirmations, DepthMap& depth,
                           const PlaneFillOptions& options, std::vector<std::uint8_t>* filled = nullptr);
 

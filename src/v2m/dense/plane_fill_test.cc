@@ -89,7 +89,9 @@ TEST(PlaneFill, ConfirmedStructureOffThePlaneKeepsItsDepth) {
       s.depth.depth()[i] = 1.0f;
       s.confirmations[i] = 3;
     }
-  FillPlanes(s.image, s.confirmations, s.depth, PlaneFillOptions());
+  PlaneFillOptions o;
+  o.keep_off_plane = true;
+  FillPlanes(s.image, s.confirmations, s.depth, o);
   for (int y = 50; y < 55; ++y)
     for (int x = 60; x < 65; ++x) EXPECT_EQ(s.depth.at(x, y), 1.0f) << x << "," << y;
   const double truth = 1.0 / PlaneInv(100, 80);

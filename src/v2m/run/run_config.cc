@@ -40,6 +40,8 @@ json DefaultDepth() {
           {"plane_fill_k", d.plane_fill_options.segment_k},
           {"plane_fill_confirmations", d.plane_fill_options.min_confirmations},
           {"plane_fill_min_share", d.plane_fill_options.min_share},
+          {"plane_fill_planes", d.plane_fill_options.max_planes},
+          {"plane_fill_keep_off_plane", d.plane_fill_options.keep_off_plane},
           {"plane_fill_check", d.plane_fill_check}};
 }
 
@@ -232,6 +234,8 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   d.plane_fill_options.segment_k = s.at("plane_fill_k");
   d.plane_fill_options.min_confirmations = s.at("plane_fill_confirmations");
   d.plane_fill_options.min_share = s.at("plane_fill_min_share");
+  d.plane_fill_options.max_planes = s.at("plane_fill_planes");
+  d.plane_fill_options.keep_off_plane = s.at("plane_fill_keep_off_plane");
   d.plane_fill_check = s.at("plane_fill_check");
   d.plane_fill_options.Check();
   if (ReferenceEvery(s) < 1) throw InvalidArgument("depth.every must be >= 1");

@@ -72,6 +72,25 @@ TEST(RunConfig, TheVolumeAndCleanUpFieldsReachTheTessellation) {
   EXPECT_THROW(LoadRunConfig("default", dir / "bad.json"), InvalidArgument);
 }
 
+TEST(RunConfig, ThePlaneFillFieldsReachTheDepthJob) {
+  const dense::DepthJobOptions d = DepthOptionsFromJson(PresetConfig("default")["depth"]), dd;
+  EXPECT_EQ(d.plane_fill, dd.plane_fill);
+  EXPECT_EQ(d.plane_fill_options.min_share, dd.plane_fill_options.min_share);
+  ScratchDir dir;
+  WriteFileBytes(dir / "p.json", R"({"depth": {"plane_fill": true, "plane_fill_k": 500, "plane_fill_confirmations": 3,
+      "plane_fill_min_share": 0.4, "plane_fill_planes": 2, "plane_fill_keep_off_plane": true, "plane_fill_check": false}})");
+  const dense::DepthJobOptions p = DepthOptionsFromJson(LoadRunConfig("default", dir / "p.json")["depth"]);
+  EXPECT_TRUE(p.plane_fill);
+  EXPECT_EQ(p.plane_fill_options.segment_k, 500);
+  EXPECT_EQ(p.plane_fill_options.min_confirmations, 3);
+  EXPECT_EQ(p.plane_fill_options.min_share, 0.4);
+  EXPECT_EQ(p.plane_fill_options.max_planes, 2);
+  EXPECT_TRUE(p.plane_fill_options.keep_off_plane);
+  EXPECT_FALSE(p.plane_fill_check);
+  WriteFileBytes(dir / "bad.json", R"({"depth": {"plane_fill_min_share": 0}})");
+  EXPECT_THROW(LoadRunConfig("default", dir / "bad.json"), InvalidArgument);
+}
+
 // Without poses: what self-calibration refines, the focal guess, the budget.
 TEST(RunConfig, TheSfmSectionReachesStructureFromMotion) {
   const auto held = [](const sfm::SfmJobOptions& o, const char* name) {
