@@ -55,10 +55,11 @@ struct PlaneFillOptions {
   // at 0.5, 0.74 / 0.69 / 0.93 at 0.3, 0.82 / 0.65 / 0.93 at 0.2.
   double min_share = 0.3;
   // Confirmed pixels that no plane explains keep their depth (real structure
-  // off the plane) — or, false, take the plane too: a segment is one colour
-  // region, and on the interior its confirmed off-plane depths were mostly
-  // consistent errors (walls within 5 % 0.72 kept vs 0.74 replaced).
-  bool keep_off_plane = false;
+  // off the plane) — or, false, take the plane too. Interior end to end
+  // (graph cut), completeness all 1 / 5 cm, objects 2 / 5 cm, PSNR: kept
+  // 0.534 / 0.838, 0.872 / 0.939, 29.5 dB; replaced 0.540 / 0.824, 0.798 /
+  // 0.871, 27.2 dB (a table top in the floor's segment is flattened).
+  bool keep_off_plane = true;
   int iterations = 150;           // RANSAC samples per plane
   double fill_confidence = 0.5;   // confidence of a filled pixel, relative to its plane's inliers
   void Check() const;             // InvalidArgument naming the field
