@@ -45,14 +45,15 @@ struct PlaneFillOptions {
   // Planes per segment. More than one lets a segment hold e.g. a table top
   // and the floor, but on the interior's walls the further planes were wrong
   // depths that the neighbours confirm (their maps share the error), and the
-  // flood spread them: walls within 5 % 0.60 (3 planes) vs 0.62 (1), frames
+  // flood spread them: walls within 5 % 0.60 (3 planes) vs 0.61 (1), frames
   // 12, 45, 88 (docs/dense_multiview.md, "Plain walls").
   int max_planes = 1;
   double inlier_tolerance = 0.01; // relative depth
   int min_inliers = 30;           // confirmed pixels a plane needs
   // Share of the (remaining) confirmed pixels a plane must explain. Interior,
-  // frames 12, 45, 88, within 5 % walls / floor / objects: 0.62 / 0.69 / 0.95
-  // at 0.5, 0.74 / 0.69 / 0.93 at 0.3, 0.82 / 0.65 / 0.93 at 0.2.
+  // frames 12, 45, 88, within 5 % walls / floor / objects (off-plane depths
+  // replaced): 0.62 / 0.69 / 0.95 at 0.5, 0.74 / 0.69 / 0.93 at 0.3, 0.82 /
+  // 0.65 / 0.93 at 0.2.
   double min_share = 0.3;
   // Confirmed pixels that no plane explains keep their depth (real structure
   // off the plane) — or, false, take the plane too. Interior end to end
