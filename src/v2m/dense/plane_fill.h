@@ -59,7 +59,8 @@ struct PlaneFillOptions {
   // off the plane) — or, false, take the plane too. Interior end to end
   // (graph cut), completeness all 1 / 5 cm, objects 2 / 5 cm, PSNR: kept
   // 0.534 / 0.838, 0.872 / 0.939, 29.5 dB; replaced 0.540 / 0.824, 0.798 /
-  // 0.871, 27.2 dB (a table top in the floor's segment is flattened).
+  // 0.871, 27.2 dB (a table top in the floor's segment is flattened); demo
+  // flight (volume fusion) F 0.970 kept vs 0.778 replaced (main 0.963).
   bool keep_off_plane = true;
   int iterations = 150;           // RANSAC samples per plane
   double fill_confidence = 0.5;   // confidence of a filled pixel, relative to its plane's inliers
