@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 
 # What the code uses (DESIGN.md §5), and nothing else.
 PACKAGES=(cmake ninja-build ccache g++ pkg-config
-          libeigen3-dev libopencv-dev libtbb-dev libspdlog-dev libfmt-dev
+          libeigen3-dev libopencv-dev libopencv-contrib-dev libtbb-dev libspdlog-dev libfmt-dev
           nlohmann-json3-dev libcli11-dev libgtest-dev libbenchmark-dev
           libcgal-dev libgmp-dev libmpfr-dev libembree-dev
           libtinygltf-dev libassimp-dev libceres-dev libopengv-dev
