@@ -290,11 +290,6 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   t = std::chrono::steady_clock::now();
   FocalSearchOptions search = options.focal_search;
   search.enabled &= !options.focal_px && options.global.refine_intrinsics;
-  // Pilots are chunks of a video's short-baseline windows; an image set
-  // matched by descriptors has wide baselines, which determine the focal
-  // length in the merges themselves (the temple ring: +0.2 % without the
-  // pilot, +1.9 % with it).
-  search.enabled &= front_end.summary.value("method", "") != "descriptors";
   // The pilots' chunks by the link test only: at a wrong focal length the
   // poses of correct neighbours disagree too.
   SegmentOptions link_only = options.segments;
