@@ -96,9 +96,13 @@ TEST_F(CliRunPipeline, TheModelLiesOnTheTrueSurface) {
             0) << out;
   std::ifstream in(scores);
   const nlohmann::json s = nlohmann::json::parse(in)["surface"]["scores"];
-  // At 0.5 % of the scene diagonal nearly all of the model is on the ground
-  // truth (the flight is short: recall is not the point here).
-  EXPECT_GT(s.back()["precision"].get<double>(), 0.95) << s.dump();
+  // At 0.5 % of the scene diagonal most of the model is on the ground truth,
+  // and most of the truth is modelled. The default graph cut and plane fill
+  // close weakly seen parts of this short, coarse flight (12 frames 256×192),
+  // which costs precision and gains recall: measured 2026-12-20, P 0.889 and
+  // F 0.794, against P 0.977 and F 0.728 with volume fusion and no fill.
+  EXPECT_GT(s.back()["precision"].get<double>(), 0.85) << s.dump();
+  EXPECT_GT(s.back()["f_score"].get<double>(), 0.75) << s.dump();
 }
 
 TEST_F(CliRunPipeline, ARerunSkipsAndAChangedTextureOptionRerunsOnlyTheModel) {

@@ -147,7 +147,10 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
   const std::vector<DepthMap> raw = depth;
   std::vector<std::vector<std::uint8_t>> filled(depth.size());
   long long total_filled = 0, reverted = 0;
+  Progress progress("depth: plane fill", static_cast<std::int64_t>(frames.size()));
   for (std::size_t i = 0; i < frames.size(); ++i) {
+    ThrowIfInterrupted();  // Ctrl-C stops the pass between frames too
+    progress.Advance();
     const int f = frames[i];
     if (raw[f].empty()) continue;
     std::vector<std::uint8_t> agree;
@@ -158,12 +161,15 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
                                 {"overridden", s.overridden}, {"snapped", s.snapped}};
     total_filled += s.filled + s.overridden;
   }
+  progress.Finish();
   if (o.plane_fill_check) {
     std::vector<std::vector<std::uint8_t>> agree(depth.size()), checked(depth.size());
-    for (int f : frames)
+    for (int f : frames) {
+      ThrowIfInterrupted();
       if (!depth[f].empty())
         NeighbourAgreement(depth[f], seq.input.frames[f].P, NeighbourMaps(seq, depth, neighbours[f]), o.tolerance,
                            &agree[f], &checked[f]);
+    }
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const int f = frames[i];
       if (depth[f].empty()) continue;
@@ -218,7 +224,9 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
     V2M_LOG_INFO("depth {}: {} neighbours, depths [{:.4g}, {:.4g}], {} labels, density {:.1f} %, {:.2f} s",
                  seq.stems[f], r.subsequence.neighbours.size(), r.range.d_min, r.range.d_max, r.S + 1,
                  100 * r.depth.Density(), r.seconds_total);
-    if (!o.plane_fill) WriteOutputs(layout, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f]);
+    // Written as each frame finishes (so a long stage shows its progress on
+    // disk), and again after the plane fill when it is on.
+    WriteOutputs(layout, seq.stems[f], r.depth, seq.input.frames[f].P, seq.input.images[f]);
     summary.push_back(FrameJson(seq.stems[f], r, seq.stems, o.multiview.mode));
     depth[f] = r.depth;
     neighbours[f] = r.subsequence.neighbours;
@@ -230,6 +238,7 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
     throw GeometryError("depth: no reference frame gave a depth map; the first failure: " + first_failure);
   if (o.plane_fill) {
     FillPlanesOfAll(o, seq, frames, depth, neighbours, summary);
+    ThrowIfInterrupted();
     for (int f : frames)
       if (!depth[f].empty()) WriteOutputs(layout, seq.stems[f], depth[f], seq.input.frames[f].P, seq.input.images[f]);
   }
