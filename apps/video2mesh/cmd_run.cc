@@ -236,9 +236,9 @@ Command RegisterRun(CLI::App& app) {
                  "Focal length guess in pixels that self-calibration starts from (sfm.focal_px; without --poses)")
       ->check(CLI::PositiveNumber);
   app.add_option("--align-poses", o->align_poses,
-                 "Poses known for some keyframes (at least 3, e.g. from a survey; colmap:DIR, par:FILE or "
-                 "projmatrix:DIR, paired by file stem or frame number): the structure from motion is moved onto "
-                 "them, taking their frame and scale (without --poses and --gt)");
+                 "Poses known for some keyframes (at least 3, e.g. from a survey; a COLMAP model colmap:DIR, its "
+                 "images paired by file stem or frame number): the structure from motion is moved onto them, "
+                 "taking their frame and scale (without --poses and --gt)");
   app.add_option("--known-distance", o->known_distance,
                  "FRAME FRAME DISTANCE: the camera centres of two keyframes (file name, stem or frame number) are "
                  "DISTANCE apart: the structure from motion takes that scale (without --poses and --gt)")

@@ -173,9 +173,10 @@ json ScaleToKnownDistance(Reconstruction& model, const TrackSet& tracks, const S
     throw InvalidArgument(fmt::format("sfm: known distance: frame {} is not registered, so it cannot carry the scale",
                                       name));
   };
-  const double d = (centre(known.frame_a) - centre(known.frame_b)).norm();
+  const Vec3d a = centre(known.frame_a);
+  const double d = (a - centre(known.frame_b)).norm();
   double extent = 0;  // of the trajectory: "coincide" is relative to it
-  for (const auto& [frame, pose] : model.poses) extent = std::max(extent, (pose.Center() - centre(known.frame_a)).norm());
+  for (const auto& [frame, pose] : model.poses) extent = std::max(extent, (pose.Center() - a).norm());
   if (!(d > 1e-6 * extent))
     throw GeometryError(fmt::format("sfm: known distance: the centres of {} and {} coincide in the model (the camera "
                                     "did not move between them), so they cannot carry the scale",
