@@ -48,7 +48,7 @@ std::map<std::string, Pose> ReferencePoses(const std::string& source, const std:
 // The keyframe file name `name` stands for: the file name itself, its stem,
 // or (all digits) its frame number.
 std::string FindKeyframe(const std::string& name, const std::vector<std::filesystem::path>& frames) {
-  const bool number = !name.empty() && std::all_of(name.begin(), name.end(), [](unsigned char c) {
+  const bool number = !name.empty() && name.size() <= 18 && std::all_of(name.begin(), name.end(), [](unsigned char c) {
     return std::isdigit(c);
   });
   for (const auto& f : frames) {
