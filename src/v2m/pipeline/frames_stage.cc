@@ -199,6 +199,7 @@ long long FrameNumberInName(const std::string& name) {
   if (end == std::string::npos) return -1;
   std::size_t begin = end;
   while (begin > 0 && std::isdigit(static_cast<unsigned char>(stem[begin - 1]))) --begin;
+  if (end - begin + 1 > 18) return -1;  // not a frame number (and beyond long long)
   return std::stoll(stem.substr(begin, end - begin + 1));
 }
 

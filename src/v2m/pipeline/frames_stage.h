@@ -38,7 +38,7 @@ inline constexpr const char* kHoldoutFolder = "holdout";
 // decoded frame, counting from 0; keyframes.json calls them "frame N".
 // FrameNumberInName gives that number back from any name that carries one:
 // the last run of digits in its stem (frame_000012.png, frame 12, 12.jpg →
-// 12); -1 when there is none.
+// 12); -1 when there is none (or it has more than 18 digits).
 long long FrameNumberInName(const std::string& name);
 
 // InvalidArgument when neither or both inputs are given, or holdout_every is

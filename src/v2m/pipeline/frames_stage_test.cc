@@ -146,6 +146,7 @@ TEST(FramesStage, FrameNumberInNameIsTheLastRunOfDigitsOfTheStem) {
   EXPECT_EQ(FrameNumberInName("img0.2024.jpg"), 2024);  // the stem is img0.2024
   EXPECT_EQ(FrameNumberInName("frame_0000.png"), 0);
   EXPECT_EQ(FrameNumberInName("still.png"), -1);
+  EXPECT_EQ(FrameNumberInName("f_1234567890123456789012.png"), -1);
 }
 
 }  // namespace
