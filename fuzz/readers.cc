@@ -133,6 +133,18 @@ std::vector<io::FrameProjection> SeedProjections() {
   return frames;
 }
 
+// A float map file (the extension picks the format) read as a depth map and
+// as any float image: the two readers share the header parser but check
+// different things.
+void ReadFloatMap(const std::string& bytes, const fs::path& path) {
+  WriteBytes(path, bytes);
+  try {
+    io::ReadDepthMap(path);
+  } catch (const Error&) {
+  }
+  io::ReadFloatImage(path);
+}
+
 const std::vector<const char*> kColmapText = {"cameras.txt", "images.txt", "points3D.txt"};
 const std::vector<const char*> kColmapBinary = {"cameras.bin", "images.bin", "points3D.bin"};
 const std::vector<const char*> kObj = {"model.obj", "model.mtl"};
@@ -186,28 +198,14 @@ std::vector<Reader> MakeReaders() {
          return std::vector<std::string>{JoinParts(s, kObj)};
        }},
       {"pfm",
-       [](const std::string& b, const fs::path& s) {
-         WriteBytes(s / "d.pfm", b);
-         try {
-           io::ReadDepthMap(s / "d.pfm");
-         } catch (const Error&) {
-         }
-         io::ReadFloatImage(s / "d.pfm");
-       },
+       [](const std::string& b, const fs::path& s) { ReadFloatMap(b, s / "d.pfm"); },
        [](const fs::path& s) {
          io::WriteDepthMap(s / "d.pfm", SeedDepth());
          io::WriteFloatImage(s / "c.pfm", cv::Mat(2, 3, CV_32FC3, cv::Scalar(1, 2, 3)));
          return std::vector<std::string>{ReadBytes(s / "d.pfm"), ReadBytes(s / "c.pfm")};
        }},
       {"colmap_depth",  // COLMAP's dense .bin float maps
-       [](const std::string& b, const fs::path& s) {
-         WriteBytes(s / "d.bin", b);
-         try {
-           io::ReadDepthMap(s / "d.bin");
-         } catch (const Error&) {
-         }
-         io::ReadFloatImage(s / "d.bin");
-       },
+       [](const std::string& b, const fs::path& s) { ReadFloatMap(b, s / "d.bin"); },
        [](const fs::path& s) {
          io::WriteDepthMap(s / "d.bin", SeedDepth());
          io::WriteFloatImage(s / "n.bin", cv::Mat(2, 3, CV_32FC3, cv::Scalar(0, 0, 1)));
