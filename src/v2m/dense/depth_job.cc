@@ -140,6 +140,20 @@ std::vector<NeighbourDepth> NeighbourMaps(const LoadedSequence& seq, const std::
   return n;
 }
 
+// With min_contrast the user declares textureless pixels no data (a black
+// background, a saturated sky): the fill then only corrects depths, it puts
+// no plane where the map had none. On the Middlebury temple (min_contrast 4,
+// graph cut) planes spread into the background took the object pixels
+// textured from 95.7 % to 85.5 %.
+void KeepHolesEmpty(const DepthMap& raw, DepthMap& depth, std::vector<std::uint8_t>& filled) {
+  for (std::size_t p = 0; p < filled.size(); ++p)
+    if (filled[p] && !(raw.depth()[p] > 0)) {
+      depth.depth()[p] = 0;
+      depth.confidence()[p] = 0;
+      filled[p] = 0;
+    }
+}
+
 // The plane fill of every computed map from the raw maps' confirmations; then,
 // with the check, filled pixels the neighbours' filled maps contradict revert.
 void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
@@ -156,6 +170,7 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
     std::vector<std::uint8_t> agree;
     NeighbourAgreement(raw[f], seq.input.frames[f].P, NeighbourMaps(seq, raw, neighbours[f]), o.tolerance, &agree);
     const PlaneFillStats s = FillPlanes(seq.input.images[f], agree, depth[f], o.plane_fill_options, &filled[f]);
+    if (o.multiview.min_contrast > 0) KeepHolesEmpty(raw[f], depth[f], filled[f]);
     summary[i]["plane_fill"] = {{"segments", s.segments}, {"planar_segments", s.planar_segments},
                                 {"planes", s.planes},     {"filled", s.filled},
                                 {"overridden", s.overridden}, {"snapped", s.snapped}};
