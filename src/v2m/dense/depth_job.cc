@@ -102,6 +102,15 @@ json FrameJson(const std::string& stem, const MultiViewResult& r, const std::vec
   return j;
 }
 
+// The neighbours' maps of this run that exist (skipped frames have none).
+std::vector<NeighbourDepth> NeighbourMaps(const LoadedSequence& seq, const std::vector<DepthMap>& depth,
+                                         const std::vector<int>& neighbours) {
+  std::vector<NeighbourDepth> n;
+  for (int k : neighbours)
+    if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
+  return n;
+}
+
 // Agreement of every reference frame with its neighbours' depth maps of this
 // run; with kFilter, rewrites the maps without the unconfirmed pixels.
 void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, const LoadedSequence& seq,
@@ -111,9 +120,7 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
   for (std::size_t i = 0; i < frames.size(); ++i) {
     const int f = frames[i];
     if (depth[f].empty()) continue;  // skipped
-    std::vector<NeighbourDepth> n;
-    for (int k : neighbours[f])
-      if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
+    const std::vector<NeighbourDepth> n = NeighbourMaps(seq, depth, neighbours[f]);
     if (n.empty()) continue;
     std::vector<std::uint8_t> agree, checked;
     const AgreementStats s = NeighbourAgreement(depth[f], seq.input.frames[f].P, n, o.tolerance, &agree, &checked);
@@ -132,33 +139,13 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
                  checks, 100 * o.tolerance);
 }
 
-std::vector<NeighbourDepth> NeighbourMaps(const LoadedSequence& seq, const std::vector<DepthMap>& depth,
-                                         const std::vector<int>& neighbours) {
-  std::vector<NeighbourDepth> n;
-  for (int k : neighbours)
-    if (!depth[k].empty()) n.push_back({&depth[k], seq.input.frames[k].P});
-  return n;
-}
-
-// With min_contrast the user declares textureless pixels no data (a black
-// background, a saturated sky): the fill then only corrects depths, it puts
-// no plane where the map had none. On the Middlebury temple (min_contrast 4,
-// graph cut) planes spread into the background took the object pixels
-// textured from 95.7 % to 85.5 %.
-void KeepHolesEmpty(const DepthMap& raw, DepthMap& depth, std::vector<std::uint8_t>& filled) {
-  for (std::size_t p = 0; p < filled.size(); ++p)
-    if (filled[p] && !(raw.depth()[p] > 0)) {
-      depth.depth()[p] = 0;
-      depth.confidence()[p] = 0;
-      filled[p] = 0;
-    }
-}
-
 // The plane fill of every computed map from the raw maps' confirmations; then,
 // with the check, filled pixels the neighbours' filled maps contradict revert.
 void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
                      std::vector<DepthMap>& depth, const std::vector<std::vector<int>>& neighbours, json& summary) {
   const std::vector<DepthMap> raw = depth;
+  PlaneFillOptions fill = o.plane_fill_options;
+  fill.fill_holes = !(o.multiview.min_contrast > 0);  // textureless pixels declared no data stay empty
   std::vector<std::vector<std::uint8_t>> filled(depth.size());
   long long total_filled = 0, reverted = 0;
   Progress progress("depth: plane fill", static_cast<std::int64_t>(frames.size()));
@@ -169,8 +156,7 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
     if (raw[f].empty()) continue;
     std::vector<std::uint8_t> agree;
     NeighbourAgreement(raw[f], seq.input.frames[f].P, NeighbourMaps(seq, raw, neighbours[f]), o.tolerance, &agree);
-    const PlaneFillStats s = FillPlanes(seq.input.images[f], agree, depth[f], o.plane_fill_options, &filled[f]);
-    if (o.multiview.min_contrast > 0) KeepHolesEmpty(raw[f], depth[f], filled[f]);
+    const PlaneFillStats s = FillPlanes(seq.input.images[f], agree, depth[f], fill, &filled[f]);
     summary[i]["plane_fill"] = {{"segments", s.segments}, {"planar_segments", s.planar_segments},
                                 {"planes", s.planes},     {"filled", s.filled},
                                 {"overridden", s.overridden}, {"snapped", s.snapped}};

@@ -190,6 +190,7 @@ PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>&
   for (std::size_t i = 0; i < N; ++i) {
     if (assigned[i] < 0) assigned[i] = first_plane[seg[i]];  // a segment without inliers of its own
     if (assigned[i] < 0) continue;
+    if (!o.fill_holes && !(d[i] > 0)) continue;
     const bool confirmed = d[i] > 0 && confirmations[i] >= o.min_confirmations;
     const bool inlier = plane_of[i] >= 0;
     if (confirmed && !inlier && o.keep_off_plane) continue;

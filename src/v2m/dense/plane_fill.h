@@ -62,6 +62,13 @@ struct PlaneFillOptions {
   // 0.871, 27.2 dB (a table top in the floor's segment is flattened); demo
   // flight (volume fusion) F 0.970 kept vs 0.778 replaced (main 0.963).
   bool keep_off_plane = true;
+  // Pixels without a depth take the plane too — or, false, stay empty and
+  // the fill only corrects depths. The depth job turns it off when
+  // min_contrast declares textureless pixels no data (a black background,
+  // a saturated sky): on the Middlebury temple (min_contrast 4, graph cut)
+  // planes spread into the background took the object pixels textured from
+  // 95.7 % to 85.5 %; kept empty, 97.1 %.
+  bool fill_holes = true;
   int iterations = 150;           // RANSAC samples per plane
   double fill_confidence = 0.5;   // confidence of a filled pixel, relative to its plane's inliers
   void Check() const;             // InvalidArgument naming the field

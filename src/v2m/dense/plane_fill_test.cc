@@ -80,6 +80,37 @@ TEST(PlaneFill, RecoversAnAnalyticPlaneOnATexturelessPatchFromItsEdges) {
   EXPECT_GE(st.planar_segments, 1);
 }
 
+// Without fill_holes the fill only corrects depths: the patch's pixels with
+// no depth stay empty, those with a wrong one take the plane; with it (the
+// default) both take the plane.
+TEST(PlaneFill, WithoutFillHolesPixelsWithoutDepthStayEmpty) {
+  for (const bool fill_holes : {false, true}) {
+    Scene s = MakeScene(PlaneInv);
+    const auto hole = [](int x, int y) { return InPatch(x, y) && x < (kX0 + kX1) / 2; };
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        if (hole(x, y)) s.depth.depth()[static_cast<std::size_t>(y) * kW + x] = 0;
+    PlaneFillOptions o;
+    o.fill_holes = fill_holes;
+    FillPlanes(s.image, s.confirmations, s.depth, o);
+    int holes = 0, empty = 0, wrong = 0, corrected = 0;
+    for (int y = kY0; y < kY1; ++y)
+      for (int x = kX0; x < kX1; ++x) {
+        const float d = s.depth.depth()[static_cast<std::size_t>(y) * kW + x];
+        const double truth = 1.0 / PlaneInv(x, y);
+        if (hole(x, y)) {
+          ++holes;
+          empty += d == 0;
+        } else {
+          ++wrong;
+        }
+        corrected += std::abs(d - truth) <= 1e-4 * truth;
+      }
+    EXPECT_EQ(empty, fill_holes ? 0 : holes) << fill_holes;
+    EXPECT_EQ(corrected, fill_holes ? holes + wrong : wrong) << fill_holes;
+  }
+}
+
 TEST(PlaneFill, ConfirmedStructureOffThePlaneKeepsItsDepth) {
   Scene s = MakeScene(PlaneInv);
   // A small confirmed object in front of the plane, inside the patch.
