@@ -1,6 +1,7 @@
 #include "v2m/sfm/segments.h"
 
 #include "v2m/core/error.h"
+#include "v2m/eval/pose_alignment.h"
 #include "v2m/sfm/bearing_vectors.h"
 
 #include <fmt/format.h>
@@ -12,10 +13,6 @@ namespace v2m::sfm {
 namespace {
 
 constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
-
-double RotationAngleDeg(const Mat3d& r) {
-  return kDegPerRad * std::acos(std::clamp((r.trace() - 1) / 2, -1.0, 1.0));
-}
 
 }  // namespace
 
@@ -41,7 +38,7 @@ GeometryAgreement CompareSharedFrames(const Reconstruction& a, const Reconstruct
     const Vec3d da = a1.R * (a2.Center() - a1.Center()), db = b1.R * (b2.Center() - b1.Center());
     if (da.norm() <= 0 || db.norm() <= 0) continue;
     g.checked = true;
-    g.rotation_deg = std::max(g.rotation_deg, RotationAngleDeg(ra.transpose() * rb));
+    g.rotation_deg = std::max(g.rotation_deg, kDegPerRad * eval::RotationAngle(ra.transpose() * rb));
     g.direction_deg = std::max(g.direction_deg, kDegPerRad * AngleBetween(da, db));
   }
   return g;
