@@ -227,6 +227,7 @@ struct Scratch {
   std::vector<Ray> rays;
   std::vector<Vec3d> points;
   std::vector<std::uint8_t> occluded;
+  std::vector<std::uint32_t> visible;  // per record: its rays that nothing occludes
   std::vector<Vec3f> colors;
   std::vector<double> tmp;
 };
@@ -371,11 +372,9 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   r.rays = static_cast<std::uint32_t>(s.rays.size());
 
   // Classify.
-  auto visible_rays = [&](const Record& rec) {
-    std::uint32_t visible = 0;
-    for (std::uint32_t i = rec.ray_begin; i < rec.ray_end; ++i) visible += s.occluded[i] == 0;
-    return visible;
-  };
+  s.visible.assign(s.records.size(), 0);
+  for (std::size_t k = 0; k < s.records.size(); ++k)
+    for (std::uint32_t i = s.records[k].ray_begin; i < s.records[k].ray_end; ++i) s.visible[k] += s.occluded[i] == 0;
   // Candidates come in tiers, and a face takes the views of the best tier
   // that has any: 0 = the view's depth map confirms the face, 1 = the map
   // has no depth under it (typical beside silhouettes and depth edges, where
@@ -384,13 +383,16 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   // texture, but still the colour that was seen, better than a fill).
   auto tier = [](const Record& rec) { return rec.grazing ? 2 : rec.depth_unknown ? 1 : 0; };
   int best_tier = 3;
-  for (const Record& rec : s.records)
-    if (rec.kind == Kind::kWhole && rec.depth_ok && visible_rays(rec) == rec.ray_end - rec.ray_begin)
+  for (std::size_t k = 0; k < s.records.size(); ++k) {
+    const Record& rec = s.records[k];
+    if (rec.kind == Kind::kWhole && rec.depth_ok && s.visible[k] == rec.ray_end - rec.ray_begin)
       best_tier = std::min(best_tier, tier(rec));
+  }
   s.colors.clear();
   float best_whole_res = 0;
-  for (const Record& rec : s.records) {
-    const std::uint32_t visible = visible_rays(rec);
+  for (std::size_t k = 0; k < s.records.size(); ++k) {
+    const Record& rec = s.records[k];
+    const std::uint32_t visible = s.visible[k];
     const std::uint32_t total = rec.ray_end - rec.ray_begin;
     if (rec.kind == Kind::kWhole && visible == total) {
       if (!rec.depth_ok) {
@@ -424,16 +426,12 @@ void FaceViewTester::Test(const Vec3d& a, const Vec3d& b, const Vec3d& c, double
   }
   if (!r.candidates.empty()) r.partly_seen = true;
   if (!r.candidates.empty() && resolution_ratio > 0) {
-    for (const Record& rec : s.records) {
+    for (std::size_t k = 0; k < s.records.size(); ++k) {
+      const Record& rec = s.records[k];
       if (rec.grazing) continue;
-      if (rec.kind == Kind::kWhole && rec.ray_end > rec.ray_begin) {
-        bool all_visible = true;
-        for (std::uint32_t i = rec.ray_begin; i < rec.ray_end && all_visible; ++i) all_visible = s.occluded[i] == 0;
-        if (all_visible) continue;
-      }
-      bool any = false;
-      for (std::uint32_t i = rec.ray_begin; i < rec.ray_end && !any; ++i) any = s.occluded[i] == 0;
-      if (any && rec.resolution > resolution_ratio * best_whole_res)
+      const std::uint32_t total = rec.ray_end - rec.ray_begin;
+      if (rec.kind == Kind::kWhole && total > 0 && s.visible[k] == total) continue;  // whole and seen
+      if (s.visible[k] > 0 && rec.resolution > resolution_ratio * best_whole_res)
         r.sharper_partial_extent_px = std::max(r.sharper_partial_extent_px, rec.extent_px);
     }
   }
