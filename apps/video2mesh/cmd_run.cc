@@ -118,8 +118,8 @@ void RemoveIfNothingCompleted(const fs::path& out) {
 
 // --known-distance FRAME FRAME D, checked (the frames are looked up among
 // the keyframes when the sfm stage runs).
-run::KnownDistance KnownDistance(const std::vector<std::string>& words) {
-  run::KnownDistance known{words.at(0), words.at(1), 0};
+sfm::SfmJobOptions::KnownDistance KnownDistance(const std::vector<std::string>& words) {
+  sfm::SfmJobOptions::KnownDistance known{words.at(0), words.at(1), 0};
   try {
     std::size_t used = 0;
     known.distance = std::stod(words.at(2), &used);

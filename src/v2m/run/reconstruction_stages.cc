@@ -69,7 +69,7 @@ pipeline::Stage MakeSfmStage(const nlohmann::json& section, const SfmScaleSource
   stage.reads = {"frames"};
   stage.options = {{"sfm", section}, {"reference", scale.reference}};
   if (scale.known_distance) {
-    const KnownDistance& k = *scale.known_distance;
+    const sfm::SfmJobOptions::KnownDistance& k = *scale.known_distance;
     stage.options["known_distance"] = {{"frames", {k.frame_a, k.frame_b}}, {"distance", k.distance}};
   }
   if (!scale.reference.empty()) stage.input_paths.push_back(io::PoseSource::Parse(scale.reference).path);  // hashed

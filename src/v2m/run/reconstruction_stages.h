@@ -11,6 +11,7 @@
 #pragma once
 
 #include "v2m/pipeline/stage_runner.h"
+#include "v2m/sfm/sfm_job.h"
 
 #include <nlohmann/json.hpp>
 
@@ -18,13 +19,6 @@
 #include <string>
 
 namespace v2m::run {
-
-// A known distance between the camera centres of two keyframes, each named
-// by file name, stem or frame number (the last run of digits in the name).
-struct KnownDistance {
-  std::string frame_a, frame_b;
-  double distance = 0;
-};
 
 // Where the SfM model's frame and scale come from (neither: arbitrary).
 struct SfmScaleSource {
@@ -34,7 +28,10 @@ struct SfmScaleSource {
   // with the keyframes by file stem, else by the frame number in the name
   // (frame_000012.png ↔ frame_0012.png).
   std::string reference;
-  std::optional<KnownDistance> known_distance;  // the model is scaled to it
+  // The model is scaled to it. Here each frame may be named by file name,
+  // stem or frame number (the last run of digits in the name): the stage
+  // looks it up among the keyframes.
+  std::optional<sfm::SfmJobOptions::KnownDistance> known_distance;
 };
 
 // The sparse stage when no poses are given: structure from motion of the
