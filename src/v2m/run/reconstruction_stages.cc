@@ -10,7 +10,6 @@
 #include "v2m/tessellate/tessellate_job.h"
 #include "v2m/texture/texture_job.h"
 
-#include <algorithm>
 #include <cctype>
 #include <filesystem>
 #include <map>
@@ -48,12 +47,13 @@ std::map<std::string, Pose> ReferencePoses(const std::string& source, const std:
 // The keyframe file name `name` stands for: the file name itself, its stem,
 // or (all digits) its frame number.
 std::string FindKeyframe(const std::string& name, const std::vector<std::filesystem::path>& frames) {
-  const bool number = !name.empty() && name.size() <= 18 && std::all_of(name.begin(), name.end(), [](unsigned char c) {
-    return std::isdigit(c);
-  });
+  // All digits: a frame number (FrameNumberInName refuses one too long to be one).
+  const long long number =
+      !name.empty() && name.find_first_not_of("0123456789") == std::string::npos ? pipeline::FrameNumberInName(name) : -1;
   for (const auto& f : frames) {
     const std::string file = f.filename().string();
-    if (file == name || f.stem().string() == name || (number && pipeline::FrameNumberInName(file) == std::stoll(name))) return file;
+    if (file == name || f.stem().string() == name || (number >= 0 && pipeline::FrameNumberInName(file) == number))
+      return file;
   }
   throw InvalidArgument("--known-distance: " + name + " is not a keyframe (" + std::to_string(frames.size()) +
                         " keyframes, " + frames.front().filename().string() + " … " +
