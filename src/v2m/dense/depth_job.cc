@@ -4,6 +4,7 @@
 #include "v2m/core/error.h"
 #include "v2m/core/interrupt.h"
 #include "v2m/core/logging.h"
+#include "v2m/core/parallel.h"
 #include "v2m/core/progress.h"
 #include "v2m/core/projection.h"
 #include "v2m/dense/depth_consistency.h"
@@ -141,36 +142,53 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
 
 // The plane fill of every computed map from the raw maps' confirmations; then,
 // with the check, filled pixels the neighbours' filled maps contradict revert.
+// Frames are independent (each reads only the raw maps, or only the filled
+// ones in the check) and the fill seeds its RANSAC per segment, so running
+// them in parallel gives the same maps for any thread count.
 void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
                      std::vector<DepthMap>& depth, const std::vector<std::vector<int>>& neighbours, json& summary) {
   const std::vector<DepthMap> raw = depth;
   PlaneFillOptions fill = o.plane_fill_options;
   fill.fill_holes = !(o.multiview.min_contrast > 0);  // textureless pixels declared no data stay empty
   std::vector<std::vector<std::uint8_t>> filled(depth.size());
+  std::vector<PlaneFillStats> stats(frames.size());
+  const auto count = static_cast<std::int64_t>(frames.size());
+  Progress progress("depth: plane fill", count);
+  ParallelFor(0, count, [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t i = b; i < e; ++i) {
+      ThrowIfInterrupted();  // Ctrl-C stops the pass between frames too
+      const int f = frames[static_cast<std::size_t>(i)];
+      if (!raw[f].empty()) {
+        std::vector<std::uint8_t> agree;
+        NeighbourAgreement(raw[f], seq.input.frames[f].P, NeighbourMaps(seq, raw, neighbours[f]), o.tolerance,
+                           &agree);
+        stats[static_cast<std::size_t>(i)] = FillPlanes(seq.input.images[f], agree, depth[f], fill, &filled[f]);
+      }
+      progress.Advance();
+    }
+  });
+  progress.Finish();
   long long total_filled = 0, reverted = 0;
-  Progress progress("depth: plane fill", static_cast<std::int64_t>(frames.size()));
   for (std::size_t i = 0; i < frames.size(); ++i) {
-    ThrowIfInterrupted();  // Ctrl-C stops the pass between frames too
-    progress.Advance();
-    const int f = frames[i];
-    if (raw[f].empty()) continue;
-    std::vector<std::uint8_t> agree;
-    NeighbourAgreement(raw[f], seq.input.frames[f].P, NeighbourMaps(seq, raw, neighbours[f]), o.tolerance, &agree);
-    const PlaneFillStats s = FillPlanes(seq.input.images[f], agree, depth[f], fill, &filled[f]);
+    if (raw[frames[i]].empty()) continue;
+    const PlaneFillStats& s = stats[i];
     summary[i]["plane_fill"] = {{"segments", s.segments}, {"planar_segments", s.planar_segments},
                                 {"planes", s.planes},     {"filled", s.filled},
                                 {"overridden", s.overridden}, {"snapped", s.snapped}};
     total_filled += s.filled + s.overridden;
   }
-  progress.Finish();
   if (o.plane_fill_check) {
+    // Agreement of the filled maps first (all of them), then the reverts.
     std::vector<std::vector<std::uint8_t>> agree(depth.size()), checked(depth.size());
-    for (int f : frames) {
-      ThrowIfInterrupted();
-      if (!depth[f].empty())
-        NeighbourAgreement(depth[f], seq.input.frames[f].P, NeighbourMaps(seq, depth, neighbours[f]), o.tolerance,
-                           &agree[f], &checked[f]);
-    }
+    ParallelFor(0, count, [&](std::int64_t b, std::int64_t e) {
+      for (std::int64_t i = b; i < e; ++i) {
+        ThrowIfInterrupted();
+        const int f = frames[static_cast<std::size_t>(i)];
+        if (!depth[f].empty())
+          NeighbourAgreement(depth[f], seq.input.frames[f].P, NeighbourMaps(seq, depth, neighbours[f]), o.tolerance,
+                             &agree[f], &checked[f]);
+      }
+    });
     for (std::size_t i = 0; i < frames.size(); ++i) {
       const int f = frames[i];
       if (depth[f].empty()) continue;
