@@ -2,7 +2,11 @@
 // a small synthetic flight: the model lies on the true surface, a rerun skips
 // everything, a changed option reruns from its stage, and a run killed
 // (SIGINT or SIGKILL) in the middle of the depth or the texturing stage
-// resumes to outputs byte-identical to an uninterrupted run's.
+// resumes to outputs byte-identical to an uninterrupted run's; frames with
+// lens distortion are undistorted before the depth stage and model the same
+// surface.
+#include "v2m/io/colmap.h"
+#include "v2m/io/image_io.h"
 #include "v2m/pipeline/manifest.h"
 #include "v2m/testing/testing.h"
 
@@ -18,6 +22,8 @@
 #include <fstream>
 #include <map>
 #include <thread>
+
+#include <opencv2/imgproc.hpp>
 
 namespace {
 
@@ -80,6 +86,17 @@ const v2m::pipeline::StageRecord* Record(const v2m::pipeline::Manifest& m, const
   return nullptr;
 }
 
+// Precision and F-score at the largest tolerance of `eval --gt` on a model.
+std::pair<double, double> Scores(const fs::path& flight, const fs::path& model, const fs::path& json_path) {
+  std::string out;
+  EXPECT_EQ(RunCommand(CliPath().string() + " eval --gt " + flight.string() + " --mesh " + model.string() +
+                           " --json " + json_path.string() + " 2>&1", &out),
+            0) << out;
+  std::ifstream in(json_path);
+  const nlohmann::json s = nlohmann::json::parse(in)["surface"]["scores"];
+  return {s.back()["precision"].get<double>(), s.back()["f_score"].get<double>()};
+}
+
 TEST_F(CliRunPipeline, TheModelLiesOnTheTrueSurface) {
   const v2m::pipeline::Manifest m = v2m::pipeline::ReadManifest(Reference() / "manifest.json");
   for (const char* stage : {"frames", "sparse", "depth", "tessellate", "model"}) {
@@ -89,20 +106,66 @@ TEST_F(CliRunPipeline, TheModelLiesOnTheTrueSurface) {
   }
   for (const char* f : {"model.glb", "model.obj", "model.mtl", "model.ply", "texture.json"})
     EXPECT_TRUE(fs::exists(Reference() / "model" / f)) << f;
-  std::string out;
-  const fs::path scores = *scratch_ / "eval.json";
-  ASSERT_EQ(RunCommand(CliPath().string() + " eval --gt " + Flight().string() + " --mesh " +
-                           (Reference() / "model/model.ply").string() + " --json " + scores.string() + " 2>&1", &out),
-            0) << out;
-  std::ifstream in(scores);
-  const nlohmann::json s = nlohmann::json::parse(in)["surface"]["scores"];
+  const auto [precision, f_score] = Scores(Flight(), Reference() / "model/model.ply", *scratch_ / "eval.json");
   // At 0.5 % of the scene diagonal most of the model is on the ground truth,
   // and most of the truth is modelled. The default graph cut and plane fill
   // close weakly seen parts of this short, coarse flight (12 frames 256×192),
   // which costs precision and gains recall: measured 2026-12-20, P 0.889 and
   // F 0.794, against P 0.977 and F 0.728 with volume fusion and no fill.
-  EXPECT_GT(s.back()["precision"].get<double>(), 0.85) << s.dump();
-  EXPECT_GT(s.back()["f_score"].get<double>(), 0.75) << s.dump();
+  EXPECT_GT(precision, 0.85);
+  EXPECT_GT(f_score, 0.75);
+}
+
+// The flight as a camera with pincushion distortion would have seen it: each
+// pixel of the distorted frame samples the pinhole frame along its ray (core's
+// Unproject inverts the distortion), and the model's 2D points move with it.
+// Pincushion (k1 > 0) narrows the view, so every pixel has a source.
+void WriteDistortedFlight(const fs::path& flight, const fs::path& out, double k1) {
+  v2m::SparseModel model = v2m::io::ReadColmapModel(flight / "sparse");
+  fs::create_directories(out / "images");
+  for (auto& [id, camera] : model.cameras) {
+    const v2m::Intrinsics pinhole = camera.intrinsics;
+    camera.intrinsics.distortion.k1 = k1;
+    camera.model = v2m::CameraModel::kRadial;
+    cv::Mat map_x(pinhole.height, pinhole.width, CV_32FC1), map_y(pinhole.height, pinhole.width, CV_32FC1);
+    for (int y = 0; y < pinhole.height; ++y)
+      for (int x = 0; x < pinhole.width; ++x) {
+        const v2m::Vec2d source = pinhole.Project(camera.intrinsics.Unproject({x, y}));
+        map_x.at<float>(y, x) = static_cast<float>(source.x()), map_y.at<float>(y, x) = static_cast<float>(source.y());
+      }
+    for (auto& [image_id, image] : model.images) {
+      if (image.camera_id != id) continue;
+      cv::Mat distorted;
+      cv::remap(v2m::io::ReadImage(flight / "images" / image.name), distorted, map_x, map_y, cv::INTER_CUBIC,
+                cv::BORDER_REPLICATE);
+      v2m::io::WriteImage(out / "images" / image.name, distorted);
+      for (v2m::Vec2d& p : image.points2d) p = camera.intrinsics.Project(pinhole.Unproject(p));
+    }
+  }
+  v2m::io::WriteColmapModel(model, out / "sparse", v2m::io::ColmapFormat::kText);
+}
+
+TEST_F(CliRunPipeline, DistortedFramesAreUndistortedAndModelTheSameSurface) {
+  // k1 = 0.1 moves the corners of these 256×192 frames by about 8 px.
+  const fs::path distorted = *scratch_ / "distorted";
+  WriteDistortedFlight(Flight(), distorted, 0.1);
+  const fs::path work = *scratch_ / "distorted-run";
+  std::string out;
+  ASSERT_EQ(RunCommand(CliPath().string() + " run --images " + (distorted / "images").string() + " --poses colmap:" +
+                           (distorted / "sparse").string() + " --out " + work.string() + " 2>&1", &out),
+            0) << out;
+  // The rest of the pipeline ran on pinhole keyframes; the given model is kept.
+  EXPECT_TRUE(v2m::io::ReadColmapModel(work / "sparse").cameras.begin()->second.intrinsics.distortion.IsZero());
+  EXPECT_EQ(v2m::io::ReadColmapModel(work / "sparse/distorted").cameras.begin()->second.intrinsics.distortion.k1, 0.1);
+  EXPECT_TRUE(fs::is_regular_file(work / "sparse/images/frame_0000.png"));
+  const auto [p_ref, f_ref] = Scores(Flight(), Reference() / "model/model.ply", *scratch_ / "ref-eval.json");
+  const auto [p, f] = Scores(Flight(), work / "model/model.ply", *scratch_ / "distorted-eval.json");
+  // The pinhole view that fits inside the distorted frames is narrower (focal
+  // × 1.047 here), so less of the ground is seen: precision holds, recall drops
+  // a little (measured 2026-12-20: P 0.891 against 0.889, F 0.761 against
+  // 0.794). Without the undistortion the run failed at the tessellate stage.
+  EXPECT_GT(p, p_ref - 0.02) << p << " vs " << p_ref;
+  EXPECT_GT(f, f_ref - 0.05) << f << " vs " << f_ref;
 }
 
 TEST_F(CliRunPipeline, ARerunSkipsAndAChangedTextureOptionRerunsOnlyTheModel) {

@@ -4,6 +4,7 @@
 #include "v2m/io/colmap.h"
 #include "v2m/io/read_file.h"
 #include "v2m/pipeline/frames_stage.h"
+#include "v2m/pipeline/undistortion.h"
 
 #include <nlohmann/json.hpp>
 
@@ -126,6 +127,7 @@ Stage MakeSparseStage(const io::PoseSource& poses, const fs::path& images_dir) {
     if (!kept.held_out.empty())
       io::WriteColmapModel(KeepImages(model, renames(kept.held_out), source), context.output_dir / kHoldoutFolder,
                            io::ColmapFormat::kText);
+    UndistortSparseModel(context.output_dir, context.workspace.folder("frames"));  // pinhole keyframes for the rest
   };
   return stage;
 }

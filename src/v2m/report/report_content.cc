@@ -6,6 +6,7 @@
 #include "v2m/io/image_io.h"
 #include "v2m/io/read_file.h"
 #include "v2m/pipeline/frames_stage.h"
+#include "v2m/pipeline/undistortion.h"
 #include "v2m/report/depth_evaluation.h"
 #include "v2m/report/mesh_evaluation.h"
 #include "v2m/report/rendering_report.h"
@@ -113,9 +114,18 @@ json ModelEntry(const pipeline::StageContext& ctx) {
           {"ply", ply.empty() ? json(nullptr) : json("model/model.ply")}};
 }
 
+// True when the sparse stage undistorted the keyframes (pipeline/undistortion.h).
+bool Undistorted(const pipeline::StageContext& ctx) {
+  return pipeline::KeyframeImages(ctx.workspace.folder("sparse"), ctx.workspace.folder("frames")) !=
+         ctx.workspace.folder("frames");
+}
+
 json GroundTruthSection(const pipeline::StageContext& ctx, const ReportOptions& options, bool depth, bool model) {
   json evaluation = {{"dataset", fs::absolute(options.gt).string()}, {"depth", nullptr}, {"mesh", nullptr}};
-  if (depth) {
+  if (depth && Undistorted(ctx)) {
+    evaluation["depth_note"] = "not compared: the depth maps are of the undistorted keyframes, the ground truth of "
+                               "the frames as given";
+  } else if (depth) {
     DepthEvaluationOptions depth_options;
     depth_options.labels = options.depth_labels;
     depth_options.thumbnail_width = options.thumbnail_width;
@@ -141,11 +151,13 @@ json RenderingOf(const pipeline::StageContext& ctx, const ReportOptions& options
   ThrowIfInterrupted();
   RenderingSources sources;
   sources.model_obj = obj;
-  sources.frames = ctx.workspace.folder("frames");
   sources.sparse = ctx.workspace.folder("sparse");
+  sources.frames = pipeline::KeyframeImages(sources.sparse, ctx.workspace.folder("frames"));
   sources.holdout_frames = sources.frames / pipeline::kHoldoutFolder;
   sources.holdout_sparse = sources.sparse / pipeline::kHoldoutFolder;
-  if (!options.gt.empty() && fs::is_directory(options.gt / "depth")) sources.gt_depth = options.gt / "depth";
+  // Ground-truth depth is in the cameras of the frames as given: not those of undistorted keyframes.
+  if (!options.gt.empty() && fs::is_directory(options.gt / "depth") && !Undistorted(ctx))
+    sources.gt_depth = options.gt / "depth";
   RenderingReportOptions rendering;
   rendering.every = options.rendering_every;
   rendering.panel_width = options.thumbnail_width;

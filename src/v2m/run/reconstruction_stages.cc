@@ -5,6 +5,7 @@
 #include "v2m/io/image_io.h"
 #include "v2m/io/pose_source.h"
 #include "v2m/pipeline/frames_stage.h"
+#include "v2m/pipeline/undistortion.h"
 #include "v2m/run/run_config.h"
 #include "v2m/sfm/sfm_job.h"
 #include "v2m/tessellate/tessellate_job.h"
@@ -21,6 +22,11 @@ namespace v2m::run {
 namespace {
 
 std::string SparsePoses(const pipeline::StageContext& ctx) { return "colmap:" + ctx.workspace.folder("sparse").string(); }
+
+// The keyframes as the sparse model's cameras see them (undistorted when it undistorted them).
+std::filesystem::path KeyframeImages(const pipeline::StageContext& ctx) {
+  return pipeline::KeyframeImages(ctx.workspace.folder("sparse"), ctx.workspace.folder("frames"));
+}
 
 // Reference poses by keyframe file name (see MakeSfmStage).
 std::map<std::string, Pose> ReferencePoses(const std::string& source, const std::vector<std::filesystem::path>& frames) {
@@ -80,6 +86,7 @@ pipeline::Stage MakeSfmStage(const nlohmann::json& section, const SfmScaleSource
     if (const auto& k = scale.known_distance)
       o.known_distance = {FindKeyframe(k->frame_a, frames), FindKeyframe(k->frame_b, frames), k->distance};
     sfm::RunSfmJob(frames, o, ctx.output_dir);
+    pipeline::UndistortSparseModel(ctx.output_dir, ctx.workspace.folder("frames"));  // k1, k2 refined: pinhole keyframes
   };
   return stage;
 }
@@ -93,7 +100,7 @@ pipeline::Stage MakeDepthStage(const nlohmann::json& section) {
   stage.run = [section](const pipeline::StageContext& ctx) {
     dense::DepthJobOptions o = DepthOptionsFromJson(section);
     o.every = ReferenceEvery(section);
-    o.images = ctx.workspace.folder("frames");
+    o.images = KeyframeImages(ctx);
     o.poses = SparsePoses(ctx);
     dense::RunDepthJob(o, dense::DepthJobLayout::Flat(ctx.output_dir));
   };
@@ -114,7 +121,7 @@ pipeline::Stage MakeTessellateStage(const nlohmann::json& section, const nlohman
     o.every = every;
     o.skip_missing_depth = true;  // frames the depth stage skipped (depth.json says why)
     o.depth = ctx.workspace.folder("depth");
-    o.images = ctx.workspace.folder("frames");
+    o.images = KeyframeImages(ctx);
     o.poses = SparsePoses(ctx);
     tessellate::RunTessellateJob(o, ctx.output_dir);
   };
@@ -131,7 +138,7 @@ pipeline::Stage MakeModelStage(const nlohmann::json& section) {
     texture::TextureJobOptions o;
     o.texture = TextureOptionsFromJson(section);
     o.mesh = ctx.workspace.folder("tessellate") / "fused.ply";
-    o.images = ctx.workspace.folder("frames");
+    o.images = KeyframeImages(ctx);
     o.poses = SparsePoses(ctx);
     o.depth = ctx.workspace.folder("depth");
     texture::RunTextureJob(o, ctx.output_dir);
