@@ -20,13 +20,20 @@ json DefaultDepth() {
   const dense::MultiViewOptions& o = d.multiview;
   return {{"method", "sgm"},          {"cost", dense::SweepCostName(o.sweep.cost)},
           {"exposure_gain", o.exposure_gain},
-          {"neighbours", o.subsequence.neighbours},
+          // 4 neighbours and a label window of 8 around the triangulation
+          // prior: the depth stage's CPU time halves (demo 126 → 45 s, the
+          // lab's interior 76 → 37 s) for the same geometry (demo F at 0.5 %
+          // 0.9729 → 0.9755; interior completeness at 1/2/5 cm 0.523/0.693/
+          // 0.825 → 0.517/0.704/0.821, accuracy 0.402/0.577/0.758 → 0.417/
+          // 0.615/0.797) and 0.2–0.4 dB less PSNR: docs/pipeline.md, "Depth
+          // defaults"; `video2mesh depth` keeps MultiViewOptions' 6 and 0.
+          {"neighbours", 4},
           {"paths", o.paths},         {"labels", o.labels},
           {"max_labels", o.max_labels}, {"window", o.sweep.window},
           {"truncation", o.sweep.sad_truncation},
           {"prior", o.prior},         {"min_contrast", o.min_contrast},
           {"mode", dense::MultiViewModeName(o.mode)},
-          {"label_window", o.label_window},
+          {"label_window", 8},
           {"cost_storage", dense::CostStorageName(o.cost_storage)},
           {"recompute_above_mib", o.recompute_above_mib},
           {"lambda_factor", o.lambda_factor},

@@ -16,15 +16,18 @@ using v2m::testing::ScratchDir;
 using v2m::testing::WriteFileBytes;
 
 // The default preset is the stages' own defaults, field for field — but
-// for the tessellation, where the run fuses by volume and cleans the mesh,
-// and the face budget, which the texture stage's splits share with the
-// decimation.
+// for the depth stage's neighbours and label window, the tessellation, where
+// the run fuses by the graph cut and cleans the mesh, and the face budget,
+// which the texture stage's splits share with the decimation.
 TEST(RunConfig, TheDefaultPresetIsTheStagesDefaults) {
   const nlohmann::json c = PresetConfig("default");
   const dense::DepthJobOptions d = DepthOptionsFromJson(c["depth"]), dd;
   EXPECT_EQ(d.multiview.method, dd.multiview.method);
   EXPECT_EQ(d.multiview.sweep.cost, dd.multiview.sweep.cost);
-  EXPECT_EQ(d.multiview.subsequence.neighbours, dd.multiview.subsequence.neighbours);
+  // The run's choices, not the stage's (6 neighbours, no label window): half the depth time.
+  EXPECT_EQ(d.multiview.subsequence.neighbours, 4);
+  EXPECT_EQ(d.multiview.label_window, 8);
+  EXPECT_EQ(dd.multiview.label_window, 0);
   EXPECT_EQ(d.multiview.sweep.sad_truncation, dd.multiview.sweep.sad_truncation);
   EXPECT_EQ(d.consistency, dd.consistency);
   EXPECT_EQ(ReferenceEvery(c["depth"]), 1);
