@@ -181,7 +181,7 @@ TEST_F(RunScaleCli, BadScaleInputExitsTwoAndNamesTheProblem) {
   // A frame that is not a keyframe is named when the sfm stage looks it up.
   std::string log;
   EXPECT_EQ(RunCommand(RunSfm(out / "k") + " --known-distance frame_0000.png frame_0099.png 5 2>&1", &log), 2);
-  EXPECT_NE(log.find("frame_0099.png is not a keyframe"), std::string::npos) << log;
+  EXPECT_NE(log.find("frame_0099.png is not one of the 16 keyframes"), std::string::npos) << log;
 }
 
 }  // namespace

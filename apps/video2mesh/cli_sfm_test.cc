@@ -1,6 +1,7 @@
 // End-to-end tests of `video2mesh sfm` (the binary) on a synthetic flight (a line):
 // every frame registered, poses matching the ground truth after alignment,
 // a COLMAP model that `info` reads; and bad input (exit 2, the problem named).
+#include "v2m/io/colmap.h"
 #include "v2m/io/image_io.h"
 #include "v2m/testing/testing.h"
 
@@ -9,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
+#include <map>
 
 namespace v2m {
 namespace {
@@ -65,6 +67,49 @@ TEST_F(SfmCli, RegistersEveryFrameOfAFlightAndMatchesTheTruth) {
   // The model is a COLMAP model other commands read, in the truth's frame.
   EXPECT_EQ(RunCommand(Cli() + " info " + (out / "sfm").string(), &log), 0) << log;
   EXPECT_NE(log.find("16"), std::string::npos) << log;
+}
+
+// Camera centres by image name.
+std::map<std::string, Vec3d> CentresOf(const fs::path& model) {
+  std::map<std::string, Vec3d> c;
+  for (const auto& [id, image] : io::ReadColmapModel(model).images) c[image.name] = image.pose().Center();
+  return c;
+}
+
+TEST_F(SfmCli, AKnownDistanceBetweenTwoCentresGivesTheScale) {
+  testing::ScratchDir out;
+  const double focal = 160 / std::tan(30 * M_PI / 180);
+  const auto truth = CentresOf(Data() / "sparse");
+  const double d = 7.5;  // not the truth's: the model must take this scale, not the synthetic one
+  std::string log;
+  // Frames named three ways: file name, stem and frame number.
+  ASSERT_EQ(RunCommand(Sfm((Data() / "images").string(), (out / "sfm").string()) + " --focal " +
+                           std::to_string(focal) + " --no-refine-intrinsics --known-distance frame_0000.png 15 " +
+                           std::to_string(d) + " 2>&1",
+                       &log),
+            0)
+      << log;
+  const auto c = CentresOf(out / "sfm");
+  ASSERT_EQ(c.size(), 16u) << log;
+  EXPECT_NEAR((c.at("frame_0000.png") - c.at("frame_0015.png")).norm(), d, 1e-5 * d);
+  // Every other distance in the same scale: the truth's, times d over the truth's 0–15 distance.
+  const double scale = d / (truth.at("frame_0000.png") - truth.at("frame_0015.png")).norm();
+  const double d07 = (truth.at("frame_0000.png") - truth.at("frame_0007.png")).norm() * scale;
+  EXPECT_NEAR((c.at("frame_0000.png") - c.at("frame_0007.png")).norm(), d07, 0.01 * d07);
+  const std::string images = (Data() / "images").string(), o = (out / "bad").string();
+  const struct {
+    std::string arguments, expect;
+  } cases[] = {
+      {" --known-distance frame_0000.png frame_0099.png 5", "frame_0099.png is not one of the 16 frames"},
+      {" --known-distance frame_0000 15 five", "'five' is not a number"},
+      {" --known-distance frame_0000 15 -2", "must be positive"},
+      {" --known-distance frame_0000 15 2 --reference colmap:" + (Data() / "sparse").string(), "give one of"},
+  };
+  for (const auto& bad : cases) {
+    EXPECT_EQ(RunCommand(Sfm(images, o) + bad.arguments + " 2>&1", &log), 2) << bad.arguments << "\n" << log;
+    EXPECT_NE(log.find(bad.expect), std::string::npos) << bad.arguments << "\n" << log;
+  }
+  EXPECT_FALSE(fs::exists(out / "bad" / "sfm.json"));
 }
 
 // A ring of photos 24° apart (the lab's orbit with 15 frames, as the

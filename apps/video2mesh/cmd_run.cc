@@ -116,22 +116,6 @@ void RemoveIfNothingCompleted(const fs::path& out) {
   fs::remove_all(out, ec);
 }
 
-// --known-distance FRAME FRAME D, checked (the frames are looked up among
-// the keyframes when the sfm stage runs).
-sfm::SfmJobOptions::KnownDistance KnownDistance(const std::vector<std::string>& words) {
-  sfm::SfmJobOptions::KnownDistance known{words.at(0), words.at(1), 0};
-  try {
-    std::size_t used = 0;
-    known.distance = std::stod(words.at(2), &used);
-    if (used != words[2].size()) throw std::invalid_argument(words[2]);
-  } catch (const std::exception&) {
-    throw InvalidArgument("run: --known-distance FRAME FRAME DISTANCE: '" + words[2] + "' is not a number");
-  }
-  if (!(std::isfinite(known.distance) && known.distance > 0))
-    throw InvalidArgument("run: --known-distance: the distance must be positive, got " + words[2]);
-  return known;
-}
-
 // frames, sparse (the poses given, or structure from motion), depth,
 // tessellate, model and report.
 void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner& runner) {
@@ -140,7 +124,7 @@ void AddStages(const RunCliOptions& o, const json& config, pipeline::StageRunner
   if (o.poses.empty()) {
     run::SfmScaleSource scale;
     scale.reference = o.gt.empty() ? o.align_poses : "colmap:" + (o.gt / "sparse").string();
-    if (!o.known_distance.empty()) scale.known_distance = KnownDistance(o.known_distance);
+    if (!o.known_distance.empty()) scale.known_distance = ParseKnownDistance(o.known_distance, "run");
     runner.Add(run::MakeSfmStage(config["sfm"], scale));
   } else {
     runner.Add(pipeline::MakeSparseStage(io::PoseSource::Parse(o.poses), o.images));

@@ -7,11 +7,14 @@
 #include "v2m/core/error.h"
 #include "v2m/io/image_io.h"
 #include "v2m/io/pose_source.h"
+#include "v2m/pipeline/frames_stage.h"
+#include "v2m/pipeline/undistortion.h"
 #include "v2m/sfm/sfm_job.h"
 
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <stdexcept>
 
 namespace v2m::cli {
 
@@ -21,12 +24,27 @@ namespace {
 
 struct SfmCliOptions {
   sfm::SfmJobOptions o;
+  std::vector<std::string> known_distance;
   std::string images, out, reference, matcher = "auto";
   double focal = 0;
   bool refine_principal_point = false, refine_distortion = false;
 };
 
 }  // namespace
+
+sfm::SfmJobOptions::KnownDistance ParseKnownDistance(const std::vector<std::string>& words, const std::string& command) {
+  sfm::SfmJobOptions::KnownDistance known{words.at(0), words.at(1), 0};
+  try {
+    std::size_t used = 0;
+    known.distance = std::stod(words.at(2), &used);
+    if (used != words[2].size()) throw std::invalid_argument(words[2]);
+  } catch (const std::exception&) {
+    throw InvalidArgument(command + ": --known-distance FRAME FRAME DISTANCE: '" + words[2] + "' is not a number");
+  }
+  if (!(std::isfinite(known.distance) && known.distance > 0))
+    throw InvalidArgument(command + ": --known-distance: the distance must be positive, got " + words[2]);
+  return known;
+}
 
 Command RegisterSfm(CLI::App& app) {
   auto c = std::make_shared<SfmCliOptions>();
@@ -42,12 +60,17 @@ Command RegisterSfm(CLI::App& app) {
   app.add_flag("--refine-principal-point", c->refine_principal_point,
                "Also refine cx, cy (held at the image centre by default, as COLMAP does)");
   app.add_flag("--refine-distortion", c->refine_distortion,
-               "Also refine k1, k2 (0 by default: depth and tessellate need undistorted frames)");
+               "Also refine k1, k2, and write the frames undistorted to OUT/images with a pinhole model in OUT "
+               "(the model with k1, k2 in OUT/distorted) for depth, tessellate and texture");
   app.add_option("--budget", c->o.global.feature_budget, "Points per image in the bundle adjustments (0 = all)")
       ->capture_default_str();
   app.add_option("--reference", c->reference,
                  "Known poses of some frames (colmap:DIR, par:FILE or projmatrix:DIR): the model is aligned to "
                  "them by a similarity, taking their scale, and sfm.json reports the pose errors");
+  app.add_option("--known-distance", c->known_distance,
+                 "FRAME FRAME DISTANCE: the camera centres of two frames (file name, stem or frame number) are "
+                 "DISTANCE apart: the model takes that scale (instead of --reference)")
+      ->expected(3);
   app.add_option("--matcher", c->matcher,
                  "Feature tracks: klt (along a video), descriptors (SIFT matches for an image set such as a ring "
                  "of photos: every pair up to 60 images, the frames then ordered along the strongest chain of "
@@ -77,6 +100,13 @@ Command RegisterSfm(CLI::App& app) {
     const fs::path dir = c->images;
     if (!fs::is_directory(dir)) throw IoError(dir.string() + ": not a folder of images");
     const std::vector<fs::path> frames = io::ListImages(dir);
+    if (!c->known_distance.empty()) {
+      if (!c->reference.empty()) throw InvalidArgument("sfm: give one of --reference and --known-distance");
+      sfm::SfmJobOptions::KnownDistance k = ParseKnownDistance(c->known_distance, "sfm");
+      k.frame_a = pipeline::FindFrameByName(k.frame_a, frames, "sfm: --known-distance");
+      k.frame_b = pipeline::FindFrameByName(k.frame_b, frames, "sfm: --known-distance");
+      c->o.known_distance = k;
+    }
     if (!c->reference.empty()) {
       const SparseModel reference = io::LoadPoses(io::PoseSource::Parse(c->reference), dir);
       for (const auto& [id, image] : reference.images) c->o.reference_poses[image.name] = image.pose();
@@ -94,6 +124,10 @@ Command RegisterSfm(CLI::App& app) {
                   c->reference.c_str(), r["rotation_deg"]["median"].get<double>(),
                   r["centre_percent"]["median"].get<double>());
     }
+    if (pipeline::UndistortSparseModel(c->out, dir))
+      std::printf("undistorted frames: %s, their pinhole model in %s (the model with k1, k2: %s)\n",
+                  (fs::path(c->out) / pipeline::kUndistortedImagesFolder).c_str(), c->out.c_str(),
+                  (fs::path(c->out) / "distorted").c_str());
     std::printf("model: %s (COLMAP text), summary: %s\n", c->out.c_str(), (fs::path(c->out) / "sfm.json").c_str());
   };
 }

@@ -3,9 +3,13 @@
 // reports bad input by throwing v2m::Error (exit status 2).
 #pragma once
 
+#include "v2m/sfm/sfm_job.h"
+
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace v2m::cli {
 
@@ -21,5 +25,9 @@ Command RegisterTessellate(CLI::App& app);
 Command RegisterDepth(CLI::App& app);
 Command RegisterRun(CLI::App& app);
 Command RegisterSfm(CLI::App& app);
+
+// --known-distance FRAME FRAME D of `command` (run, sfm), checked; the frames
+// are looked up among the frames when structure from motion runs.
+sfm::SfmJobOptions::KnownDistance ParseKnownDistance(const std::vector<std::string>& words, const std::string& command);
 
 }  // namespace v2m::cli

@@ -203,6 +203,20 @@ long long FrameNumberInName(const std::string& name) {
   return std::stoll(stem.substr(begin, end - begin + 1));
 }
 
+std::string FindFrameByName(const std::string& name, const std::vector<fs::path>& frames, const std::string& what,
+                            const std::string& noun) {
+  // All digits: a frame number (FrameNumberInName refuses one too long to be one).
+  const long long number =
+      !name.empty() && name.find_first_not_of("0123456789") == std::string::npos ? FrameNumberInName(name) : -1;
+  for (const auto& f : frames) {
+    const std::string file = f.filename().string();
+    if (file == name || f.stem().string() == name || (number >= 0 && FrameNumberInName(file) == number)) return file;
+  }
+  if (frames.empty()) throw InvalidArgument(what + ": " + name + " is not one of the " + noun + " (there are none)");
+  throw InvalidArgument(what + ": " + name + " is not one of the " + std::to_string(frames.size()) + " " + noun + " (" +
+                        frames.front().filename().string() + " … " + frames.back().filename().string() + ")");
+}
+
 Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options, int holdout_every) {
   if (input.images_dir.empty() == input.video.empty()) {
     throw InvalidArgument("frames: give exactly one of an image folder and a video");

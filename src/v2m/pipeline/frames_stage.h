@@ -41,6 +41,13 @@ inline constexpr const char* kHoldoutFolder = "holdout";
 // 12); -1 when there is none (or it has more than 18 digits).
 long long FrameNumberInName(const std::string& name);
 
+// The file name of the frame among `frames` that `name` stands for: its file
+// name, its stem, or (all digits) its frame number. InvalidArgument starting
+// with `what` and naming the first and last of the `noun`s (e.g. "keyframes")
+// when none matches.
+std::string FindFrameByName(const std::string& name, const std::vector<std::filesystem::path>& frames,
+                            const std::string& what, const std::string& noun = "frames");
+
 // InvalidArgument when neither or both inputs are given, or holdout_every is
 // negative or 1 (which would hold out every keyframe).
 Stage MakeFramesStage(const FramesInput& input, const KeyframeOptions& options, int holdout_every = 0);

@@ -50,20 +50,9 @@ std::map<std::string, Pose> ReferencePoses(const std::string& source, const std:
   return poses;
 }
 
-// The keyframe file name `name` stands for: the file name itself, its stem,
-// or (all digits) its frame number.
+// The keyframe `name` names (pipeline::FindFrameByName), for --known-distance.
 std::string FindKeyframe(const std::string& name, const std::vector<std::filesystem::path>& frames) {
-  // All digits: a frame number (FrameNumberInName refuses one too long to be one).
-  const long long number =
-      !name.empty() && name.find_first_not_of("0123456789") == std::string::npos ? pipeline::FrameNumberInName(name) : -1;
-  for (const auto& f : frames) {
-    const std::string file = f.filename().string();
-    if (file == name || f.stem().string() == name || (number >= 0 && pipeline::FrameNumberInName(file) == number))
-      return file;
-  }
-  throw InvalidArgument("--known-distance: " + name + " is not a keyframe (" + std::to_string(frames.size()) +
-                        " keyframes, " + frames.front().filename().string() + " … " +
-                        frames.back().filename().string() + "; frames the keyframe selection dropped are not)");
+  return pipeline::FindFrameByName(name, frames, "--known-distance", "keyframes");
 }
 
 }  // namespace
