@@ -1,0 +1,409 @@
+#include "v2m/tessellate/layer_consolidation.h"
+
+#include "v2m/core/error.h"
+#include "v2m/core/parallel.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <string>
+#include <unordered_map>
+
+namespace v2m::tessellate {
+
+void LayerConsolidationOptions::Check() const {
+  if (!(depth_uncertainty > 0 && depth_uncertainty < 1))
+    throw InvalidArgument("layer consolidation depth_uncertainty " + std::to_string(depth_uncertainty) +
+                          ": expected a fraction of the distance in (0, 1)");
+  if (!(max_angle_deg >= 0 && max_angle_deg < 90))
+    throw InvalidArgument("layer consolidation max_angle_deg " + std::to_string(max_angle_deg) + ": expected [0, 90)");
+  if (!(keep >= 0 && keep <= cover && cover <= 1))
+    throw InvalidArgument("layer consolidation keep " + std::to_string(keep) + " / cover " + std::to_string(cover) +
+                          ": expected 0 <= keep <= cover <= 1");
+  if (max_splits < 0 || max_splits > 4)
+    throw InvalidArgument("layer consolidation max_splits " + std::to_string(max_splits) + ": expected 0..4");
+}
+
+nlohmann::json ToJson(const LayerConsolidationStats& s) {
+  return {{"layers", s.layers},           {"faces_in", s.faces_in},       {"faces_out", s.faces_out},
+          {"new_dropped", s.new_dropped}, {"new_split", s.new_split},     {"old_dropped", s.old_dropped},
+          {"old_split", s.old_split},     {"area_in", s.area_in},         {"area_out", s.area_out},
+          {"seconds", s.seconds}};
+}
+
+namespace {
+
+struct Face {
+  std::array<std::uint32_t, 3> v{};
+  std::int32_t layer = 0;
+  double quality = 0;  // cos θ / distance²
+  double sigma = 0;    // depth uncertainty, scene units
+  Vec3d normal = Vec3d::Zero();
+  bool alive = true;
+};
+
+// A kept part of a face: the child taken at each subdivision level (0–2 the
+// corners' quarters, 3 the middle one).
+struct Part {
+  std::uint8_t levels = 0;
+  std::array<std::uint8_t, 4> child{};
+};
+
+using Corners = std::array<Vec3d, 3>;
+
+Corners Child(const Corners& c, int k) {
+  const Vec3d ab = 0.5 * (c[0] + c[1]), bc = 0.5 * (c[1] + c[2]), ca = 0.5 * (c[2] + c[0]);
+  switch (k) {
+    case 0: return {c[0], ab, ca};
+    case 1: return {ab, c[1], bc};
+    case 2: return {ca, bc, c[2]};
+    default: return {ab, bc, ca};  // same orientation as the parent
+  }
+}
+
+// The line p + t·dir meets triangle (a, b, c) at |t| ≤ reach (Möller–Trumbore
+// with t unbounded, edges included).
+bool LineMeetsTriangleWithin(const Vec3d& p, const Vec3d& dir, double reach, const Vec3d& a, const Vec3d& b,
+                             const Vec3d& c) {
+  const Vec3d e1 = b - a, e2 = c - a, h = dir.cross(e2);
+  const double det = e1.dot(h);
+  if (std::abs(det) < 1e-18) return false;
+  const double inv = 1 / det;
+  const Vec3d s = p - a;
+  const double u = inv * s.dot(h);
+  if (u < 0 || u > 1) return false;
+  const Vec3d q = s.cross(e1);
+  const double v = inv * dir.dot(q);
+  if (v < 0 || u + v > 1) return false;
+  return std::abs(inv * e2.dot(q)) <= reach;
+}
+
+constexpr int kSampleGrid = 4;  // 4×4 subdivision: 16 points of equal area
+
+std::uint64_t CellKey(long x, long y, long z) {
+  return (static_cast<std::uint64_t>(x) * 73856093ull) ^ (static_cast<std::uint64_t>(y) * 19349663ull) ^
+         (static_cast<std::uint64_t>(z) * 83492791ull);
+}
+
+}  // namespace
+
+struct LayerConsolidator::State {
+  std::vector<Vec3d> points;
+  std::vector<Rgb8> colors;
+  bool colored = true;
+  std::vector<Face> faces;
+  std::unordered_map<std::uint64_t, std::uint32_t> midpoint;  // edge (lo, hi) → vertex
+  double cell = 0;                                           // grid cell, set by the first layer
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  double max_sigma = 0;
+  std::int32_t last_layer = -1;
+
+  long CellOf(double v) const { return static_cast<long>(std::floor(v / cell)); }
+
+  template <typename Visit>
+  void ForCells(const Vec3d& lo, const Vec3d& hi, Visit visit) const {
+    for (long z = CellOf(lo.z()); z <= CellOf(hi.z()); ++z)
+      for (long y = CellOf(lo.y()); y <= CellOf(hi.y()); ++y)
+        for (long x = CellOf(lo.x()); x <= CellOf(hi.x()); ++x) visit(CellKey(x, y, z));
+  }
+
+  Corners CornersOf(const Face& f) const { return {points[f.v[0]], points[f.v[1]], points[f.v[2]]}; }
+
+  void Insert(std::uint32_t id) {
+    const Corners c = CornersOf(faces[id]);
+    const Vec3d lo = c[0].cwiseMin(c[1]).cwiseMin(c[2]), hi = c[0].cwiseMax(c[1]).cwiseMax(c[2]);
+    ForCells(lo, hi, [&](std::uint64_t k) { grid[k].push_back(id); });
+    max_sigma = std::max(max_sigma, faces[id].sigma);
+  }
+
+  // The alive faces whose cells meet the box of `c` grown by `reach`,
+  // sorted, each once.
+  std::vector<std::uint32_t> Near(const Corners& c, double reach) const {
+    const Vec3d lo = c[0].cwiseMin(c[1]).cwiseMin(c[2]).array() - reach;
+    const Vec3d hi = c[0].cwiseMax(c[1]).cwiseMax(c[2]).array() + reach;
+    std::vector<std::uint32_t> ids;
+    ForCells(lo, hi, [&](std::uint64_t k) {
+      auto it = grid.find(k);
+      if (it != grid.end())
+        for (std::uint32_t g : it->second)
+          if (faces[g].alive) ids.push_back(g);
+    });
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    return ids;
+  }
+
+  std::uint32_t Midpoint(std::uint32_t a, std::uint32_t b) {
+    const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
+    auto [it, fresh] = midpoint.emplace(key, static_cast<std::uint32_t>(points.size()));
+    if (fresh) {
+      points.push_back(0.5 * (points[a] + points[b]));
+      if (colored) {
+        const Eigen::Vector3i sum = colors[a].cast<int>() + colors[b].cast<int>();
+        colors.push_back(((sum.array() + 1) / 2).cast<std::uint8_t>().matrix());
+      }
+    }
+    return it->second;
+  }
+
+  // Appends the face `part` of `parent` (vertex ids), splitting with shared
+  // midpoints; returns its id (not yet in the grid).
+  std::uint32_t AppendPart(const Face& parent, const Part& part) {
+    std::array<std::uint32_t, 3> v = parent.v;
+    for (int l = 0; l < part.levels; ++l) {
+      const std::uint32_t ab = Midpoint(v[0], v[1]), bc = Midpoint(v[1], v[2]), ca = Midpoint(v[2], v[0]);
+      switch (part.child[l]) {
+        case 0: v = {v[0], ab, ca}; break;
+        case 1: v = {ab, v[1], bc}; break;
+        case 2: v = {ca, bc, v[2]}; break;
+        default: v = {ab, bc, ca}; break;
+      }
+    }
+    Face f = parent;
+    f.v = v;
+    f.alive = true;
+    faces.push_back(f);
+    return static_cast<std::uint32_t>(faces.size() - 1);
+  }
+};
+
+LayerConsolidator::LayerConsolidator(const LayerConsolidationOptions& options)
+    : o_(options), s_(std::make_unique<State>()) {
+  o_.Check();
+}
+
+LayerConsolidator::~LayerConsolidator() = default;
+
+namespace {
+
+// The share of the 16 sample points of `c` (normal n, uncertainty σ) covered
+// by the faces `candidates` that `counts` accepts.
+template <typename Counts>
+double Coverage(const std::vector<Face>& faces, const std::vector<Vec3d>& points,
+                const Corners& c, const Vec3d& n, double sigma, const std::vector<std::uint32_t>& candidates,
+                double cos_max, Counts counts) {
+  std::vector<std::uint32_t> usable;
+  for (std::uint32_t g : candidates)
+    if (std::abs(faces[g].normal.dot(n)) >= cos_max && counts(faces[g])) usable.push_back(g);
+  if (usable.empty()) return 0;
+  int covered = 0, total = 0;
+  const Vec3d e1 = c[1] - c[0], e2 = c[2] - c[0];
+  for (int i = 0; i < kSampleGrid; ++i)
+    for (int j = 0; i + j < kSampleGrid; ++j)
+      for (int down = 0; down < 2 && i + j + down < kSampleGrid; ++down) {
+        const double u = (3.0 * i + 1 + down) / (3.0 * kSampleGrid), v = (3.0 * j + 1 + down) / (3.0 * kSampleGrid);
+        const Vec3d p = c[0] + u * e1 + v * e2;
+        ++total;
+        for (std::uint32_t g : usable) {
+          const Face& f = faces[g];
+          if (LineMeetsTriangleWithin(p, n, sigma + f.sigma, points[f.v[0]], points[f.v[1]], points[f.v[2]])) {
+            ++covered;
+            break;
+          }
+        }
+      }
+  return static_cast<double>(covered) / total;
+}
+
+}  // namespace
+
+void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, const Vec3d& center) {
+  const auto t0 = std::chrono::steady_clock::now();
+  mesh.Validate("layer " + std::to_string(layer));
+  if (layer <= s_->last_layer)
+    throw InvalidArgument("layer consolidation: layer " + std::to_string(layer) + " after layer " +
+                          std::to_string(s_->last_layer) + " (layers must come in increasing id)");
+  s_->last_layer = layer;
+  ++stats_.layers;
+  State& s = *s_;
+  if (s.faces.empty() && s.points.empty()) s.colored = mesh.has_colors();
+  if (s.colored && !mesh.has_colors()) {  // colours only when every layer has them
+    s.colored = false;
+    s.colors.clear();
+  }
+  const auto base = static_cast<std::uint32_t>(s.points.size());
+  for (std::size_t i = 0; i < mesh.vertices.size(); ++i) {
+    s.points.push_back(mesh.vertices[i].cast<double>());
+    if (s.colored) s.colors.push_back(mesh.colors[i]);
+  }
+  // The layer's faces with their normal, accuracy and uncertainty.
+  std::vector<Face> fresh;
+  fresh.reserve(mesh.faces.size());
+  std::vector<double> extent;
+  for (const auto& tri : mesh.faces) {
+    Face f;
+    f.v = {base + tri[0], base + tri[1], base + tri[2]};
+    f.layer = layer;
+    const Corners c = s.CornersOf(f);
+    const Vec3d cross = (c[1] - c[0]).cross(c[2] - c[0]);
+    const Vec3d centroid = (c[0] + c[1] + c[2]) / 3;
+    const double dist = (centroid - center).norm();
+    if (cross.norm() > 0 && dist > 0) {
+      f.normal = cross.normalized();
+      f.quality = std::abs(f.normal.dot(center - centroid)) / (dist * dist * dist);
+    }
+    f.sigma = o_.depth_uncertainty * dist;
+    extent.push_back((c[0].cwiseMax(c[1]).cwiseMax(c[2]) - c[0].cwiseMin(c[1]).cwiseMin(c[2])).maxCoeff());
+    fresh.push_back(f);
+    stats_.area_in += 0.5 * cross.norm();
+  }
+  stats_.faces_in += static_cast<std::int64_t>(fresh.size());
+  if (s.cell == 0 && !extent.empty()) {
+    std::nth_element(extent.begin(), extent.begin() + extent.size() / 2, extent.end());
+    s.cell = std::max(extent[extent.size() / 2], 1e-9);
+  }
+  const double cos_max = std::cos(o_.max_angle_deg * M_PI / 180);
+
+  // Decides the parts of a face to keep against the faces that `counts`
+  // accepts (recursive midpoint splits of the partly covered ones).
+  auto decide = [&](const Face& f, const Corners& corners, auto counts) {
+    std::vector<Part> kept;
+    if (f.normal.isZero()) {
+      kept.push_back(Part{});
+      return kept;
+    }
+    const std::vector<std::uint32_t> near = s.Near(corners, f.sigma + s.max_sigma);
+    auto recurse = [&](auto& self, const Corners& c, Part part) -> void {
+      const double cov = Coverage(s.faces, s.points, c, f.normal, f.sigma, near, cos_max, counts);
+      if (cov >= o_.cover) return;
+      if (cov <= o_.keep || part.levels >= o_.max_splits) {
+        if (cov < 0.5) kept.push_back(part);
+        return;
+      }
+      for (int k = 0; k < 4; ++k) {
+        Part child = part;
+        child.child[child.levels++] = static_cast<std::uint8_t>(k);
+        self(self, Child(c, k), child);
+      }
+    };
+    recurse(recurse, corners, Part{});
+    return kept;
+  };
+  auto whole = [](const std::vector<Part>& parts) { return parts.size() == 1 && parts[0].levels == 0; };
+
+  // (1) New faces against the earlier layers' at least as accurate faces.
+  std::vector<std::vector<Part>> new_parts(fresh.size());
+  ParallelFor(0, static_cast<std::int64_t>(fresh.size()), [&](std::int64_t i0, std::int64_t i1) {
+    for (std::int64_t i = i0; i < i1; ++i) {
+      const Face& f = fresh[i];
+      new_parts[i] = decide(f, s.CornersOf(f), [&](const Face& g) { return g.quality >= f.quality; });
+    }
+  });
+  const auto first_new = static_cast<std::uint32_t>(s.faces.size());
+  for (std::size_t i = 0; i < fresh.size(); ++i) {
+    if (new_parts[i].empty()) ++stats_.new_dropped;
+    else if (!whole(new_parts[i])) ++stats_.new_split;
+    for (const Part& part : new_parts[i]) s.AppendPart(fresh[i], part);
+  }
+  const auto end_new = static_cast<std::uint32_t>(s.faces.size());
+  for (std::uint32_t id = first_new; id < end_new; ++id) s.Insert(id);
+
+  // (2) Earlier faces near the new ones against the strictly more accurate
+  // new faces.
+  std::vector<std::uint32_t> old;
+  for (std::uint32_t id = first_new; id < end_new; ++id)
+    for (std::uint32_t g : s.Near(s.CornersOf(s.faces[id]), s.faces[id].sigma + s.max_sigma))
+      if (g < first_new) old.push_back(g);
+  std::sort(old.begin(), old.end());
+  old.erase(std::unique(old.begin(), old.end()), old.end());
+  std::vector<std::vector<Part>> old_parts(old.size());
+  ParallelFor(0, static_cast<std::int64_t>(old.size()), [&](std::int64_t i0, std::int64_t i1) {
+    for (std::int64_t i = i0; i < i1; ++i) {
+      const Face& g = s.faces[old[i]];
+      old_parts[i] = decide(g, s.CornersOf(g),
+                            [&](const Face& f) { return f.layer == layer && f.quality > g.quality; });
+    }
+  });
+  for (std::size_t i = 0; i < old.size(); ++i) {
+    if (whole(old_parts[i])) continue;
+    const Face g = s.faces[old[i]];
+    s.faces[old[i]].alive = false;
+    if (old_parts[i].empty()) {
+      ++stats_.old_dropped;
+      continue;
+    }
+    ++stats_.old_split;
+    for (const Part& part : old_parts[i]) s.Insert(s.AppendPart(g, part));
+  }
+  stats_.seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+LayerConsolidationStats LayerConsolidator::stats() const {
+  LayerConsolidationStats st = stats_;
+  st.faces_out = 0;
+  st.area_out = 0;
+  for (const Face& f : s_->faces)
+    if (f.alive) {
+      const Corners c = s_->CornersOf(f);
+      ++st.faces_out;
+      st.area_out += 0.5 * (c[1] - c[0]).cross(c[2] - c[0]).norm();
+    }
+  return st;
+}
+
+TriangleMesh LayerConsolidator::Mesh(std::vector<std::int32_t>* face_layer) const {
+  const State& s = *s_;
+  TriangleMesh out;
+  std::vector<std::int64_t> index(s.points.size(), -1);
+  if (face_layer) face_layer->clear();
+  for (const Face& f : s.faces) {
+    if (!f.alive) continue;
+    TriangleMesh::Face face{};
+    for (int k = 0; k < 3; ++k) {
+      if (index[f.v[k]] < 0) {
+        index[f.v[k]] = static_cast<std::int64_t>(out.vertices.size());
+        out.vertices.push_back(s.points[f.v[k]].cast<float>());
+        if (s.colored) out.colors.push_back(s.colors[f.v[k]]);
+      }
+      face[k] = static_cast<std::uint32_t>(index[f.v[k]]);
+    }
+    out.faces.push_back(face);
+    if (face_layer) face_layer->push_back(f.layer);
+  }
+  return out;
+}
+
+TriangleMesh ConsolidateLayers(const TriangleMesh& mesh, const std::vector<std::int32_t>& face_layer,
+                               const std::vector<Vec3d>& layer_center, const LayerConsolidationOptions& options,
+                               std::vector<std::int32_t>* out_face_layer, LayerConsolidationStats* stats) {
+  if (face_layer.size() != mesh.faces.size())
+    throw InvalidArgument("layer consolidation: " + std::to_string(face_layer.size()) + " layer ids for " +
+                          std::to_string(mesh.faces.size()) + " faces");
+  std::vector<std::vector<std::uint32_t>> faces_of(layer_center.size());
+  for (std::size_t i = 0; i < face_layer.size(); ++i) {
+    const std::int32_t l = face_layer[i];
+    if (l < 0 || l >= static_cast<std::int32_t>(layer_center.size()))
+      throw InvalidArgument("layer consolidation: face " + std::to_string(i) + " has layer " + std::to_string(l) +
+                            ", expected 0.." + std::to_string(static_cast<long>(layer_center.size()) - 1));
+    faces_of[l].push_back(static_cast<std::uint32_t>(i));
+  }
+  LayerConsolidator consolidator(options);
+  for (std::size_t l = 0; l < faces_of.size(); ++l) {
+    if (faces_of[l].empty()) continue;
+    // The layer's own mesh: its faces and the vertices they use.
+    TriangleMesh part;
+    std::unordered_map<std::uint32_t, std::uint32_t> local;
+    for (std::uint32_t fi : faces_of[l]) {
+      TriangleMesh::Face f{};
+      for (int k = 0; k < 3; ++k) {
+        const std::uint32_t v = mesh.faces[fi][k];
+        auto [it, fresh] = local.emplace(v, static_cast<std::uint32_t>(part.vertices.size()));
+        if (fresh) {
+          part.vertices.push_back(mesh.vertices[v]);
+          if (mesh.has_colors()) part.colors.push_back(mesh.colors[v]);
+        }
+        f[k] = it->second;
+      }
+      part.faces.push_back(f);
+    }
+    consolidator.AddLayer(part, static_cast<std::int32_t>(l), layer_center[l]);
+  }
+  TriangleMesh out = consolidator.Mesh(out_face_layer);
+  if (stats) *stats = consolidator.stats();
+  return out;
+}
+
+}  // namespace v2m::tessellate
