@@ -69,6 +69,10 @@ json DefaultTessellate() {
           {"fill_holes", o.rtdqt.fill_holes},
           {"lift_window", o.lift.window},
           {"lift_eps", o.lift.eps},
+          // LIFT's single-layer output (docs/tessellate.md, "Layer consolidation")
+          {"lift_consolidate", o.lift.consolidate},
+          {"lift_consolidate_uncertainty", o.lift.consolidation.depth_uncertainty},
+          {"lift_consolidate_splits", o.lift.consolidation.max_splits},
           {"fuse_vertices", o.vertex_fusion.enabled},
           {"voxel_px", o.volume.voxel_px},
           {"voxel_size", o.volume.voxel_size},
@@ -282,6 +286,9 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.rtdqt.fill_holes = s.at("fill_holes");
   o.lift.window = s.at("lift_window");
   o.lift.eps = s.at("lift_eps");
+  o.lift.consolidate = s.at("lift_consolidate");
+  o.lift.consolidation.depth_uncertainty = s.at("lift_consolidate_uncertainty");
+  o.lift.consolidation.max_splits = s.at("lift_consolidate_splits");
   o.vertex_fusion.enabled = s.at("fuse_vertices");
   o.volume.voxel_px = s.at("voxel_px");
   o.volume.voxel_size = s.at("voxel_size");

@@ -23,6 +23,8 @@ void LayerConsolidationOptions::Check() const {
   if (!(keep >= 0 && keep <= cover && cover <= 1))
     throw InvalidArgument("layer consolidation keep " + std::to_string(keep) + " / cover " + std::to_string(cover) +
                           ": expected 0 <= keep <= cover <= 1");
+  if (!(min_gain >= 0))
+    throw InvalidArgument("layer consolidation min_gain " + std::to_string(min_gain) + ": expected >= 0");
   if (max_splits < 0 || max_splits > 4)
     throw InvalidArgument("layer consolidation max_splits " + std::to_string(max_splits) + ": expected 0..4");
 }
@@ -42,6 +44,7 @@ struct Face {
   double quality = 0;  // cos θ / distance²
   double sigma = 0;    // depth uncertainty, scene units
   Vec3d normal = Vec3d::Zero();
+  std::uint8_t level = 0;  // midpoint splits that made it from an input face
   bool alive = true;
 };
 
@@ -88,6 +91,47 @@ std::uint64_t CellKey(long x, long y, long z) {
          (static_cast<std::uint64_t>(z) * 83492791ull);
 }
 
+// Faces by the cells of a uniform grid that their bounding boxes meet.
+class FaceGrid {
+ public:
+  void set_cell(double cell) { cell_ = cell; }
+  double cell() const { return cell_; }
+
+  void Insert(std::uint32_t id, const Corners& c) {
+    ForCells(c[0].cwiseMin(c[1]).cwiseMin(c[2]), c[0].cwiseMax(c[1]).cwiseMax(c[2]),
+             [&](std::uint64_t k) { cells_[k].push_back(id); });
+  }
+
+  // The faces in the cells that the box of `c` grown by `reach` meets, for
+  // which `take` holds; sorted, each once.
+  template <typename Take>
+  std::vector<std::uint32_t> Near(const Corners& c, double reach, Take take) const {
+    const Vec3d lo = c[0].cwiseMin(c[1]).cwiseMin(c[2]).array() - reach;
+    const Vec3d hi = c[0].cwiseMax(c[1]).cwiseMax(c[2]).array() + reach;
+    std::vector<std::uint32_t> ids;
+    ForCells(lo, hi, [&](std::uint64_t k) {
+      auto it = cells_.find(k);
+      if (it != cells_.end())
+        for (std::uint32_t g : it->second)
+          if (take(g)) ids.push_back(g);
+    });
+    std::sort(ids.begin(), ids.end());
+    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+    return ids;
+  }
+
+ private:
+  long CellOf(double v) const { return static_cast<long>(std::floor(v / cell_)); }
+  template <typename Visit>
+  void ForCells(const Vec3d& lo, const Vec3d& hi, Visit visit) const {
+    for (long z = CellOf(lo.z()); z <= CellOf(hi.z()); ++z)
+      for (long y = CellOf(lo.y()); y <= CellOf(hi.y()); ++y)
+        for (long x = CellOf(lo.x()); x <= CellOf(hi.x()); ++x) visit(CellKey(x, y, z));
+  }
+  double cell_ = 1;
+  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> cells_;
+};
+
 }  // namespace
 
 struct LayerConsolidator::State {
@@ -96,44 +140,16 @@ struct LayerConsolidator::State {
   bool colored = true;
   std::vector<Face> faces;
   std::unordered_map<std::uint64_t, std::uint32_t> midpoint;  // edge (lo, hi) → vertex
-  double cell = 0;                                           // grid cell, set by the first layer
-  std::unordered_map<std::uint64_t, std::vector<std::uint32_t>> grid;
+  bool has_cell = false;  // the grid's cell is set by the first layer
+  FaceGrid grid;          // every face ever accepted (the dead ones are skipped)
   double max_sigma = 0;
   std::int32_t last_layer = -1;
-
-  long CellOf(double v) const { return static_cast<long>(std::floor(v / cell)); }
-
-  template <typename Visit>
-  void ForCells(const Vec3d& lo, const Vec3d& hi, Visit visit) const {
-    for (long z = CellOf(lo.z()); z <= CellOf(hi.z()); ++z)
-      for (long y = CellOf(lo.y()); y <= CellOf(hi.y()); ++y)
-        for (long x = CellOf(lo.x()); x <= CellOf(hi.x()); ++x) visit(CellKey(x, y, z));
-  }
 
   Corners CornersOf(const Face& f) const { return {points[f.v[0]], points[f.v[1]], points[f.v[2]]}; }
 
   void Insert(std::uint32_t id) {
-    const Corners c = CornersOf(faces[id]);
-    const Vec3d lo = c[0].cwiseMin(c[1]).cwiseMin(c[2]), hi = c[0].cwiseMax(c[1]).cwiseMax(c[2]);
-    ForCells(lo, hi, [&](std::uint64_t k) { grid[k].push_back(id); });
+    grid.Insert(id, CornersOf(faces[id]));
     max_sigma = std::max(max_sigma, faces[id].sigma);
-  }
-
-  // The alive faces whose cells meet the box of `c` grown by `reach`,
-  // sorted, each once.
-  std::vector<std::uint32_t> Near(const Corners& c, double reach) const {
-    const Vec3d lo = c[0].cwiseMin(c[1]).cwiseMin(c[2]).array() - reach;
-    const Vec3d hi = c[0].cwiseMax(c[1]).cwiseMax(c[2]).array() + reach;
-    std::vector<std::uint32_t> ids;
-    ForCells(lo, hi, [&](std::uint64_t k) {
-      auto it = grid.find(k);
-      if (it != grid.end())
-        for (std::uint32_t g : it->second)
-          if (faces[g].alive) ids.push_back(g);
-    });
-    std::sort(ids.begin(), ids.end());
-    ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
-    return ids;
   }
 
   std::uint32_t Midpoint(std::uint32_t a, std::uint32_t b) {
@@ -164,6 +180,7 @@ struct LayerConsolidator::State {
     }
     Face f = parent;
     f.v = v;
+    f.level = static_cast<std::uint8_t>(parent.level + part.levels);
     f.alive = true;
     faces.push_back(f);
     return static_cast<std::uint32_t>(faces.size() - 1);
@@ -179,25 +196,20 @@ LayerConsolidator::~LayerConsolidator() = default;
 
 namespace {
 
-// The share of the 16 sample points of `c` (normal n, uncertainty σ) covered
-// by the faces `candidates` that `counts` accepts.
-template <typename Counts>
-double Coverage(const std::vector<Face>& faces, const std::vector<Vec3d>& points,
-                const Corners& c, const Vec3d& n, double sigma, const std::vector<std::uint32_t>& candidates,
-                double cos_max, Counts counts) {
-  std::vector<std::uint32_t> usable;
-  for (std::uint32_t g : candidates)
-    if (std::abs(faces[g].normal.dot(n)) >= cos_max && counts(faces[g])) usable.push_back(g);
-  if (usable.empty()) return 0;
-  int covered = 0, total = 0;
+// The share of the 16 sample points of `c` (along whose normal the layers
+// are compared; uncertainty σ) that meet one of the faces `coverers`.
+double Coverage(const std::vector<Face>& faces, const std::vector<Vec3d>& points, const Corners& c, double sigma,
+                const std::vector<std::uint32_t>& coverers) {
   const Vec3d e1 = c[1] - c[0], e2 = c[2] - c[0];
+  const Vec3d n = e1.cross(e2).normalized();
+  int covered = 0, total = 0;
   for (int i = 0; i < kSampleGrid; ++i)
     for (int j = 0; i + j < kSampleGrid; ++j)
       for (int down = 0; down < 2 && i + j + down < kSampleGrid; ++down) {
         const double u = (3.0 * i + 1 + down) / (3.0 * kSampleGrid), v = (3.0 * j + 1 + down) / (3.0 * kSampleGrid);
         const Vec3d p = c[0] + u * e1 + v * e2;
         ++total;
-        for (std::uint32_t g : usable) {
+        for (std::uint32_t g : coverers) {
           const Face& f = faces[g];
           if (LineMeetsTriangleWithin(p, n, sigma + f.sigma, points[f.v[0]], points[f.v[1]], points[f.v[2]])) {
             ++covered;
@@ -251,25 +263,32 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
     stats_.area_in += 0.5 * cross.norm();
   }
   stats_.faces_in += static_cast<std::int64_t>(fresh.size());
-  if (s.cell == 0 && !extent.empty()) {
+  if (!s.has_cell && !extent.empty()) {
     std::nth_element(extent.begin(), extent.begin() + extent.size() / 2, extent.end());
-    s.cell = std::max(extent[extent.size() / 2], 1e-9);
+    s.grid.set_cell(std::max(extent[extent.size() / 2], 1e-9));
+    s.has_cell = true;
   }
   const double cos_max = std::cos(o_.max_angle_deg * M_PI / 180);
+  const double gain = 1 + o_.min_gain;  // a new copy replaces an old one when this much more accurate
 
-  // Decides the parts of a face to keep against the faces that `counts`
-  // accepts (recursive midpoint splits of the partly covered ones).
-  auto decide = [&](const Face& f, const Corners& corners, auto counts) {
+  // Decides the parts of face f to keep against the faces of `grid` that
+  // `counts` accepts (recursive midpoint splits of the partly covered ones;
+  // a face is split at most max_splits times in all, over every layer).
+  auto decide = [&](const Face& f, const FaceGrid& grid, auto counts) {
     std::vector<Part> kept;
-    if (f.normal.isZero()) {
+    const Corners corners = s.CornersOf(f);
+    const std::vector<std::uint32_t> near = grid.Near(corners, f.sigma + s.max_sigma, [&](std::uint32_t g) {
+      const Face& other = s.faces[g];
+      return other.alive && other.layer != f.layer && std::abs(other.normal.dot(f.normal)) >= cos_max && counts(other);
+    });
+    if (near.empty() || f.normal.isZero()) {
       kept.push_back(Part{});
       return kept;
     }
-    const std::vector<std::uint32_t> near = s.Near(corners, f.sigma + s.max_sigma);
     auto recurse = [&](auto& self, const Corners& c, Part part) -> void {
-      const double cov = Coverage(s.faces, s.points, c, f.normal, f.sigma, near, cos_max, counts);
+      const double cov = Coverage(s.faces, s.points, c, f.sigma, near);
       if (cov >= o_.cover) return;
-      if (cov <= o_.keep || part.levels >= o_.max_splits) {
+      if (cov <= o_.keep || f.level + part.levels >= o_.max_splits) {
         if (cov < 0.5) kept.push_back(part);
         return;
       }
@@ -289,7 +308,7 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
   ParallelFor(0, static_cast<std::int64_t>(fresh.size()), [&](std::int64_t i0, std::int64_t i1) {
     for (std::int64_t i = i0; i < i1; ++i) {
       const Face& f = fresh[i];
-      new_parts[i] = decide(f, s.CornersOf(f), [&](const Face& g) { return g.quality >= f.quality; });
+      new_parts[i] = decide(f, s.grid, [&](const Face& g) { return g.quality * gain >= f.quality; });
     }
   });
   const auto first_new = static_cast<std::uint32_t>(s.faces.size());
@@ -299,22 +318,30 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
     for (const Part& part : new_parts[i]) s.AppendPart(fresh[i], part);
   }
   const auto end_new = static_cast<std::uint32_t>(s.faces.size());
-  for (std::uint32_t id = first_new; id < end_new; ++id) s.Insert(id);
+  FaceGrid layer_grid;  // the new layer's kept faces only
+  layer_grid.set_cell(s.grid.cell());
+  for (std::uint32_t id = first_new; id < end_new; ++id) {
+    s.Insert(id);
+    layer_grid.Insert(id, s.CornersOf(s.faces[id]));
+  }
 
   // (2) Earlier faces near the new ones against the strictly more accurate
   // new faces.
   std::vector<std::uint32_t> old;
-  for (std::uint32_t id = first_new; id < end_new; ++id)
-    for (std::uint32_t g : s.Near(s.CornersOf(s.faces[id]), s.faces[id].sigma + s.max_sigma))
-      if (g < first_new) old.push_back(g);
+  for (std::uint32_t id = first_new; id < end_new; ++id) {
+    const Face& f = s.faces[id];
+    for (std::uint32_t g : s.grid.Near(s.CornersOf(f), f.sigma + s.max_sigma, [&](std::uint32_t g) {
+           return g < first_new && s.faces[g].alive && s.faces[g].quality * gain < f.quality;
+         }))
+      old.push_back(g);
+  }
   std::sort(old.begin(), old.end());
   old.erase(std::unique(old.begin(), old.end()), old.end());
   std::vector<std::vector<Part>> old_parts(old.size());
   ParallelFor(0, static_cast<std::int64_t>(old.size()), [&](std::int64_t i0, std::int64_t i1) {
     for (std::int64_t i = i0; i < i1; ++i) {
       const Face& g = s.faces[old[i]];
-      old_parts[i] = decide(g, s.CornersOf(g),
-                            [&](const Face& f) { return f.layer == layer && f.quality > g.quality; });
+      old_parts[i] = decide(g, layer_grid, [&](const Face& f) { return f.quality > g.quality * gain; });
     }
   });
   for (std::size_t i = 0; i < old.size(); ++i) {

@@ -54,9 +54,10 @@ namespace v2m::tessellate {
 struct LayerConsolidationOptions {
   double depth_uncertainty = 0.01;  // σ / distance to the camera (two copies coincide within σ_f + σ_g)
   double max_angle_deg = 30;        // normals closer than this are copies of one surface
-  double cover = 0.9;               // coverage from which a face is dropped
-  double keep = 0.1;                // coverage up to which a face is kept whole
-  int max_splits = 2;               // subdivision levels of partly covered faces (0 = none)
+  double cover = 0.8;               // coverage from which a face is dropped
+  double keep = 0.05;               // coverage up to which a face is kept whole
+  int max_splits = 2;               // subdivision levels of partly covered faces, in all (0 = none)
+  double min_gain = 1;              // a later copy replaces an earlier one when its q is (1 + this)× larger
   void Check() const;               // throws InvalidArgument naming the field
 };
 

@@ -33,6 +33,7 @@ void LiftOptions::Check() const {
     throw InvalidArgument("lift plane_tau_redundant must be in [0, 1]");
   if (pixel_stride < 1 || pixel_stride > 64) throw InvalidArgument("lift pixel_stride must be in 1..64");
   if (dominant_planes) planes.Check();
+  if (consolidate) consolidation.Check();
 }
 
 LiftFuser::LiftFuser(const LiftOptions& options) : o_(options) { o_.Check(); }

@@ -37,9 +37,15 @@
 // plane_tau_occluded / plane_tau_redundant (old plane triangles are
 // preferred); with kNew, new in-plane triangles use these thresholds instead
 // of τ_occ / τ_red (set them higher to protect new plane triangles).
+//
+// Layers: a triangle is deleted only when nearly all its pixels are
+// redundant, so copies of one surface within ε survive side by side (3.2
+// layers on the demo flight); with `consolidate` (default) the tessellate job
+// merges them afterwards (layer_consolidation.h) into one layer.
 #pragma once
 
 #include "v2m/tessellate/frame.h"
+#include "v2m/tessellate/layer_consolidation.h"
 #include "v2m/tessellate/planes.h"
 #include "v2m/tessellate/rtdqt.h"
 
@@ -62,6 +68,11 @@ struct LiftOptions {
   PlanePreference plane_preference = PlanePreference::kOld;
   double plane_tau_occluded = 0.05;
   double plane_tau_redundant = 0.9;
+  // Single-layer output (issue 12): the fused mesh's coincident layers are
+  // merged once the frames are fused, keeping the most accurate copy
+  // (layer_consolidation.h; done by the tessellate job, RunTessellateJob).
+  bool consolidate = true;
+  LayerConsolidationOptions consolidation;
   void Check() const;  // throws InvalidArgument
 };
 
