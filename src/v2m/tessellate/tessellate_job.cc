@@ -10,10 +10,14 @@
 #include "v2m/io/ply.h"
 #include "v2m/io/pose_source.h"
 #include "v2m/tessellate/duplication.h"
+#include "v2m/tessellate/layer_components.h"
+#include "v2m/tessellate/layer_consolidation.h"
+#include "v2m/tessellate/mesh_cleanup.h"
 
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <numeric>
 #include <set>
@@ -158,6 +162,68 @@ json DuplicationJson(const FusedModel& fused, const std::vector<double>& toleran
   return dup;
 }
 
+// Per face of a layered mesh its depth uncertainty: a fraction of the
+// distance to the camera of its frame (layer_consolidation.h).
+std::vector<double> FaceUncertainty(const TriangleMesh& mesh, const std::vector<std::int32_t>& face_frame,
+                                    const std::vector<Vec3d>& centre, double fraction) {
+  std::vector<double> sigma;
+  sigma.reserve(mesh.faces.size());
+  for (std::size_t f = 0; f < mesh.faces.size(); ++f) {
+    const auto& t = mesh.faces[f];
+    const Vec3d centroid = (mesh.vertices[t[0]] + mesh.vertices[t[1]] + mesh.vertices[t[2]]).cast<double>() / 3;
+    sigma.push_back(fraction * (centroid - centre[face_frame[f]]).norm());
+  }
+  return sigma;
+}
+
+// The clean-up of LIFT's layered mesh: small components as pieces of
+// layers that meet within their depth uncertainty (layer_components.h) —
+// by shared vertices every frame's piece would count as a fragment (57 % of
+// the demo flight's area went) — then holes and decimation (mesh_cleanup.h).
+json CleanLiftMesh(const TessellateJobOptions& o, const std::vector<Vec3d>& centre, FusedModel* fused) {
+  std::vector<double> reach = FaceUncertainty(fused->mesh, fused->face_frame, centre,
+                                              o.sequence.lift.consolidation.depth_uncertainty);
+  LayerComponentStats components;
+  RemoveSmallLayeredComponents(&fused->mesh, &fused->face_frame, &reach, o.sequence.cleanup.min_component_fraction,
+                               &components);
+  CleanupOptions cleanup = o.sequence.cleanup;
+  cleanup.min_component_fraction = 0;  // done above
+  fused->mesh = CleanMesh(std::move(fused->mesh), cleanup, &fused->cleanup);
+  fused->cleaned = true;
+  fused->face_frame.assign(fused->mesh.faces.size(), -1);  // decimation and hole filling keep no frames
+  return {{"components_in", components.components_in},
+          {"components_removed", components.components_removed},
+          {"faces_removed", components.faces_removed},
+          {"area_in", components.area_in},
+          {"area_removed", components.area_removed}};
+}
+
+// LIFT's fused mesh, still in its frames' layers (the fuser did not clean
+// it): the coincident layers merged (LiftOptions::consolidate), the layers
+// measured while the faces still know their frame, then the clean-up the
+// sequence options ask for. Returns the summary's entries for these steps.
+json FinishLift(const TessellateJobOptions& o, const PosedSequence& seq, FusedModel* fused) {
+  const auto t0 = std::chrono::steady_clock::now();
+  json extra = json::object();
+  std::vector<Vec3d> centre;  // per frame report
+  for (const FrameReport& r : fused->frames) centre.push_back(FrameGeometry(seq.cameras[r.index]).center());
+  if (o.sequence.lift.consolidate && !fused->mesh.empty()) {
+    LayerConsolidationStats stats;
+    std::vector<std::int32_t> face_frame;
+    fused->mesh = ConsolidateLayers(fused->mesh, fused->face_frame, centre, o.sequence.lift.consolidation, &face_frame,
+                                    &stats);
+    fused->face_frame = std::move(face_frame);
+    extra["layer_consolidation"] = ToJson(stats);
+  }
+  if (o.sequence.clean && !fused->mesh.empty()) {
+    // The clean-up forgets the faces' frames: the by-frame reading is taken now.
+    if (!o.duplication.empty()) extra["duplicated_surface_before_cleanup"] = DuplicationJson(*fused, o.duplication);
+    extra["layer_components"] = CleanLiftMesh(o, centre, fused);
+  }
+  fused->totals.finish_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return extra;
+}
+
 json SummaryJson(const TessellateJobOptions& o, const PosedSequence& seq, const FusedModel& fused) {
   std::vector<double> step, rtdqt, surface;
   for (const FrameReport& r : fused.frames)
@@ -200,7 +266,12 @@ json RunTessellateJob(const TessellateJobOptions& o, const fs::path& out) {
   const PosedSequence seq = LoadPosedSequence(o);
   const std::vector<int> reference = ReferenceFrames(o, seq);
 
-  SequenceFuser fuser(o.sequence, seq.cameras);
+  // LIFT's layers are consolidated and cleaned here, after the fusion
+  // (FinishLift), so the fuser leaves its mesh as it is.
+  const bool lift = o.sequence.fusion == FusionMode::kLift;
+  SequenceOptions fusion = o.sequence;
+  if (lift) fusion.clean = false;
+  SequenceFuser fuser(fusion, seq.cameras);
   const io::PlyFormat format = o.ascii ? io::PlyFormat::kAscii : io::PlyFormat::kBinaryLittleEndian;
   Progress progress("tessellate", static_cast<std::int64_t>(reference.size()));
   for (int i : reference) {
@@ -216,10 +287,12 @@ json RunTessellateJob(const TessellateJobOptions& o, const fs::path& out) {
     ThrowIfInterrupted();  // core/interrupt.h: Ctrl-C stops between frames
   }
   progress.Finish();
-  const FusedModel fused = fuser.Finish();
+  FusedModel fused = fuser.Finish();
+  const json lift_steps = lift ? FinishLift(o, seq, &fused) : json::object();
   if (fused.mesh.empty()) throw GeometryError("tessellate: the fused mesh is empty (no frame had usable depth)");
   io::WritePly(out / "fused.ply", fused.mesh, format);
-  const json summary = SummaryJson(o, seq, fused);
+  json summary = SummaryJson(o, seq, fused);
+  summary.update(lift_steps);
   WriteFileAtomically(out / "summary.json", [&](std::ostream& s) { s << summary.dump(2) << "\n"; }, false);
   return summary;
 }
@@ -271,6 +344,20 @@ void PrintTessellateSummary(const json& s, std::FILE* to) {
                  c["area_in"].get<double>() > 0 ? c["area_removed"].get<double>() / c["area_in"].get<double>() : 0.0,
                  n(c, "holes_filled"));
   }
+  if (s.contains("layer_consolidation")) {
+    const json& l = s["layer_consolidation"];
+    std::fprintf(to,
+                 "  %-34s %lld -> %lld faces, area %.6g -> %.6g; new faces %lld dropped, %lld split; earlier faces "
+                 "%lld replaced, %lld split (%.2f s)\n",
+                 "layer consolidation", n(l, "faces_in"), n(l, "faces_out"), l["area_in"].get<double>(),
+                 l["area_out"].get<double>(), n(l, "new_dropped"), n(l, "new_split"), n(l, "old_dropped"),
+                 n(l, "old_split"), l["seconds"].get<double>());
+  }
+  for (const json& d : s.value("duplicated_surface_before_cleanup", json::array()))
+    if (d.contains("fraction"))
+      std::fprintf(to, "  %-34s by frame: %.4f of the area, mean layers %.3f\n",
+                   fmt::format("before clean-up (tau {:.4g})", d["tolerance"].get<double>()).c_str(),
+                   d["fraction"].get<double>(), d["mean_layers"].get<double>());
   for (const json& d : s.value("duplicated_surface", json::array())) {
     const std::string what = fmt::format("duplicated surface (tau {:.4g})", d["tolerance"].get<double>());
     if (d.contains("fraction"))

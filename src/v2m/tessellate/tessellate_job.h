@@ -2,6 +2,12 @@
 // reference frames → per-frame RTDQT meshes fused into one mesh (sequence.h),
 // written as fused.ply with a JSON summary. `video2mesh tessellate` and the
 // tessellate stage of `video2mesh run` are both thin wrappers of it.
+//
+// LIFT's fused mesh is finished here rather than in the fuser: its layers are
+// consolidated into one (LiftOptions::consolidate, layer_consolidation.h),
+// the duplicated surface measured by frame while the faces still know their
+// frame ("duplicated_surface_before_cleanup" when cleaning follows), and the
+// clean-up counts components across layers (layer_components.h).
 #pragma once
 
 #include "v2m/tessellate/sequence.h"
