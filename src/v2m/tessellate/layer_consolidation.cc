@@ -152,6 +152,12 @@ struct LayerConsolidator::State {
     max_sigma = std::max(max_sigma, faces[id].sigma);
   }
 
+  std::vector<Face> TakeLayer(const TriangleMesh& mesh, std::int32_t layer, const Vec3d& center,
+                              double depth_uncertainty, LayerConsolidationStats* stats);
+  template <typename Counts>
+  std::vector<Part> Decide(const Face& f, const FaceGrid& grid, const LayerConsolidationOptions& o,
+                           Counts counts) const;
+
   std::uint32_t Midpoint(std::uint32_t a, std::uint32_t b) {
     const std::uint64_t key = (static_cast<std::uint64_t>(std::min(a, b)) << 32) | std::max(a, b);
     auto [it, fresh] = midpoint.emplace(key, static_cast<std::uint32_t>(points.size()));
@@ -222,15 +228,13 @@ double Coverage(const std::vector<Face>& faces, const std::vector<Vec3d>& points
 
 }  // namespace
 
-void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, const Vec3d& center) {
-  const auto t0 = std::chrono::steady_clock::now();
-  mesh.Validate("layer " + std::to_string(layer));
-  if (layer <= s_->last_layer)
-    throw InvalidArgument("layer consolidation: layer " + std::to_string(layer) + " after layer " +
-                          std::to_string(s_->last_layer) + " (layers must come in increasing id)");
-  s_->last_layer = layer;
-  ++stats_.layers;
-  State& s = *s_;
+// Takes in the vertices of `mesh` and returns its faces with their normal,
+// accuracy and uncertainty (not yet accepted); the first layer sets the
+// grid's cell to its median face extent.
+std::vector<Face> LayerConsolidator::State::TakeLayer(const TriangleMesh& mesh, std::int32_t layer,
+                                                     const Vec3d& center, double depth_uncertainty,
+                                                     LayerConsolidationStats* stats) {
+  State& s = *this;
   if (s.faces.empty() && s.points.empty()) s.colored = mesh.has_colors();
   if (s.colored && !mesh.has_colors()) {  // colours only when every layer has them
     s.colored = false;
@@ -241,7 +245,6 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
     s.points.push_back(mesh.vertices[i].cast<double>());
     if (s.colored) s.colors.push_back(mesh.colors[i]);
   }
-  // The layer's faces with their normal, accuracy and uncertainty.
   std::vector<Face> fresh;
   fresh.reserve(mesh.faces.size());
   std::vector<double> extent;
@@ -257,58 +260,75 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
       f.normal = cross.normalized();
       f.quality = std::abs(f.normal.dot(center - centroid)) / (dist * dist * dist);
     }
-    f.sigma = o_.depth_uncertainty * dist;
+    f.sigma = depth_uncertainty * dist;
     extent.push_back((c[0].cwiseMax(c[1]).cwiseMax(c[2]) - c[0].cwiseMin(c[1]).cwiseMin(c[2])).maxCoeff());
     fresh.push_back(f);
-    stats_.area_in += 0.5 * cross.norm();
+    stats->area_in += 0.5 * cross.norm();
   }
-  stats_.faces_in += static_cast<std::int64_t>(fresh.size());
+  stats->faces_in += static_cast<std::int64_t>(fresh.size());
   if (!s.has_cell && !extent.empty()) {
     std::nth_element(extent.begin(), extent.begin() + extent.size() / 2, extent.end());
     s.grid.set_cell(std::max(extent[extent.size() / 2], 1e-9));
     s.has_cell = true;
   }
-  const double cos_max = std::cos(o_.max_angle_deg * M_PI / 180);
-  const double gain = 1 + o_.min_gain;  // a new copy replaces an old one when this much more accurate
+  return fresh;
+}
 
-  // Decides the parts of face f to keep against the faces of `grid` that
-  // `counts` accepts (recursive midpoint splits of the partly covered ones;
-  // a face is split at most max_splits times in all, over every layer).
-  auto decide = [&](const Face& f, const FaceGrid& grid, auto counts) {
-    std::vector<Part> kept;
-    const Corners corners = s.CornersOf(f);
-    const std::vector<std::uint32_t> near = grid.Near(corners, f.sigma + s.max_sigma, [&](std::uint32_t g) {
-      const Face& other = s.faces[g];
-      return other.alive && other.layer != f.layer && std::abs(other.normal.dot(f.normal)) >= cos_max && counts(other);
-    });
-    if (near.empty() || f.normal.isZero()) {
-      kept.push_back(Part{});
-      return kept;
-    }
-    auto recurse = [&](auto& self, const Corners& c, Part part) -> void {
-      const double cov = Coverage(s.faces, s.points, c, f.sigma, near);
-      if (cov >= o_.cover) return;
-      if (cov <= o_.keep || f.level + part.levels >= o_.max_splits) {
-        if (cov < 0.5) kept.push_back(part);
-        return;
-      }
-      for (int k = 0; k < 4; ++k) {
-        Part child = part;
-        child.child[child.levels++] = static_cast<std::uint8_t>(k);
-        self(self, Child(c, k), child);
-      }
-    };
-    recurse(recurse, corners, Part{});
+// The parts of face f to keep against the faces of `grid` that `counts`
+// accepts: recursive midpoint splits of the partly covered ones, at most
+// max_splits in all over every layer.
+template <typename Counts>
+std::vector<Part> LayerConsolidator::State::Decide(const Face& f, const FaceGrid& grid,
+                                                   const LayerConsolidationOptions& o, Counts counts) const {
+  const State& s = *this;
+  const double cos_max = std::cos(o.max_angle_deg * M_PI / 180);
+  std::vector<Part> kept;
+  const Corners corners = s.CornersOf(f);
+  const std::vector<std::uint32_t> near = grid.Near(corners, f.sigma + s.max_sigma, [&](std::uint32_t g) {
+    const Face& other = s.faces[g];
+    return other.alive && other.layer != f.layer && std::abs(other.normal.dot(f.normal)) >= cos_max && counts(other);
+  });
+  if (near.empty() || f.normal.isZero()) {
+    kept.push_back(Part{});
     return kept;
+  }
+  auto recurse = [&](auto& self, const Corners& c, Part part) -> void {
+    const double cov = Coverage(s.faces, s.points, c, f.sigma, near);
+    if (cov >= o.cover) return;
+    if (cov <= o.keep || f.level + part.levels >= o.max_splits) {
+      if (cov < 0.5) kept.push_back(part);
+      return;
+    }
+    for (int k = 0; k < 4; ++k) {
+      Part child = part;
+      child.child[child.levels++] = static_cast<std::uint8_t>(k);
+      self(self, Child(c, k), child);
+    }
   };
+  recurse(recurse, corners, Part{});
+  return kept;
+}
+
+void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, const Vec3d& center) {
+  const auto t0 = std::chrono::steady_clock::now();
+  mesh.Validate("layer " + std::to_string(layer));
+  if (layer <= s_->last_layer)
+    throw InvalidArgument("layer consolidation: layer " + std::to_string(layer) + " after layer " +
+                          std::to_string(s_->last_layer) + " (layers must come in increasing id)");
+  s_->last_layer = layer;
+  ++stats_.layers;
+  State& s = *s_;
+  const std::vector<Face> fresh = s.TakeLayer(mesh, layer, center, o_.depth_uncertainty, &stats_);
+  const double gain = 1 + o_.min_gain;  // a new copy replaces an old one when this much more accurate
   auto whole = [](const std::vector<Part>& parts) { return parts.size() == 1 && parts[0].levels == 0; };
 
-  // (1) New faces against the earlier layers' at least as accurate faces.
+  // (1) New faces against the earlier layers' faces that are not `gain`
+  // times less accurate.
   std::vector<std::vector<Part>> new_parts(fresh.size());
   ParallelFor(0, static_cast<std::int64_t>(fresh.size()), [&](std::int64_t i0, std::int64_t i1) {
     for (std::int64_t i = i0; i < i1; ++i) {
       const Face& f = fresh[i];
-      new_parts[i] = decide(f, s.grid, [&](const Face& g) { return g.quality * gain >= f.quality; });
+      new_parts[i] = s.Decide(f, s.grid, o_, [&](const Face& g) { return g.quality * gain >= f.quality; });
     }
   });
   const auto first_new = static_cast<std::uint32_t>(s.faces.size());
@@ -325,8 +345,8 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
     layer_grid.Insert(id, s.CornersOf(s.faces[id]));
   }
 
-  // (2) Earlier faces near the new ones against the strictly more accurate
-  // new faces.
+  // (2) Earlier faces near the new ones against the new faces that are more
+  // than `gain` times more accurate.
   std::vector<std::uint32_t> old;
   for (std::uint32_t id = first_new; id < end_new; ++id) {
     const Face& f = s.faces[id];
@@ -341,7 +361,7 @@ void LayerConsolidator::AddLayer(const TriangleMesh& mesh, std::int32_t layer, c
   ParallelFor(0, static_cast<std::int64_t>(old.size()), [&](std::int64_t i0, std::int64_t i1) {
     for (std::int64_t i = i0; i < i1; ++i) {
       const Face& g = s.faces[old[i]];
-      old_parts[i] = decide(g, layer_grid, [&](const Face& f) { return f.quality > g.quality * gain; });
+      old_parts[i] = s.Decide(g, layer_grid, o_, [&](const Face& f) { return f.quality > g.quality * gain; });
     }
   });
   for (std::size_t i = 0; i < old.size(); ++i) {

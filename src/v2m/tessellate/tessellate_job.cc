@@ -353,6 +353,13 @@ void PrintTessellateSummary(const json& s, std::FILE* to) {
                  l["area_out"].get<double>(), n(l, "new_dropped"), n(l, "new_split"), n(l, "old_dropped"),
                  n(l, "old_split"), l["seconds"].get<double>());
   }
+  if (s.contains("layer_components")) {
+    const json& c = s["layer_components"];
+    std::fprintf(to, "  %-34s %lld components across layers, %lld removed (%.3g of the area, %lld faces)\n",
+                 "clean-up of the layers", n(c, "components_in"), n(c, "components_removed"),
+                 c["area_in"].get<double>() > 0 ? c["area_removed"].get<double>() / c["area_in"].get<double>() : 0.0,
+                 n(c, "faces_removed"));
+  }
   for (const json& d : s.value("duplicated_surface_before_cleanup", json::array()))
     if (d.contains("fraction"))
       std::fprintf(to, "  %-34s by frame: %.4f of the area, mean layers %.3f\n",
