@@ -22,16 +22,21 @@
 //                 of f (the centroids of its 4×4 midpoint subdivision) that
 //                 are covered.
 //
-// AddLayer(m): (1) every new face is tested against the accepted faces of
-// the earlier layers that are at least as accurate (q_g ≥ q_f: on a tie the
-// old copy stays, LIFT's own preference); coverage ≥ `cover` drops it,
+// AddLayer(m), with gain = 1 + min_gain: (1) every new face is tested
+// against the accepted faces of the earlier layers that are not `gain` times
+// less accurate (gain · q_g ≥ q_f: the old copy stays unless the new one is
+// clearly better, LIFT's own preference); coverage ≥ `cover` drops it,
 // ≤ `keep` keeps it whole, in between it is split into four at its edge
-// midpoints and each quarter decided again, down to `max_splits` levels (the
-// last level keeps a quarter covered less than half). (2) The faces of earlier
-// layers near the new faces are tested the same way against the new layer's
-// kept faces that are strictly more accurate, and dropped or split in turn —
-// so the most accurate copy survives whichever frame came first. Splits share
-// their midpoint vertices along an edge, so a layer's mesh stays connected.
+// midpoints and each quarter decided again, down to `max_splits` levels in
+// all (the last level keeps a quarter covered less than half). (2) The faces
+// of earlier layers near the new faces are tested the same way against the
+// new layer's kept faces that are more than `gain` times more accurate, and
+// dropped or split in turn — so a much finer copy wins whichever frame came
+// first. The margin keeps frames of about equal accuracy (an orbit) from
+// replacing each other's faces back and forth, which leaves seams. Splits
+// share their midpoint vertices along an edge, so a layer's mesh stays
+// connected; vertices shared between layers (LIFT's vertex fusion) are not
+// shared in the result.
 //
 // Streaming: a layer is compared with the accepted mesh only (the fused mesh
 // that the sequence keeps anyway, in a hash grid); no depth map, image or
