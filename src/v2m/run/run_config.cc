@@ -89,6 +89,8 @@ json DefaultTessellate() {
           {"gc_min_view_cos", o.graph_cut.min_view_cos},
           {"gc_grazing_edge_px", o.graph_cut.grazing_edge_px},
           {"gc_border_px", o.graph_cut.border_px},
+          {"gc_keep_gap_faces", o.graph_cut.keep_gap_faces},
+          {"gc_seen_through", o.graph_cut.seen_through},
           {"clean", o.clean},
           {"min_component_fraction", o.cleanup.min_component_fraction},
           {"max_hole_edges", o.cleanup.max_hole_edges},
@@ -301,6 +303,8 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.graph_cut.min_view_cos = s.at("gc_min_view_cos");
   o.graph_cut.grazing_edge_px = s.at("gc_grazing_edge_px");
   o.graph_cut.border_px = s.at("gc_border_px");
+  o.graph_cut.keep_gap_faces = s.at("gc_keep_gap_faces");
+  o.graph_cut.seen_through = s.at("gc_seen_through");
   o.clean = s.at("clean");
   o.cleanup.min_component_fraction = s.at("min_component_fraction");
   o.cleanup.max_hole_edges = s.at("max_hole_edges");

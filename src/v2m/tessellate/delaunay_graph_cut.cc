@@ -40,6 +40,19 @@ struct Weights {
 };
 constexpr double kUnit = 1000;  // one observation's weight α, as an integer capacity
 
+// A frame's depth at its sample grid (the points' pixels), kept for the
+// long faces' test against the depth maps (OverADepthGap).
+struct SampleGrid {
+  FrameGeometry geometry;
+  int stride = 1, offset = 0, width = 0, height = 0;
+  std::vector<float> depth;  // width × height, row-major; 0 = no depth
+  float At(double u, double v) const {
+    const long cx = std::lround((u - offset) / stride), cy = std::lround((v - offset) / stride);
+    if (cx < 0 || cy < 0 || cx >= width || cy >= height) return -1;  // off the grid
+    return depth[static_cast<std::size_t>(cy) * width + cx];
+  }
+};
+
 struct WalkCounts {
   std::int64_t facets = 0, lost = 0;
 };
@@ -94,6 +107,7 @@ struct DelaunayGraphCut::Points {
   };
   std::vector<Point> points;
   std::vector<Vec3d> cameras;  // per frame
+  std::vector<SampleGrid> grids;  // per frame, with keep_gap_faces
 };
 
 void GraphCutOptions::Check() const {
@@ -108,6 +122,7 @@ void GraphCutOptions::Check() const {
   if (!(min_view_cos >= 0 && min_view_cos < 1)) throw InvalidArgument("graph cut: min_view_cos must be in [0, 1)");
   if (!(grazing_edge_px >= 0)) throw InvalidArgument("graph cut: grazing_edge_px must be >= 0");
   if (border_px < 0) throw InvalidArgument("graph cut: border_px must be >= 0");
+  if (!(seen_through >= 0 && seen_through < 1)) throw InvalidArgument("graph cut: seen_through must be in [0, 1)");
 }
 
 nlohmann::json ToJson(const GraphCutStats& s) {
@@ -126,6 +141,7 @@ nlohmann::json ToJson(const GraphCutStats& s) {
           {"long_facets", s.long_facets},
           {"grazing_facets", s.grazing_facets},
           {"misoriented_facets", s.misoriented_facets},
+          {"gap_facets", s.gap_facets},
           {"faces", s.faces},
           {"seconds", {{"points", s.seconds_points}, {"delaunay", s.seconds_delaunay}, {"rays", s.seconds_rays},
                        {"max_flow", s.seconds_max_flow}, {"extract", s.seconds_extract}}}};
@@ -169,6 +185,15 @@ void DelaunayGraphCut::AddFrame(const FrameGeometry& g, const DepthMap& depth, c
         match[cell] = static_cast<std::int32_t>(i);
       }
     }
+  }
+  if (o_.keep_gap_faces) {  // the depth at the samples' pixels (border ones too: they are measurements)
+    SampleGrid grid{g, stride, off, gw, gh, std::vector<float>(static_cast<std::size_t>(gw) * gh, 0.f)};
+    for (int cy = 0; cy < gh; ++cy)
+      for (int cx = 0; cx < gw; ++cx) {
+        const float z = depth.at(cx * stride + off, cy * stride + off);
+        if (z > 0 && std::isfinite(z)) grid.depth[static_cast<std::size_t>(cy) * gw + cx] = z;
+      }
+    P.grids.push_back(std::move(grid));
   }
   for (int cy = 0; cy < gh; ++cy)
     for (int cx = 0; cx < gw; ++cx) {
@@ -224,6 +249,28 @@ bool SeenFromTheFront(const Vec3d& n, const Vec3d& x, const std::array<const std
     if (!seen && each) return false;
   }
   return each;
+}
+
+// Whether the triangle (unit normal n, centroid x) lies over a gap of the
+// depth maps: a frame that faces it at a cosine above min_cos has no depth at
+// x's pixel, and none that does measured a depth beyond x by more than
+// `seen_through` (relative) — that frame saw through the triangle. A depth
+// nearer than x says nothing (the triangle may be hidden from that frame).
+bool OverADepthGap(const Vec3d& n, const Vec3d& x, const std::vector<SampleGrid>& grids, double min_cos,
+                   double seen_through) {
+  bool gap = false;
+  for (const SampleGrid& grid : grids) {
+    const Vec3d to = grid.geometry.center() - x;
+    if (!(n.dot(to) > min_cos * to.norm())) continue;
+    double u, v;
+    const double z = grid.geometry.Project(x, &u, &v);
+    if (!(z > 0) || !grid.geometry.Inside(u, v)) continue;
+    const float measured = grid.At(u, v);
+    if (measured < 0) continue;  // between the last grid sample and the border
+    if (measured > z * (1 + seen_through)) return false;
+    gap = gap || measured == 0;
+  }
+  return gap;
 }
 
 }  // namespace
@@ -372,12 +419,15 @@ TriangleMesh DelaunayGraphCut::ExtractSurface() {
       const double footprint =
           std::min({P.points[keep[f[0]]].scale, P.points[keep[f[1]]].scale, P.points[keep[f[2]]].scale});
       const double edge_px = std::max({(a - b).norm(), (b - cc).norm(), (cc - a).norm()}) / footprint;
+      const Vec3d centroid = (a + b + cc) / 3, n = normal.normalized();
       if (o_.max_edge_px > 0 && edge_px > o_.max_edge_px) {
-        ++stats_.long_facets;
-        continue;
+        if (!o_.keep_gap_faces || !OverADepthGap(n, centroid, P.grids, o_.min_view_cos, o_.seen_through)) {
+          ++stats_.long_facets;
+          continue;
+        }
+        ++stats_.gap_facets;
       }
       if (o_.visible_faces_only) {
-        const Vec3d centroid = (a + b + cc) / 3, n = normal.normalized();
         const std::array<const std::vector<std::int32_t>*, 3> views = {
             &P.points[keep[f[0]]].views, &P.points[keep[f[1]]].views, &P.points[keep[f[2]]].views};
         if (!SeenFromTheFront(n, centroid, views, P.cameras, 0.0, false)) {

@@ -42,7 +42,18 @@
 //                (a thin layer behind a surface seen from one side has such
 //                a back face, and it is not a surface anyone saw);
 //   long faces   an edge longer than max_edge_px footprints of their finest
-//                vertex (flaps towards far points along the periphery);
+//                vertex (flaps towards far points along the periphery) —
+//                except, with keep_gap_faces, those over a gap of the depth
+//                maps: a frame that faces the triangle at a cosine above
+//                min_view_cos has no depth at its centroid's pixel, and no
+//                frame that faces it at such an angle measured a depth
+//                beyond it (by more than seen_through, relative: it saw
+//                through it). Such a triangle closes what the cameras saw
+//                but the matching left empty (the Middlebury temple's
+//                plinth and corners: without it 1.1 % of the object's
+//                pixels fall through holes); a flap at the periphery or a
+//                tent over a hidden side is either off the facing frames'
+//                images or behind what they measured;
 //   grazing      with an edge longer than grazing_edge_px footprints, not
 //                seen by a camera of each vertex at an angle to the normal
 //                with a cosine above min_view_cos: the tents that close what
@@ -88,6 +99,8 @@ struct GraphCutOptions {
   double grazing_edge_px = 10;      //   with a larger cosine (0 = no such test), of those with an edge longer
                                     //   than grazing_edge_px footprints
   int border_px = 0;                // depth pixels this close to the image border give no point
+  bool keep_gap_faces = true;       // a long triangle stays over a gap of the depth maps (see below)
+  double seen_through = 0.02;       //   unless a frame facing it measured a depth beyond it by this (relative)
   void Check() const;               // throws InvalidArgument naming the field
 };
 
@@ -102,6 +115,7 @@ struct GraphCutStats {
   std::int64_t facets_crossed = 0, lost_rays = 0;  // lost: the walk found no way on (degenerate geometry)
   std::int64_t inside_cells = 0;
   std::int64_t cut_facets = 0, back_facets = 0, long_facets = 0, grazing_facets = 0, misoriented_facets = 0;
+  std::int64_t gap_facets = 0;  // long ones not dropped as such: over a gap of the depth maps (keep_gap_faces)
   std::int64_t faces = 0;
   double seconds_points = 0, seconds_delaunay = 0, seconds_rays = 0, seconds_max_flow = 0, seconds_extract = 0;
 };

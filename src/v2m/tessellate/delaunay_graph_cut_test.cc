@@ -154,6 +154,37 @@ TEST(DelaunayGraphCut, ClosesACapThatNoDepthMapSaw) {
   EXPECT_EQ(Components(m).size(), 1u) << ::testing::PrintToString(Components(m));
 }
 
+// The cap's closing triangles are long (about 15 footprints against the
+// sphere's 2): the long-face filter alone would open the hole again, but the
+// frames that face the cap have no depth there (a gap of the depth maps, not
+// a hidden side), so with keep_gap_faces the cap stays closed.
+TEST(DelaunayGraphCut, KeepsLongFacesOverAGapOfTheDepthMaps) {
+  const auto hide = [](const Vec3d& X) { return X.x() > 0.85; };
+  auto hit_x = [&](bool keep_gap_faces, GraphCutStats* s) {
+    GraphCutOptions o;
+    o.pixel_stride = 2;
+    o.max_edge_px = 8;
+    o.keep_gap_faces = keep_gap_faces;
+    const TriangleMesh m = Reconstruct(Ring(), o, hide, s);
+    std::vector<double> x;
+    for (const Vec3d& d : {Vec3d(1, 0, 0), Vec3d(1, 0.2, 0.1).normalized(), Vec3d(1, -0.15, -0.2).normalized()})
+      x.push_back(HitDistance(m, d) * d.x());  // infinity when the ray escapes
+    return x;
+  };
+  GraphCutStats kept, dropped;
+  for (double x : hit_x(true, &kept)) {
+    EXPECT_GT(x, 0.8);
+    EXPECT_LT(x, 0.87);
+  }
+  EXPECT_GT(kept.gap_facets, 0);
+  // Without the rule the cap's triangles go: the rays leave through the hole.
+  int escaped = 0;
+  for (double x : hit_x(false, &dropped)) escaped += !(x < 0.87);
+  EXPECT_GE(escaped, 2);
+  EXPECT_EQ(dropped.gap_facets, 0);
+  EXPECT_GT(dropped.long_facets, kept.long_facets);
+}
+
 // A box of 0.6 × 0.6 × 0.6 on the ground, seen by a row of cameras from one
 // side only: behind it lies ground that no camera sees, which the cut closes
 // with a tent from the box's top edge down to the ground beyond its shadow.
@@ -213,9 +244,10 @@ TEST(DelaunayGraphCut, GrazingTentOverAHiddenSideIsDroppedAndTheSeenFacesStay) {
     Camera c = LookAtOrigin(Vec3d(-2.5, -1.2 + 0.4 * i, 2.0));
     cams.push_back(c);
   }
-  auto reconstruct = [&](double min_view_cos) {
+  auto reconstruct = [&](double min_view_cos, double max_edge_px = 40) {
     GraphCutOptions o;
     o.pixel_stride = 2;
+    o.max_edge_px = max_edge_px;
     o.min_view_cos = min_view_cos;
     o.grazing_edge_px = 5;
     DelaunayGraphCut cut(o);
@@ -234,6 +266,12 @@ TEST(DelaunayGraphCut, GrazingTentOverAHiddenSideIsDroppedAndTheSeenFacesStay) {
   EXPECT_GT(filtered.front, 0.8 * face);
   EXPECT_GT(filtered.top, 0.95 * kept.top);
   EXPECT_GT(filtered.front, 0.95 * kept.front);
+  // The tent's triangles are long, but no frame that faces them lacks a
+  // depth there (they see the box in front of them): keep_gap_faces does not
+  // bring them back when only the edge limit could drop them.
+  const BoxAreas long_only = reconstruct(0, 5);
+  EXPECT_LT(long_only.tent, 0.2 * kept.tent);
+  EXPECT_GT(long_only.front, 0.8 * face);
 }
 
 TEST(DelaunayGraphCut, OneCameraGivesTheSurfaceItSawFacingIt) {
@@ -322,6 +360,7 @@ TEST(DelaunayGraphCut, RefusesBadOptions) {
   bad([](GraphCutOptions& o) { o.min_view_cos = 1; });
   bad([](GraphCutOptions& o) { o.grazing_edge_px = -1; });
   bad([](GraphCutOptions& o) { o.border_px = -1; });
+  bad([](GraphCutOptions& o) { o.seen_through = -0.1; });
 }
 
 TEST(DelaunayGraphCut, ResultDoesNotDependOnTheThreadCount) {
