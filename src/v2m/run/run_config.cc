@@ -93,6 +93,7 @@ json DefaultTessellate() {
           {"gc_seen_through", o.graph_cut.seen_through},
           {"clean", o.clean},
           {"min_component_fraction", o.cleanup.min_component_fraction},
+          {"min_component_faces", o.cleanup.min_component_faces},
           {"max_hole_edges", o.cleanup.max_hole_edges},
           {"max_faces", o.cleanup.max_faces},
           {"max_error", o.cleanup.max_error}};
@@ -307,6 +308,7 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.graph_cut.seen_through = s.at("gc_seen_through");
   o.clean = s.at("clean");
   o.cleanup.min_component_fraction = s.at("min_component_fraction");
+  o.cleanup.min_component_faces = s.at("min_component_faces");
   o.cleanup.max_hole_edges = s.at("max_hole_edges");
   o.cleanup.max_faces = s.at("max_faces");
   o.cleanup.max_error = s.at("max_error");

@@ -78,6 +78,7 @@ void KeepFaces(TriangleMesh& mesh, const std::vector<char>& keep) {
 void CleanupOptions::Check() const {
   if (!(min_component_fraction >= 0 && min_component_fraction < 1))
     throw InvalidArgument("mesh clean-up: min_component_fraction must be in [0, 1)");
+  if (min_component_faces < 0) throw InvalidArgument("mesh clean-up: min_component_faces must be >= 0");
   if (max_hole_edges < 0) throw InvalidArgument("mesh clean-up: max_hole_edges must be >= 0");
   if (max_faces < 0 || (max_faces > 0 && max_faces < 4)) throw InvalidArgument("mesh clean-up: max_faces must be 0 or >= 4");
   if (!(max_error >= 0) || !std::isfinite(max_error)) throw InvalidArgument("mesh clean-up: max_error must be >= 0");
@@ -100,13 +101,15 @@ ComponentStats MeasureComponents(const TriangleMesh& mesh) {
   return s;
 }
 
-std::int64_t RemoveSmallComponents(TriangleMesh& mesh, double min_fraction, CleanupStats* stats) {
+std::int64_t RemoveSmallComponents(TriangleMesh& mesh, double min_fraction, CleanupStats* stats, int min_faces) {
   const std::vector<std::uint32_t> label = FaceComponents(mesh);
   std::vector<double> area(mesh.vertices.size(), 0);
+  std::vector<std::int64_t> faces(mesh.vertices.size(), 0);
   double total = 0;
   for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
     const double a = FaceArea(mesh, mesh.faces[i]);
     area[label[i]] += a;
+    ++faces[label[i]];
     total += a;
   }
   const double threshold = min_fraction * total;
@@ -114,7 +117,7 @@ std::int64_t RemoveSmallComponents(TriangleMesh& mesh, double min_fraction, Clea
   std::int64_t removed = 0;
   double removed_area = 0;
   for (std::size_t i = 0; i < mesh.faces.size(); ++i) {
-    keep[i] = area[label[i]] >= threshold;
+    keep[i] = area[label[i]] >= threshold && faces[label[i]] >= min_faces;
     if (!keep[i] && !counted[label[i]]) {
       counted[label[i]] = 1;
       ++removed;
@@ -149,7 +152,8 @@ TriangleMesh CleanMesh(TriangleMesh mesh, const CleanupOptions& o, CleanupStats*
   s.components_in = MeasureComponents(mesh).count;
   s.degenerate_removed = RemoveDegenerateFaces(mesh);
   auto t = std::chrono::steady_clock::now();
-  if (o.min_component_fraction > 0) RemoveSmallComponents(mesh, o.min_component_fraction, &s);
+  if (o.min_component_fraction > 0 || o.min_component_faces > 0)
+    RemoveSmallComponents(mesh, o.min_component_fraction, &s, o.min_component_faces);
   s.seconds_components = Seconds(t);
   t = std::chrono::steady_clock::now();
   if ((o.max_faces > 0 && static_cast<std::int64_t>(mesh.faces.size()) > o.max_faces) || o.max_error > 0)
@@ -163,7 +167,11 @@ TriangleMesh CleanMesh(TriangleMesh mesh, const CleanupOptions& o, CleanupStats*
     Decimate(mesh, o.max_faces, 0);  // the faces the holes took, within the budget again
   s.seconds_decimation += Seconds(t);
   t = std::chrono::steady_clock::now();
-  if (o.min_component_fraction > 0) RemoveSmallComponents(mesh, o.min_component_fraction, &s);
+  // Again: the hole filling splits non-manifold vertices, and what hung on
+  // by one vertex (a few large triangles of the cut) comes off as a
+  // component of its own.
+  if (o.min_component_fraction > 0 || o.min_component_faces > 0)
+    RemoveSmallComponents(mesh, o.min_component_fraction, &s, o.min_component_faces);
   s.degenerate_removed += RemoveDegenerateFaces(mesh);
   s.seconds_components += Seconds(t);
   const ComponentStats out = MeasureComponents(mesh);

@@ -4,8 +4,12 @@
 //
 //   RemoveSmallComponents   connected components (faces sharing an edge or a
 //                           vertex) whose area is below a fraction of the
-//                           mesh's are dropped — the floating shards of
-//                           wrong depth that survive fusion;
+//                           mesh's, or with fewer than min_component_faces
+//                           faces, are dropped — the floating shards of
+//                           wrong depth that survive fusion, and the few
+//                           large triangles a graph cut spans between far
+//                           points (a handful of faces rests on a handful of
+//                           measured points, whatever its area);
 //   FillSmallHoles          boundary loops of at most max_hole_edges edges
 //                           whose vector area is below 1/10 of their
 //                           component's area (not a small component's outer
@@ -38,6 +42,7 @@ namespace v2m::tessellate {
 
 struct CleanupOptions {
   double min_component_fraction = 0.001;  // of the mesh's area; 0 = keep all
+  int min_component_faces = 50;           // components with fewer faces go too; 0 = no such test
   int max_hole_edges = 64;                // 0 = no hole filling
   std::int64_t max_faces = 150000;        // decimation budget; 0 = no budget
   double max_error = 0;                   // scene units; 0 = no bound (then only the budget stops)
@@ -62,8 +67,10 @@ struct ComponentStats {
 // Components joined by shared vertices (a bow-tie is one piece).
 ComponentStats MeasureComponents(const TriangleMesh& mesh);
 
-// Returns the number of components removed; drops unused vertices.
-std::int64_t RemoveSmallComponents(TriangleMesh& mesh, double min_fraction, CleanupStats* stats = nullptr);
+// Drops the components below min_fraction of the area or with fewer than
+// min_faces faces; returns how many; drops unused vertices.
+std::int64_t RemoveSmallComponents(TriangleMesh& mesh, double min_fraction, CleanupStats* stats = nullptr,
+                                   int min_faces = 0);
 
 // Faces with a repeated vertex or zero area; drops unused vertices.
 std::int64_t RemoveDegenerateFaces(TriangleMesh& mesh);

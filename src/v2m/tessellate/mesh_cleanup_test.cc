@@ -78,6 +78,29 @@ TEST(MeshCleanup, SmallComponentsGoLargeOnesStay) {
   EXPECT_EQ(cleaned.colors.size(), cleaned.vertices.size());
 }
 
+// A large triangle pair far from the surface: 4 % of the area, so the area
+// test keeps it, but two faces rest on four points — a fragment.
+TEST(MeshCleanup, ComponentsOfAFewFacesGoWhateverTheirArea) {
+  TriangleMesh m = Sphere(Vec3f(0, 0, 0), 10, 20, 40);  // 760 faces
+  const auto base = static_cast<std::uint32_t>(m.vertices.size());
+  for (const Vec3f& v : {Vec3f(30, 0, 0), Vec3f(40, 0, 0), Vec3f(40, 10, 0), Vec3f(30, 10, 0)}) {
+    m.vertices.push_back(v);
+    m.colors.push_back(Rgb8(1, 2, 3));
+  }
+  m.faces.push_back({base, base + 1, base + 2});
+  m.faces.push_back({base, base + 2, base + 3});
+  const double sphere_faces = static_cast<double>(m.faces.size() - 2);
+  TriangleMesh by_area = m;
+  EXPECT_EQ(RemoveSmallComponents(by_area, 0.001), 0);
+  CleanupStats s;
+  EXPECT_EQ(RemoveSmallComponents(m, 0.001, &s, 3), 1);
+  EXPECT_NEAR(s.area_removed, 100, 1e-3);
+  EXPECT_EQ(static_cast<double>(m.faces.size()), sphere_faces);
+  for (const Vec3f& v : m.vertices) EXPECT_NEAR(v.norm(), 10, 1e-4);
+  // The sphere itself has more faces than any sensible limit: it stays.
+  EXPECT_EQ(RemoveSmallComponents(m, 0.001, nullptr, 50), 0);
+}
+
 TEST(MeshCleanup, SmallHolesAreFilledLargeBoundariesAreNot) {
   TriangleMesh m = Sphere(Vec3f(0, 0, 0), 5, 16, 32);
   const double volume = SignedVolume(m);
@@ -156,6 +179,9 @@ TEST(MeshCleanup, CleanMeshReportsWhatItDid) {
   EXPECT_EQ(s.components_out, 1);
   EXPECT_GE(s.degenerate_removed, 1);
   o.max_faces = 2;
+  EXPECT_THROW(o.Check(), InvalidArgument);
+  o.max_faces = 1000;
+  o.min_component_faces = -1;
   EXPECT_THROW(o.Check(), InvalidArgument);
 }
 
