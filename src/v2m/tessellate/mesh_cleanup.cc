@@ -4,6 +4,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <numeric>
@@ -155,6 +156,7 @@ TriangleMesh CleanMesh(TriangleMesh mesh, const CleanupOptions& o, CleanupStats*
   if (o.min_component_fraction > 0 || o.min_component_faces > 0)
     RemoveSmallComponents(mesh, o.min_component_fraction, &s, o.min_component_faces);
   s.seconds_components = Seconds(t);
+  const auto faces_before = static_cast<double>(mesh.faces.size());
   t = std::chrono::steady_clock::now();
   if ((o.max_faces > 0 && static_cast<std::int64_t>(mesh.faces.size()) > o.max_faces) || o.max_error > 0)
     Decimate(mesh, o.max_faces, o.max_error);
@@ -169,9 +171,12 @@ TriangleMesh CleanMesh(TriangleMesh mesh, const CleanupOptions& o, CleanupStats*
   t = std::chrono::steady_clock::now();
   // Again: the hole filling splits non-manifold vertices, and what hung on
   // by one vertex (a few large triangles of the cut) comes off as a
-  // component of its own.
-  if (o.min_component_fraction > 0 || o.min_component_faces > 0)
-    RemoveSmallComponents(mesh, o.min_component_fraction, &s, o.min_component_faces);
+  // component of its own. The face limit shrinks with the decimation (a
+  // piece of wall halved to 34 faces is still the same piece).
+  const double thinned = faces_before > 0 ? std::min(1.0, static_cast<double>(mesh.faces.size()) / faces_before) : 1;
+  const int min_faces = static_cast<int>(std::ceil(o.min_component_faces * thinned));
+  if (o.min_component_fraction > 0 || min_faces > 0)
+    RemoveSmallComponents(mesh, o.min_component_fraction, &s, min_faces);
   s.degenerate_removed += RemoveDegenerateFaces(mesh);
   s.seconds_components += Seconds(t);
   const ComponentStats out = MeasureComponents(mesh);

@@ -42,7 +42,8 @@ namespace v2m::tessellate {
 
 struct CleanupOptions {
   double min_component_fraction = 0.001;  // of the mesh's area; 0 = keep all
-  int min_component_faces = 50;           // components with fewer faces go too; 0 = no such test
+  int min_component_faces = 50;           // components with fewer faces go too (after the decimation:
+                                          //   in proportion to the faces it left); 0 = no such test
   int max_hole_edges = 64;                // 0 = no hole filling
   std::int64_t max_faces = 150000;        // decimation budget; 0 = no budget
   double max_error = 0;                   // scene units; 0 = no bound (then only the budget stops)
