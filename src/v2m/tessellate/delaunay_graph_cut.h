@@ -99,7 +99,7 @@ struct GraphCutOptions {
   double grazing_edge_px = 10;      //   with a larger cosine (0 = no such test), of those with an edge longer
                                     //   than grazing_edge_px footprints
   int border_px = 0;                // depth pixels this close to the image border give no point
-  bool keep_gap_faces = true;       // a long triangle stays over a gap of the depth maps (see below)
+  bool keep_gap_faces = true;       // a long triangle stays over a gap of the depth maps ("long faces" above)
   double seen_through = 0.02;       //   unless a frame facing it measured a depth beyond it by this (relative)
   void Check() const;               // throws InvalidArgument naming the field
 };
