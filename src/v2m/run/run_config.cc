@@ -100,8 +100,11 @@ json DefaultTessellate() {
           {"gc_min_view_cos", o.graph_cut.min_view_cos},
           {"gc_grazing_edge_px", o.graph_cut.grazing_edge_px},
           {"gc_border_px", o.graph_cut.border_px},
+          {"gc_keep_gap_faces", o.graph_cut.keep_gap_faces},
+          {"gc_seen_through", o.graph_cut.seen_through},
           {"clean", o.clean},
           {"min_component_fraction", o.cleanup.min_component_fraction},
+          {"min_component_faces", o.cleanup.min_component_faces},
           {"max_hole_edges", o.cleanup.max_hole_edges},
           {"max_faces", o.cleanup.max_faces},
           {"max_error", o.cleanup.max_error}};
@@ -315,8 +318,11 @@ tessellate::SequenceOptions TessellateOptionsFromJson(const json& s) {
   o.graph_cut.min_view_cos = s.at("gc_min_view_cos");
   o.graph_cut.grazing_edge_px = s.at("gc_grazing_edge_px");
   o.graph_cut.border_px = s.at("gc_border_px");
+  o.graph_cut.keep_gap_faces = s.at("gc_keep_gap_faces");
+  o.graph_cut.seen_through = s.at("gc_seen_through");
   o.clean = s.at("clean");
   o.cleanup.min_component_fraction = s.at("min_component_fraction");
+  o.cleanup.min_component_faces = s.at("min_component_faces");
   o.cleanup.max_hole_edges = s.at("max_hole_edges");
   o.cleanup.max_faces = s.at("max_faces");
   o.cleanup.max_error = s.at("max_error");
