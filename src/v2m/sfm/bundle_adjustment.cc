@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/sfm/feature_budget.h"
+#include "v2m/sfm/point_refinement.h"
 
 #include <ceres/ceres.h>
 #include <ceres/product_manifold.h>
@@ -236,23 +237,6 @@ void SetSchurOrdering(Parameters& params, const BaProblem& ba, ceres::Solver::Op
   }
   if (ba.problem->HasParameterBlock(params.camera())) ordering->AddElementToGroup(params.camera(), 1);
   so.linear_solver_ordering = ordering;
-}
-
-// The points outside the budget, alone, with the cameras held constant.
-void RefineStructureOnly(const Reconstruction& rec, const std::vector<int>& ids, const BundleAdjustmentOptions& o,
-                         const CameraModel& model, Parameters& params) {
-  if (ids.empty()) return;
-  BaProblem ba(o);
-  AddResiduals(rec, ids, model, /*camera_fixed=*/true, params, ba);
-  if (ba.points.empty()) return;
-  for (int f : ba.frames) {
-    ba.problem->SetParameterBlockConstant(params.pose(f));
-  }
-  ceres::Solver::Options so = SolverOptions(o);
-  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;  // block diagonal: the points are independent
-  so.linear_solver_ordering.reset();
-  ceres::Solver::Summary summary;
-  ceres::Solve(so, ba.problem.get(), &summary);
 }
 
 double TriangulationAngle(const ReconstructedPoint& p, const Reconstruction& rec) {
@@ -508,14 +492,14 @@ BundleAdjustmentSummary BundleAdjust(Reconstruction& rec, const BundleAdjustment
     s.observations_per_frame.clear();
     for (const auto& [id, ob] : ba.observations) ++s.observations_per_frame[ob.frame];
 
-    if (o.feature_budget > 0) {
+    params.Store(rec, *model);
+    if (o.feature_budget > 0) {  // the points outside the budget, alone, against the new poses
       std::vector<int> rest;
       const std::set<int> in(ba.points.begin(), ba.points.end());
       for (int id : candidates)
         if (!in.count(id)) rest.push_back(id);
-      RefineStructureOnly(rec, rest, o, *model, params);
+      RefinePointsWithPosesHeld(rec, rest, *model, {ba.loss.get(), o.max_iterations, o.function_tolerance});
     }
-    params.Store(rec, *model);
     const auto [obs, points] = Filter(rec, o, *model);
     s.removed_observations += obs;
     s.removed_points += points;
