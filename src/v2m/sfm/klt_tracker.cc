@@ -304,11 +304,12 @@ void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, 
   cv::calcOpticalFlowPyrLK(cur.pyramid, prev.pyramid, to, back, status_back, error, window, levels_, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
 
-  std::vector<std::uint8_t> refined(live_.size(), 0);
+  std::vector<std::uint8_t> converged(live_.size(), 0), refined(live_.size(), 0);
   ParallelFor(0, static_cast<std::int64_t>(live_.size()), [&](std::int64_t b, std::int64_t e) {
-    for (std::int64_t i = b; i < e; ++i)
-      if (status[i] && status_back[i] && Distance(back[i], from[i]) <= options_.max_forward_backward_px)
-        refined[i] = RefineByAppearance(cur, live_[i].appearance, to[i]);
+    for (std::int64_t i = b; i < e; ++i) {
+      converged[i] = status[i] && status_back[i] && Distance(back[i], from[i]) <= options_.max_forward_backward_px;
+      if (converged[i]) refined[i] = RefineByAppearance(cur, live_[i].appearance, to[i]);
+    }
   });
   std::vector<int> survivors;
   for (std::size_t i = 0; i < live_.size(); ++i)
@@ -358,7 +359,7 @@ void SequenceTracker::TrackIntoFrame(const Keyframe& prev, const Keyframe& cur, 
     const cv::Mat descriptors = DescribePoints(prev.grey, ends, &described);
     for (int r = 0; r < descriptors.rows; ++r)
       lost_.push_back({ids[described[r]], prev.index, ends[described[r]], descriptors.row(r).clone(),
-                       std::move(live_[lost_rows[described[r]]].appearance)});
+                       std::move(live_[lost_rows[described[r]]].appearance), !converged[lost_rows[described[r]]]});
   }
   live_ = std::move(next);
 }
@@ -428,9 +429,14 @@ std::vector<bool> SequenceTracker::TrackFrom(const Keyframe& src, const Keyframe
                            cv::OPTFLOW_USE_INITIAL_FLOW);
   cv::calcOpticalFlowPyrLK(cur.pyramid, src.pyramid, guess, back, status_back, error, window, levels, criteria,
                            cv::OPTFLOW_USE_INITIAL_FLOW);
-  for (std::size_t k = 0; k < from.size(); ++k)
-    ok[k] = status[k] && status_back[k] && Distance(back[k], from[k]) <= options_.max_forward_backward_px &&
-            RefineByAppearance(cur, appearance[k], guess[k]) && Inside(guess[k], width_, height_, options_.border_px);
+  std::vector<std::uint8_t> passed(from.size(), 0);  // not vector<bool>: written in parallel
+  ParallelFor(0, static_cast<std::int64_t>(from.size()), [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t k = b; k < e; ++k)
+      passed[k] = status[k] && status_back[k] && Distance(back[k], from[k]) <= options_.max_forward_backward_px &&
+                  RefineByAppearance(cur, appearance[k], guess[k]) &&
+                  Inside(guess[k], width_, height_, options_.border_px);
+  });
+  std::copy(passed.begin(), passed.end(), ok.begin());
   return ok;
 }
 
@@ -558,6 +564,12 @@ void SequenceTracker::GuidedReacquire(const Keyframe& src, const Keyframe& cur, 
     }
     const cv::Point2f guess = p + cv::Point2f(Median(dx), Median(dy));
     if (!Inside(guess, width_, height_, options_.border_px)) continue;
+    // Lost from the previous keyframe although KLT converged there (the
+    // appearance, border or epipolar check failed): KLT from the same
+    // keyframe would find the same place again. (Measured on the flight: of
+    // the guided attempts from the previous keyframe 3 % succeeded, most of
+    // them after a KLT failure.)
+    if (src.index == cur.index - 1 && !lost_[row].klt_failed) continue;
     rows.push_back(row);
     from.push_back(p);
     to.push_back(guess);

@@ -158,6 +158,9 @@ class SequenceTracker {
     cv::Point2f pos;
     cv::Mat descriptor;      // one row, ORB at pos in that keyframe
     Appearance appearance;
+    // Frame-to-frame KLT into keyframe frame + 1 failed (no convergence or
+    // the forward–backward check), rather than a later check on where it went.
+    bool klt_failed = false;
   };
   struct Keyframe {
     int index = 0;
