@@ -6,7 +6,7 @@
 // projected with the exact poses; tracks starting on a depth discontinuity
 // are not scored).
 //
-//   v2m_bench_sfm_tracking [--size 640x480] [--frames 30] [--threads N] [--json]
+//   v2m_bench_sfm_tracking [--size 640x480] [--frames 30] [--threads N] [--window PX] [--json]
 //
 // The default orbit has 60 keyframes per circle (6° apart, ~10 % of the
 // image width of motion between keyframes); more than 60 frames fly the
@@ -98,7 +98,7 @@ double PeakRssMiB() {
 }  // namespace
 
 int main(int argc, char** argv) {
-  int width = 640, height = 480, frames = 30, threads = 0;
+  int width = 640, height = 480, frames = 30, threads = 0, window = 0;
   bool json = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--size") && i + 1 < argc) {
@@ -107,10 +107,12 @@ int main(int argc, char** argv) {
       frames = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--threads") && i + 1 < argc) {
       threads = std::atoi(argv[++i]);
+    } else if (!std::strcmp(argv[i], "--window") && i + 1 < argc) {
+      window = std::atoi(argv[++i]);
     } else if (!std::strcmp(argv[i], "--json")) {
       json = true;
     } else {
-      std::fprintf(stderr, "usage: %s [--size WxH] [--frames N] [--threads N] [--json]\n", argv[0]);
+      std::fprintf(stderr, "usage: %s [--size WxH] [--frames N] [--threads N] [--window PX] [--json]\n", argv[0]);
       return 2;
     }
   }
@@ -131,7 +133,9 @@ int main(int argc, char** argv) {
   effects.vignetting = 0.2;
   effects.exposure_jitter = 0.05;
 
-  sfm::SequenceTracker tracker{sfm::TrackerOptions{}};
+  sfm::TrackerOptions tracker_options;
+  if (window > 0) tracker_options.window_size = window;  // KLT's window (the affine fit's is separate)
+  sfm::SequenceTracker tracker{tracker_options};
   std::vector<Frame> truth;  // per frame of the orbit
   std::vector<cv::Mat> images;
   std::vector<double> ms, cpu_ms;
