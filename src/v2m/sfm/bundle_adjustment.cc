@@ -98,9 +98,9 @@ struct BaProblem {
     ceres::Problem::Options po;
     po.loss_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
     po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-    // The blocks are added from a consistent reconstruction (every pointer
-    // a distinct block of one buffer): Ceres' per-block checks cost a tenth
-    // of a merge BA's time for nothing.
+    // Every block is a distinct, fixed-size slice of one buffer (Parameters)
+    // and every cost has the sizes of its blocks, so Ceres' per-block checks
+    // of AddResidualBlock have nothing to find.
     po.disable_all_safety_checks = true;
     problem = std::make_unique<ceres::Problem>(po);
   }

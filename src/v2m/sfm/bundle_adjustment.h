@@ -20,7 +20,8 @@
 //
 // Feature budget (feature_budget.h): when on, only the selected points take
 // part in the joint BA; the others are then refined alone with the cameras
-// held constant, so every point agrees with the new poses.
+// held constant (point_refinement.h: each point by itself, in parallel), so
+// every point agrees with the new poses.
 //
 // After the solve, observations with an error above the threshold (or behind
 // the camera) are removed, then points with too few observations or too small

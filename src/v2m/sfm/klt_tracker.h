@@ -31,8 +31,10 @@
 //      lost track's keyframe and continues that track (same id, a gap in
 //      frames); the other lost tracks of that keyframe are then looked for
 //      where their verified neighbours moved (guided), tracked from their
-//      keyframe and kept if they fit the epipolar geometry; the other new
-//      corners start new tracks.
+//      keyframe and kept if they fit the epipolar geometry — except, from
+//      the keyframe just before, the tracks whose KLT had converged into
+//      this one (the same attempt again; only a check after KLT lost them);
+//      the other new corners start new tracks.
 // Every observation after the first is the position of that affine fit
 // (see affine_window_size), not KLT's, so a track does not drift along the
 // sequence: 0.4 px median error of frame-to-frame KLT at 6° per keyframe
