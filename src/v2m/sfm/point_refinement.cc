@@ -29,10 +29,9 @@ struct Linearisation {
   Vec3d g = Vec3d::Zero();  // Σ ρ'·Jᵀr
 };
 
-// The robustified cost at X (and its normal equations when `normal`); false
-// when X is behind one of the cameras.
-bool Linearise(const PointProblem& p, const Vec3d& X, const ceres::LossFunction* loss, bool normal,
-               Linearisation& out) {
+// The robustified cost at X and its normal equations; false when X is
+// behind one of the cameras.
+bool Linearise(const PointProblem& p, const Vec3d& X, const ceres::LossFunction* loss, Linearisation& out) {
   out = Linearisation{};
   double residual[2];
   Eigen::Matrix<double, 2, 3, Eigen::RowMajor> J;
@@ -40,12 +39,11 @@ bool Linearise(const PointProblem& p, const Vec3d& X, const ceres::LossFunction*
   for (std::size_t k = 0; k < p.costs.size(); ++k) {
     if (!(p.frames[k]->Transform(X).z() > 0)) return false;
     const double* blocks[2] = {p.poses[k]->data(), X.data()};
-    if (!p.costs[k]->Evaluate(blocks, residual, normal ? jacobians : nullptr)) return false;
+    if (!p.costs[k]->Evaluate(blocks, residual, jacobians)) return false;
     const double s = residual[0] * residual[0] + residual[1] * residual[1];
     double rho[3] = {s, 1, 0};
     if (loss) loss->Evaluate(s, rho);
     out.cost += 0.5 * rho[0];
-    if (!normal) continue;
     const Eigen::Map<const Vec2d> r(residual);
     out.H += rho[1] * J.transpose() * J;
     out.g += rho[1] * J.transpose() * r;
@@ -57,7 +55,7 @@ bool Linearise(const PointProblem& p, const Vec3d& X, const ceres::LossFunction*
 // step, ÷10 on an accepted one.
 Vec3d RefinePoint(const PointProblem& p, Vec3d X, const PointRefinementOptions& o) {
   Linearisation at;
-  if (!Linearise(p, X, o.loss, true, at)) return X;
+  if (!Linearise(p, X, o.loss, at)) return X;
   double lambda = 1e-4;
   for (int it = 0; it < o.max_iterations && lambda < 1e12; ++it) {
     Mat3d A = at.H;
@@ -66,7 +64,7 @@ Vec3d RefinePoint(const PointProblem& p, Vec3d X, const PointRefinementOptions& 
     if (!step.allFinite()) break;
     const Vec3d candidate = X + step;
     Linearisation next;
-    if (!Linearise(p, candidate, o.loss, true, next) || !(next.cost < at.cost)) {
+    if (!Linearise(p, candidate, o.loss, next) || !(next.cost < at.cost)) {
       lambda *= 10;
       continue;
     }
