@@ -128,6 +128,23 @@ std::string HierarchicalSfmSummary::ToString() const {
   return s;
 }
 
+void RefineWholeSequence(Reconstruction& rec, const HierarchicalSfmOptions& o, std::uint64_t seed,
+                         HierarchicalSfmSummary& s, const std::function<void()>& advance) {
+  BundleAdjustmentOptions refine = o.ba;
+  refine.refine_intrinsics = o.refine_intrinsics;
+  refine.constant_intrinsics = o.constant_intrinsics;
+  refine.feature_budget = o.feature_budget;
+  refine.budget_seed = seed;
+  refine.compute_intrinsics_covariance = false;
+  s.refine_with_budget = BundleAdjust(rec, refine);
+  if (advance) advance();
+  refine.feature_budget = 0;
+  refine.compute_intrinsics_covariance = o.refine_intrinsics;
+  s.refine_all = BundleAdjust(rec, refine);
+  if (advance) advance();
+  s.calibration = Calibration(s.refine_all, rec, o);
+}
+
 Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const HierarchicalSfmOptions& o,
                                HierarchicalSfmSummary* summary) {
   const auto start = std::chrono::steady_clock::now();
@@ -201,19 +218,7 @@ Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const Hierarch
   Reconstruction rec = std::move(parts.front());
 
   // Steps 3 and 4: the intrinsics with everything, with and without the budget.
-  BundleAdjustmentOptions refine = o.ba;
-  refine.refine_intrinsics = o.refine_intrinsics;
-  refine.constant_intrinsics = o.constant_intrinsics;
-  refine.feature_budget = o.feature_budget;
-  refine.budget_seed = o.seed + stream++;
-  refine.compute_intrinsics_covariance = false;
-  s.refine_with_budget = BundleAdjust(rec, refine);
-  advance();
-  refine.feature_budget = 0;
-  refine.compute_intrinsics_covariance = o.refine_intrinsics;
-  s.refine_all = BundleAdjust(rec, refine);
-  advance();
-  s.calibration = Calibration(s.refine_all, rec, o);
+  RefineWholeSequence(rec, o, o.seed + stream, s, advance);
   s.time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   V2M_LOG_DEBUG("{}", s.ToString());
   return rec;

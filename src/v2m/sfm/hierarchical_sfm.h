@@ -89,4 +89,13 @@ struct HierarchicalSfmSummary {
 Reconstruction HierarchicalSfm(std::vector<Reconstruction> parts, const HierarchicalSfmOptions& options,
                                HierarchicalSfmSummary* summary = nullptr);
 
+// Steps 3 and 4 alone on `rec` (its intrinsics, poses and points): a BA of
+// everything refining the camera with the budget (seeded by `seed`), one
+// without, and the self-calibration report, into `summary`'s
+// refine_with_budget, refine_all and calibration. `advance` (may be empty)
+// is called after each BA. For a model that grew after its hierarchical
+// merge (model_growth.h). Throws as BundleAdjust does.
+void RefineWholeSequence(Reconstruction& rec, const HierarchicalSfmOptions& options, std::uint64_t seed,
+                         HierarchicalSfmSummary& summary, const std::function<void()>& advance = {});
+
 }  // namespace v2m::sfm

@@ -9,6 +9,7 @@
 #include "v2m/io/colmap.h"
 #include "v2m/io/image_io.h"
 #include "v2m/sfm/bearing_vectors.h"
+#include "v2m/sfm/model_growth.h"
 #include "v2m/sfm/segments.h"
 #include "v2m/sfm/sfm_front_end.h"
 #include "v2m/sfm/similarity_merge.h"
@@ -75,6 +76,48 @@ Segment MergeSegment(const std::vector<const SubReconstruction*>& runs, const Hi
   return s;
 }
 
+// Grows segment `chosen` by resection (model_growth.h), refines it again
+// (steps 3–4) when it grew, and drops the other segments whose frames it now
+// registers. Returns sfm.json's "growth" and updates `chosen`.
+json GrowModel(std::vector<Segment>& segments, std::size_t& chosen, const TrackSet& tracks,
+               const SfmJobOptions& options, std::map<int, std::string>& failed_frames) {
+  Segment& s = segments[chosen];
+  const std::size_t before = s.reconstruction.poses.size();
+  ModelGrowthOptions growth = options.growth;
+  growth.ba.loss = options.global.ba.loss;
+  growth.ba.camera_model = options.global.ba.camera_model;
+  const ModelGrowthSummary g = GrowByResection(s.reconstruction, tracks, growth);
+  json tried = json::array();
+  for (const GrownFrame& f : g.frames) {
+    tried.push_back({{"frame", f.frame}, {"correspondences", f.correspondences}, {"inliers", f.inliers},
+                     {"registered", f.registered}});
+    if (!f.registered && !s.reconstruction.poses.count(f.frame)) failed_frames[f.frame] = f.failure;
+  }
+  if (g.added > 0) {
+    RefineWholeSequence(s.reconstruction, options.global, options.global.seed + 0x9e37u, s.summary);
+    s.first_frame = s.reconstruction.poses.begin()->first;
+    s.last_frame = s.reconstruction.poses.rbegin()->first;
+  }
+  V2M_LOG_INFO("sfm: resection grew the model from {} to {} frames ({} new points)", before,
+               s.reconstruction.poses.size(), g.new_points);
+  // Segments the model now covers add nothing.
+  Segment model = std::move(segments[chosen]);
+  std::vector<Segment> kept;
+  int absorbed = 0;
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    if (k == chosen) continue;
+    bool covered = true;
+    for (const auto& [f, pose] : segments[k].reconstruction.poses) covered &= model.reconstruction.poses.count(f) > 0;
+    if (covered) ++absorbed;
+    else kept.push_back(std::move(segments[k]));
+  }
+  kept.insert(kept.begin(), std::move(model));
+  segments = std::move(kept);
+  chosen = 0;
+  return {{"frames_before", before}, {"frames_after", segments[0].reconstruction.poses.size()},
+          {"new_points", g.new_points}, {"segments_absorbed", absorbed}, {"tried", tried}};
+}
+
 // Per-observation reprojection errors (pixels) of a reconstruction.
 std::vector<double> ReprojectionErrors(const Reconstruction& r) {
   std::vector<double> errors;
@@ -132,11 +175,13 @@ json FramesJson(const TrackSet& tracks, const std::vector<FrameTrackStats>& stat
       j["tracks"] = {{"alive", stats[i].alive}, {"tracked", stats[i].tracked}, {"created", stats[i].created},
                      {"lost", stats[i].lost}, {"reacquired", stats[i].reacquired}};
     if (!model.poses.count(f)) {
-      std::string why = failure.count(f) ? failure[f] : "";
+      // The last attempt first: growth by resection or the segment's BA,
+      // then the windows, then the segment that holds the frame instead.
+      std::string why = failed_frames.count(f) ? failed_frames.at(f) : "";
+      if (why.empty() && failure.count(f)) why = failure[f];
       for (std::size_t s = 0; s < segments.size() && why.empty(); ++s)
         if (s != chosen && segments[s].reconstruction.poses.count(f))
           why = fmt::format("in segment {} (the sequence breaks; segments/{}/)", s, s);
-      if (why.empty() && failed_frames.count(f)) why = failed_frames.at(f);
       j["reason"] = why.empty() ? "no sub-reconstruction registered it" : why;
     }
     frames.push_back(j);
@@ -218,6 +263,7 @@ void SfmJobOptions::Check() const {
   local.Check();
   segments.Check();
   focal_search.Check();
+  growth.Check();
   if (focal_px && !(std::isfinite(*focal_px) && *focal_px > 0))
     throw InvalidArgument(fmt::format("sfm: focal_px must be a positive number of pixels, got {}", *focal_px));
   if (known_distance) {
@@ -354,6 +400,12 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   std::size_t chosen = 0;
   for (std::size_t s = 1; s < segments.size(); ++s)
     if (segments[s].reconstruction.poses.size() > segments[chosen].reconstruction.poses.size()) chosen = s;
+  json growth = nullptr;
+  if (options.grow) {
+    const auto grow_start = std::chrono::steady_clock::now();
+    growth = GrowModel(segments, chosen, tracks, options, failed_frames);
+    growth["seconds"] = SecondsSince(grow_start);
+  }
   Reconstruction& model = segments[chosen].reconstruction;
   json pose_errors = nullptr;
   if (!options.reference_poses.empty()) pose_errors = AlignToReference(model, tracks, options.reference_poses);
@@ -391,6 +443,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
       {"model_segment", chosen},
       {"initial_intrinsics", IntrinsicsJson(initial)},
       {"focal_search", focal.ToJson()},
+      {"growth", growth},
       {"intrinsics", IntrinsicsJson(model.intrinsics)},
       {"self_calibration", CalibrationJson(g.calibration)},
       {"reprojection_error", ErrorStats(ReprojectionErrors(model))},

@@ -27,6 +27,7 @@
 #include "v2m/sfm/klt_tracker.h"
 #include "v2m/sfm/segments.h"
 #include "v2m/sfm/local_reconstruction.h"
+#include "v2m/sfm/model_growth.h"
 #include "v2m/sfm/sfm_front_end.h"
 
 #include <nlohmann/json.hpp>
@@ -57,6 +58,12 @@ struct SfmJobOptions {
   // Which sub-reconstructions are merged, where the sequence breaks.
   SegmentOptions segments;
   HierarchicalSfmOptions global;
+  // After the merges, the largest segment grows by resecting the frames next
+  // to it (model_growth.h), through the stretches where windows failed and
+  // into the other segments' frames; then steps 3–4 run again on it. A
+  // segment all of whose frames the model then registers is absorbed.
+  bool grow = true;
+  ModelGrowthOptions growth;
   // The focal length guess in pixels that self-calibration starts from;
   // empty = kDefaultFocalFactor × the larger image side (COLMAP's prior).
   std::optional<double> focal_px;

@@ -1,0 +1,231 @@
+#include "v2m/sfm/model_growth.h"
+
+#include "v2m/core/error.h"
+#include "v2m/core/logging.h"
+#include "v2m/eval/pose_alignment.h"
+#include "v2m/sfm/absolute_pose.h"
+#include "v2m/sfm/bearing_vectors.h"
+#include "v2m/sfm/triangulation.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+namespace v2m::sfm {
+namespace {
+
+constexpr double kDegPerRad = 180.0 / 3.14159265358979323846;
+
+std::uint64_t MixSeed(std::uint64_t a, std::uint64_t b) {
+  std::uint64_t z = a ^ (b + 0x9e3779b97f4a7c15ull + (a << 6) + (a >> 2));
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+  return z ^ (z >> 31);
+}
+
+// One observation of a track: (track id, index into its observations).
+struct TrackRef {
+  int track = 0, k = 0;
+};
+
+class Grower {
+ public:
+  Grower(Reconstruction& model, const TrackSet& tracks, const ModelGrowthOptions& o)
+      : model_(model), tracks_(tracks), o_(o), frame_refs_(tracks.frame_names.size()) {
+    for (int t = 0; t < static_cast<int>(tracks.tracks.size()); ++t) {
+      const auto& obs = tracks.tracks[t].observations;
+      for (int k = 0; k < static_cast<int>(obs.size()); ++k) frame_refs_.at(obs[k].frame).push_back({t, k});
+    }
+    sigma_ = PixelNoiseToAngle(model.intrinsics, o.noise_px);
+  }
+
+  ModelGrowthSummary Run() {
+    ModelGrowthSummary s;
+    std::set<int> failed;  // frames that failed since the last success
+    for (;;) {
+      const int f = NextCandidate(failed);
+      if (f < 0) break;
+      GrownFrame g = TryFrame(f);
+      if (g.registered) {
+        failed.clear();
+        ++s.added;
+        s.new_points += TriangulateNewTracks(f);
+        AdjustAround(f);
+      } else {
+        failed.insert(f);
+      }
+      s.frames.push_back(std::move(g));
+    }
+    return s;
+  }
+
+ private:
+  int FrameCount() const { return static_cast<int>(tracks_.frame_names.size()); }
+  bool Registered(int f) const { return f >= 0 && f < FrameCount() && model_.poses.count(f) > 0; }
+
+  // 2D–3D correspondences of frame f: its tracks with a point.
+  int Correspondences(int f, std::vector<Vec3d>* bearings, std::vector<Vec3d>* points,
+                      std::vector<TrackRef>* refs) const {
+    int n = 0;
+    for (const TrackRef& r : frame_refs_[f]) {
+      const auto it = model_.points.find(r.track);
+      if (it == model_.points.end()) continue;
+      ++n;
+      if (!bearings) continue;
+      bearings->push_back(PixelToBearing(model_.intrinsics, tracks_.tracks[r.track].observations[r.k].pixel));
+      points->push_back(it->second.xyz);
+      refs->push_back(r);
+    }
+    return n;
+  }
+
+  // The unregistered frame next to a registered one with the most 2D–3D
+  // correspondences (the best-determined resection first), -1 when none.
+  int NextCandidate(const std::set<int>& failed) const {
+    int best = -1, best_count = -1;
+    for (int f = 0; f < FrameCount(); ++f) {
+      if (Registered(f) || failed.count(f) || !(Registered(f - 1) || Registered(f + 1))) continue;
+      const int count = Correspondences(f, nullptr, nullptr, nullptr);
+      if (count > best_count) best = f, best_count = count;
+    }
+    return best;
+  }
+
+  GrownFrame TryFrame(int f) {
+    GrownFrame g;
+    g.frame = f;
+    std::vector<Vec3d> bearings, points;
+    std::vector<TrackRef> refs;
+    g.correspondences = Correspondences(f, &bearings, &points, &refs);
+    AbsolutePoseOptions ao;
+    ao.ransac.noise_angle_rad = sigma_;
+    ao.ransac.inlier_sigmas = o_.inlier_sigmas;
+    ao.ransac.seed = MixSeed(o_.seed, static_cast<std::uint64_t>(f));
+    ao.min_inliers = o_.min_inliers;
+    if (g.correspondences < o_.min_inliers) {
+      g.failure = fmt::format("resection into the model: {} tracks with a 3D point (need {})", g.correspondences,
+                              o_.min_inliers);
+      return g;
+    }
+    const AbsolutePose abs = EstimateAbsolutePose(bearings, points, ao);
+    g.inliers = static_cast<int>(abs.inliers.size());
+    if (!abs.ok()) {
+      g.failure = fmt::format("resection into the model: {} ({})", ToString(abs.status), abs.message);
+      return g;
+    }
+    if (g.inliers < o_.min_inlier_ratio * g.correspondences) {
+      g.failure = fmt::format("resection into the model: {} inliers of {} correspondences (need {:.0f} %)", g.inliers,
+                              g.correspondences, 100 * o_.min_inlier_ratio);
+      return g;
+    }
+    const int neighbour = Registered(f - 1) ? f - 1 : f + 1;
+    const double turn =
+        kDegPerRad * eval::RotationAngle(abs.pose.R * model_.poses.at(neighbour).R.transpose());
+    if (turn > o_.max_step_rotation_deg) {
+      g.failure = fmt::format("resection into the model: turns {:.1f}° from frame {} (at most {:.0f}°)", turn,
+                              neighbour, o_.max_step_rotation_deg);
+      return g;
+    }
+    model_.poses[f] = abs.pose;
+    for (int i : abs.inliers) AddObservation(refs[i], f);
+    g.registered = true;
+    return g;
+  }
+
+  void AddObservation(const TrackRef& r, int f) {
+    std::vector<Observation>& obs = model_.points.at(r.track).observations;
+    const Observation o = tracks_.tracks[r.track].observations[r.k];
+    obs.insert(std::lower_bound(obs.begin(), obs.end(), f,
+                                [](const Observation& a, int frame) { return a.frame < frame; }),
+               o);
+  }
+
+  // The tracks seen in f without a point, triangulated from their
+  // observations in registered frames; returns how many got a point.
+  int TriangulateNewTracks(int f) {
+    TriangulationOptions to;
+    to.min_angle_deg = o_.min_triangulation_angle_deg;
+    to.max_error_rad = o_.inlier_sigmas * sigma_;
+    int added = 0;
+    for (const TrackRef& r : frame_refs_[f]) {
+      if (model_.points.count(r.track)) continue;
+      const auto& obs = tracks_.tracks[r.track].observations;
+      std::vector<ViewRay> rays;
+      std::vector<int> ks;
+      for (int k = 0; k < static_cast<int>(obs.size()); ++k) {
+        const auto pose = model_.poses.find(obs[k].frame);
+        if (pose == model_.poses.end()) continue;
+        rays.push_back(MakeRay(pose->second, PixelToBearing(model_.intrinsics, obs[k].pixel)));
+        ks.push_back(k);
+      }
+      if (rays.size() < 2) continue;
+      const TriangulatedPoint p = TriangulatePoint(rays, to);
+      if (!p.ok()) continue;
+      ReconstructedPoint& point = model_.points[r.track];
+      point.xyz = p.xyz;
+      for (int v : p.inlier_views) point.observations.push_back(obs[ks[v]]);
+      ++added;
+    }
+    return added;
+  }
+
+  // A few LM iterations on the frames within `window` of f, the rest held.
+  void AdjustAround(int f) {
+    BundleAdjustmentOptions ba = o_.ba;
+    ba.refine_intrinsics = false;
+    ba.compute_intrinsics_covariance = false;
+    ba.skip_points_of_constant_frames = true;
+    ba.constant_frames.clear();
+    for (const auto& [frame, pose] : model_.poses)
+      if (std::abs(frame - f) > o_.window) ba.constant_frames.insert(frame);
+    try {
+      BundleAdjust(model_, ba);
+    } catch (const GeometryError& e) {
+      // The model is unchanged (bundle_adjustment.h): the resection stands on
+      // its RANSAC inliers; the final BA adjusts it with everything else.
+      V2M_LOG_DEBUG("model growth: local BA around frame {} failed: {}", f, e.what());
+    }
+  }
+
+  Reconstruction& model_;
+  const TrackSet& tracks_;
+  const ModelGrowthOptions& o_;
+  std::vector<std::vector<TrackRef>> frame_refs_;
+  double sigma_ = 0;
+};
+
+}  // namespace
+
+void ModelGrowthOptions::Check() const {
+  if (!(noise_px > 0) || !std::isfinite(noise_px))
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.noise_px = {}: expected a finite value > 0", noise_px));
+  if (!(inlier_sigmas > 0))
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.inlier_sigmas = {}: expected > 0", inlier_sigmas));
+  if (min_inliers < 6)
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.min_inliers = {}: expected >= 6", min_inliers));
+  if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1))
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.min_inlier_ratio = {}: expected in [0, 1]", min_inlier_ratio));
+  if (!(max_step_rotation_deg > 0))
+    throw InvalidArgument(
+        fmt::format("ModelGrowthOptions.max_step_rotation_deg = {}: expected > 0", max_step_rotation_deg));
+  if (!(min_triangulation_angle_deg >= 0))
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.min_triangulation_angle_deg = {}: expected >= 0",
+                                      min_triangulation_angle_deg));
+  if (window < 1) throw InvalidArgument(fmt::format("ModelGrowthOptions.window = {}: expected >= 1", window));
+  ba.Check();
+}
+
+ModelGrowthSummary GrowByResection(Reconstruction& model, const TrackSet& tracks, const ModelGrowthOptions& options) {
+  options.Check();
+  if (model.poses.size() < 2)
+    throw InvalidArgument(fmt::format("model growth: the model has {} registered frame(s); expected at least 2",
+                                      model.poses.size()));
+  if (model.poses.rbegin()->first >= static_cast<int>(tracks.frame_names.size()))
+    throw InvalidArgument(fmt::format("model growth: the model registers frame {}, the tracks have {} frames",
+                                      model.poses.rbegin()->first, tracks.frame_names.size()));
+  return Grower(model, tracks, options).Run();
+}
+
+}  // namespace v2m::sfm

@@ -1,0 +1,72 @@
+// Growing a reconstruction frame by frame by resection (absolute pose of a
+// new frame from its tracks that already have a 3D point), the incremental
+// step that window merges lack.
+//
+// Why: a window of 4 frames needs its own relative pose, so it fails where
+// the camera turns more than it moves or sees few points (the lab's
+// interior: plain floor and pure rotation at frames 27–33, too few
+// correspondences at 54–56 and 64–70), and the sequence breaks there. A frame
+// of such a stretch still sees points that the model triangulated from the
+// frames before it (a pure rotation keeps the tracks alive), and its pose
+// follows from those 2D–3D matches alone: no parallax is needed.
+//
+// From the registered range [first, last] of the model, frames last+1, … and
+// first−1, … are visited in turn (one step per side, alternating):
+//   1. the frame's tracks with a point in the model (2D–3D) are resected by
+//      P3P in RANSAC (absolute_pose.h);
+//   2. it is accepted only with at least min_inliers inliers making at least
+//      min_inlier_ratio of the correspondences, and a turn from its
+//      neighbour's pose below max_step_rotation_deg — otherwise that side
+//      stops (the frame stays unregistered with the reason): a wrong pose is
+//      never added to the model;
+//   3. its inlier observations join their points, the tracks seen in two or
+//      more registered frames without a point are triangulated (angle and
+//      error tests, triangulation.h), and a bundle adjustment of the last
+//      window frames on that side (the others held constant) makes them agree.
+// Deterministic: the RANSAC seed is a function of the seed and the frame.
+#pragma once
+
+#include "v2m/sfm/bundle_adjustment.h"
+#include "v2m/sfm/feature_tracks.h"
+#include "v2m/sfm/reconstruction.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace v2m::sfm {
+
+struct ModelGrowthOptions {
+  double noise_px = 1.0;         // σ of a pixel observation: the RANSAC and triangulation thresholds
+  double inlier_sigmas = 3;      // resection inliers within this many σ
+  int min_inliers = 20;          // of the resection (the interior's frame 69: 27 of 30)
+  double min_inlier_ratio = 0.5;  // inliers / 2D–3D correspondences
+  // Largest turn between a new frame and the registered frame next to it
+  // (the interior turns up to 12.6° per keyframe).
+  double max_step_rotation_deg = 30;
+  double min_triangulation_angle_deg = 1.5;
+  int window = 8;  // frames adjusted on the growing side after each resection
+  BundleAdjustmentOptions ba;  // the local BA (window and constant frames set per step)
+  std::uint64_t seed = 1;
+  void Check() const;  // InvalidArgument naming the field
+};
+
+struct GrownFrame {
+  int frame = 0;
+  int correspondences = 0, inliers = 0;
+  bool registered = false;
+  std::string failure;  // why not, when not
+};
+
+struct ModelGrowthSummary {
+  std::vector<GrownFrame> frames;  // in the order visited
+  int added = 0, new_points = 0;
+};
+
+// Adds to `model` (its intrinsics, poses and points keyed by track id of
+// `tracks`) every frame of `tracks` it can reach by resection. Returns what
+// it tried. InvalidArgument for bad options or a model with fewer than two
+// registered frames.
+ModelGrowthSummary GrowByResection(Reconstruction& model, const TrackSet& tracks, const ModelGrowthOptions& options);
+
+}  // namespace v2m::sfm
