@@ -32,12 +32,9 @@ struct TrackRef {
 
 class Grower {
  public:
-  Grower(Reconstruction& model, const TrackSet& tracks, const ModelGrowthOptions& o)
-      : model_(model), tracks_(tracks), o_(o), frame_refs_(tracks.frame_names.size()) {
-    for (int t = 0; t < static_cast<int>(tracks.tracks.size()); ++t) {
-      const auto& obs = tracks.tracks[t].observations;
-      for (int k = 0; k < static_cast<int>(obs.size()); ++k) frame_refs_.at(obs[k].frame).push_back({t, k});
-    }
+  Grower(Reconstruction& model, TrackSet& tracks, const ModelGrowthOptions& o, const GreyFrame& grey)
+      : model_(model), tracks_(tracks), o_(o), grey_(grey) {
+    IndexTracks();
     sigma_ = PixelNoiseToAngle(model.intrinsics, o.noise_px);
   }
 
@@ -62,6 +59,24 @@ class Grower {
   }
 
  private:
+  void IndexTracks() {
+    frame_refs_.assign(tracks_.frame_names.size(), {});
+    for (int t = 0; t < static_cast<int>(tracks_.tracks.size()); ++t) {
+      const auto& obs = tracks_.tracks[t].observations;
+      for (int k = 0; k < static_cast<int>(obs.size()); ++k) frame_refs_.at(obs[k].frame).push_back({t, k});
+    }
+  }
+
+  // The pose of f predicted from its registered neighbour n moved on by the
+  // motion from n's own neighbour on the same side (when registered).
+  Pose Predict(int f) const {
+    const int step = Registered(f - 1) ? 1 : -1;
+    const Pose& n = model_.poses.at(f - step);
+    if (!Registered(f - 2 * step)) return n;
+    const Pose motion = n * model_.poses.at(f - 2 * step).Inverse();
+    return motion * n;
+  }
+
   int FrameCount() const { return static_cast<int>(tracks_.frame_names.size()); }
   bool Registered(int f) const { return f >= 0 && f < FrameCount() && model_.poses.count(f) > 0; }
 
@@ -98,17 +113,27 @@ class Grower {
     g.frame = f;
     std::vector<Vec3d> bearings, points;
     std::vector<TrackRef> refs;
-    g.correspondences = Correspondences(f, &bearings, &points, &refs);
+    Correspondences(f, &bearings, &points, &refs);
+    const std::size_t by_tracks = refs.size();
+    std::vector<TrackLink> links;
+    if (grey_ && static_cast<int>(by_tracks) < o_.bridge_below_correspondences)
+      links = FindTrackLinks(tracks_, model_, f, Predict(f), grey_, o_.bridging);
+    for (const TrackLink& l : links) {
+      bearings.push_back(PixelToBearing(model_.intrinsics, l.pixel));
+      points.push_back(model_.points.at(l.point_track).xyz);
+    }
+    g.links = static_cast<int>(links.size());
+    g.correspondences = static_cast<int>(bearings.size());
+    if (g.correspondences < o_.min_inliers) {
+      g.failure = fmt::format("resection into the model: {} tracks with a 3D point and {} descriptor links (need {})",
+                              by_tracks, links.size(), o_.min_inliers);
+      return g;
+    }
     AbsolutePoseOptions ao;
     ao.ransac.noise_angle_rad = sigma_;
     ao.ransac.inlier_sigmas = o_.inlier_sigmas;
     ao.ransac.seed = MixSeed(o_.seed, static_cast<std::uint64_t>(f));
     ao.min_inliers = o_.min_inliers;
-    if (g.correspondences < o_.min_inliers) {
-      g.failure = fmt::format("resection into the model: {} tracks with a 3D point (need {})", g.correspondences,
-                              o_.min_inliers);
-      return g;
-    }
     const AbsolutePose abs = EstimateAbsolutePose(bearings, points, ao);
     g.inliers = static_cast<int>(abs.inliers.size());
     if (!abs.ok()) {
@@ -129,15 +154,25 @@ class Grower {
       return g;
     }
     model_.poses[f] = abs.pose;
-    for (int i : abs.inliers) AddObservation(refs[i], f);
+    for (int i : abs.inliers) {
+      if (static_cast<std::size_t>(i) < by_tracks) {
+        AddObservation(refs[i].track, tracks_.tracks[refs[i].track].observations[refs[i].k]);
+        continue;
+      }
+      const TrackLink& l = links[i - by_tracks];
+      JoinTracks(tracks_, l, f);
+      for (const Observation& o : tracks_.tracks[l.point_track].observations)
+        if (o.frame == f) AddObservation(l.point_track, o);
+      ++g.joined;
+    }
+    if (g.joined > 0) IndexTracks();
     g.registered = true;
     return g;
   }
 
-  void AddObservation(const TrackRef& r, int f) {
-    std::vector<Observation>& obs = model_.points.at(r.track).observations;
-    const Observation o = tracks_.tracks[r.track].observations[r.k];
-    obs.insert(std::lower_bound(obs.begin(), obs.end(), f,
+  void AddObservation(int track, const Observation& o) {
+    std::vector<Observation>& obs = model_.points.at(track).observations;
+    obs.insert(std::lower_bound(obs.begin(), obs.end(), o.frame,
                                 [](const Observation& a, int frame) { return a.frame < frame; }),
                o);
   }
@@ -190,8 +225,9 @@ class Grower {
   }
 
   Reconstruction& model_;
-  const TrackSet& tracks_;
+  TrackSet& tracks_;
   const ModelGrowthOptions& o_;
+  const GreyFrame& grey_;
   std::vector<std::vector<TrackRef>> frame_refs_;
   double sigma_ = 0;
 };
@@ -214,10 +250,15 @@ void ModelGrowthOptions::Check() const {
     throw InvalidArgument(fmt::format("ModelGrowthOptions.min_triangulation_angle_deg = {}: expected >= 0",
                                       min_triangulation_angle_deg));
   if (window < 1) throw InvalidArgument(fmt::format("ModelGrowthOptions.window = {}: expected >= 1", window));
+  if (bridge_below_correspondences < 0)
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.bridge_below_correspondences = {}: expected >= 0",
+                                      bridge_below_correspondences));
+  bridging.Check();
   ba.Check();
 }
 
-ModelGrowthSummary GrowByResection(Reconstruction& model, const TrackSet& tracks, const ModelGrowthOptions& options) {
+ModelGrowthSummary GrowByResection(Reconstruction& model, TrackSet& tracks, const ModelGrowthOptions& options,
+                                   const GreyFrame& grey) {
   options.Check();
   if (model.poses.size() < 2)
     throw InvalidArgument(fmt::format("model growth: the model has {} registered frame(s); expected at least 2",
@@ -225,7 +266,7 @@ ModelGrowthSummary GrowByResection(Reconstruction& model, const TrackSet& tracks
   if (model.poses.rbegin()->first >= static_cast<int>(tracks.frame_names.size()))
     throw InvalidArgument(fmt::format("model growth: the model registers frame {}, the tracks have {} frames",
                                       model.poses.rbegin()->first, tracks.frame_names.size()));
-  return Grower(model, tracks, options).Run();
+  return Grower(model, tracks, options, grey).Run();
 }
 
 }  // namespace v2m::sfm

@@ -29,6 +29,7 @@
 #include "v2m/sfm/bundle_adjustment.h"
 #include "v2m/sfm/feature_tracks.h"
 #include "v2m/sfm/reconstruction.h"
+#include "v2m/sfm/track_bridging.h"
 
 #include <cstdint>
 #include <string>
@@ -46,6 +47,12 @@ struct ModelGrowthOptions {
   double max_step_rotation_deg = 30;
   double min_triangulation_angle_deg = 1.5;
   int window = 8;  // frames adjusted on the growing side after each resection
+  // With frame images: a frame with fewer 2D–3D correspondences by its
+  // tracks than this also gets candidate links between the model's points
+  // and its own tracks (track_bridging.h); the links among the resection's
+  // inliers join their tracks.
+  int bridge_below_correspondences = 150;
+  TrackBridgingOptions bridging;
   BundleAdjustmentOptions ba;  // the local BA (window and constant frames set per step)
   std::uint64_t seed = 1;
   void Check() const;  // InvalidArgument naming the field
@@ -53,7 +60,8 @@ struct ModelGrowthOptions {
 
 struct GrownFrame {
   int frame = 0;
-  int correspondences = 0, inliers = 0;
+  int correspondences = 0, inliers = 0;  // 2D–3D, with the candidate links
+  int links = 0, joined = 0;             // candidate links; those among the inliers (tracks joined)
   bool registered = false;
   std::string failure;  // why not, when not
 };
@@ -64,9 +72,12 @@ struct ModelGrowthSummary {
 };
 
 // Adds to `model` (its intrinsics, poses and points keyed by track id of
-// `tracks`) every frame of `tracks` it can reach by resection. Returns what
-// it tried. InvalidArgument for bad options or a model with fewer than two
-// registered frames.
-ModelGrowthSummary GrowByResection(Reconstruction& model, const TrackSet& tracks, const ModelGrowthOptions& options);
+// `tracks`) every frame of `tracks` it can reach by resection. With `grey`
+// (the keyframes), tracks are bridged into the frames that have too few
+// (JoinTracks: the joined track keeps the point's id, the other is left
+// empty). Returns what it tried. InvalidArgument for bad options or a model
+// with fewer than two registered frames.
+ModelGrowthSummary GrowByResection(Reconstruction& model, TrackSet& tracks, const ModelGrowthOptions& options,
+                                   const GreyFrame& grey = {});
 
 }  // namespace v2m::sfm

@@ -35,7 +35,7 @@ TEST(ModelGrowth, ResectsEveryFrameOfASequenceFromASeedModel) {
   BaTestSceneOptions so;
   so.frames = 30;
   const BaTestScene scene = MakeBaTestScene(so);
-  const TrackSet tracks = TracksOf(scene.truth, so.frames);
+  TrackSet tracks = TracksOf(scene.truth, so.frames);
   Reconstruction model = Seed(scene.truth, 4);
   ASSERT_EQ(model.poses.size(), 4u);
   const ModelGrowthSummary s = GrowByResection(model, tracks, ModelGrowthOptions{});
@@ -63,7 +63,7 @@ TEST(ModelGrowth, GrowsBackwardsAsWellAsForwards) {
   BaTestSceneOptions so;
   so.frames = 30;  // a shorter, nearly straight path leaves the rotation of the centres' alignment loose
   const BaTestScene scene = MakeBaTestScene(so);
-  const TrackSet tracks = TracksOf(scene.truth, so.frames);
+  TrackSet tracks = TracksOf(scene.truth, so.frames);
   Reconstruction model = testing::SubReconstruction(scene.truth, 20, 23);
   GrowByResection(model, tracks, ModelGrowthOptions{});
   ASSERT_EQ(model.poses.size(), 30u);
@@ -96,7 +96,7 @@ TEST(ModelGrowth, RejectsBadOptionsAndATooSmallModel) {
   BaTestSceneOptions so;
   so.frames = 6;
   const BaTestScene scene = MakeBaTestScene(so);
-  const TrackSet tracks = TracksOf(scene.truth, so.frames);
+  TrackSet tracks = TracksOf(scene.truth, so.frames);
   Reconstruction one = testing::SubReconstruction(scene.truth, 0, 0);
   EXPECT_THROW(GrowByResection(one, tracks, ModelGrowthOptions{}), InvalidArgument);
   Reconstruction model = Seed(scene.truth, 3);

@@ -79,18 +79,36 @@ Segment MergeSegment(const std::vector<const SubReconstruction*>& runs, const Hi
 // Grows segment `chosen` by resection (model_growth.h), refines it again
 // (steps 3–4) when it grew, and drops the other segments whose frames it now
 // registers. Returns sfm.json's "growth" and updates `chosen`.
-json GrowModel(std::vector<Segment>& segments, std::size_t& chosen, const TrackSet& tracks,
+// The keyframes in grey for the track bridging, the last few kept (a
+// growing model asks for the frames around its frontier, again and again).
+GreyFrame KeyframeLoader(const std::vector<fs::path>& frames) {
+  auto cache = std::make_shared<std::map<int, cv::Mat>>();
+  return [cache, &frames](int f) {
+    const auto it = cache->find(f);
+    if (it != cache->end()) return it->second;
+    constexpr std::size_t kKept = 16;
+    while (cache->size() >= kKept) {  // evict the farthest from f
+      auto far = cache->begin();
+      for (auto c = cache->begin(); c != cache->end(); ++c)
+        if (std::abs(c->first - f) > std::abs(far->first - f)) far = c;
+      cache->erase(far);
+    }
+    return cache->emplace(f, io::ReadImage(frames.at(f), cv::IMREAD_GRAYSCALE)).first->second;
+  };
+}
+
+json GrowModel(std::vector<Segment>& segments, std::size_t& chosen, TrackSet& tracks, const GreyFrame& grey,
                const SfmJobOptions& options, std::map<int, std::string>& failed_frames) {
   Segment& s = segments[chosen];
   const std::size_t before = s.reconstruction.poses.size();
   ModelGrowthOptions growth = options.growth;
   growth.ba.loss = options.global.ba.loss;
   growth.ba.camera_model = options.global.ba.camera_model;
-  const ModelGrowthSummary g = GrowByResection(s.reconstruction, tracks, growth);
+  const ModelGrowthSummary g = GrowByResection(s.reconstruction, tracks, growth, grey);
   json tried = json::array();
   for (const GrownFrame& f : g.frames) {
-    tried.push_back({{"frame", f.frame}, {"correspondences", f.correspondences}, {"inliers", f.inliers},
-                     {"registered", f.registered}});
+    tried.push_back({{"frame", f.frame}, {"correspondences", f.correspondences}, {"links", f.links},
+                     {"inliers", f.inliers}, {"joined", f.joined}, {"registered", f.registered}});
     if (!f.registered && !s.reconstruction.poses.count(f.frame)) failed_frames[f.frame] = f.failure;
   }
   if (g.added > 0) {
@@ -323,7 +341,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   const io::ImageSize size = io::ReadImageSize(frames.front());
   const Intrinsics guess = InitialIntrinsics(size.width, size.height, options.focal_px);
   FrontEndResult front_end = TrackFrames(frames, options.tracker, options.front_end, guess);
-  const TrackSet& tracks = front_end.tracks;
+  TrackSet& tracks = front_end.tracks;  // the model's growth joins tracks (model_growth.h)
   const std::vector<FrameTrackStats>& track_stats = front_end.stats;
   const double tracking_s = SecondsSince(start);
 
@@ -403,7 +421,7 @@ json RunSfmJob(const std::vector<fs::path>& frames, const SfmJobOptions& options
   json growth = nullptr;
   if (options.grow) {
     const auto grow_start = std::chrono::steady_clock::now();
-    growth = GrowModel(segments, chosen, tracks, options, failed_frames);
+    growth = GrowModel(segments, chosen, tracks, KeyframeLoader(frames), options, failed_frames);
     growth["seconds"] = SecondsSince(grow_start);
   }
   Reconstruction& model = segments[chosen].reconstruction;
