@@ -124,26 +124,29 @@ class Grower {
     }
     g.links = static_cast<int>(links.size());
     g.correspondences = static_cast<int>(bearings.size());
-    if (g.correspondences < o_.min_inliers) {
+    if (g.correspondences < std::min(o_.min_inliers, o_.min_inliers_predicted)) {
       g.failure = fmt::format("resection into the model: {} tracks with a 3D point and {} descriptor links (need {})",
-                              by_tracks, links.size(), o_.min_inliers);
+                              by_tracks, links.size(), std::min(o_.min_inliers, o_.min_inliers_predicted));
       return g;
     }
     AbsolutePoseOptions ao;
     ao.ransac.noise_angle_rad = sigma_;
     ao.ransac.inlier_sigmas = o_.inlier_sigmas;
     ao.ransac.seed = MixSeed(o_.seed, static_cast<std::uint64_t>(f));
-    ao.min_inliers = o_.min_inliers;
+    ao.min_inliers = std::min(o_.min_inliers, o_.min_inliers_predicted);
     const AbsolutePose abs = EstimateAbsolutePose(bearings, points, ao);
     g.inliers = static_cast<int>(abs.inliers.size());
     if (!abs.ok()) {
       g.failure = fmt::format("resection into the model: {} ({})", ToString(abs.status), abs.message);
       return g;
     }
-    if (g.inliers < o_.min_inlier_ratio * g.correspondences) {
-      g.failure = fmt::format("resection into the model: {} inliers of {} correspondences (need {:.0f} %)", g.inliers,
-                              g.correspondences, 100 * o_.min_inlier_ratio);
-      return g;
+    const bool strong = g.inliers >= o_.min_inliers && g.inliers >= o_.min_inlier_ratio * g.correspondences;
+    if (!strong) {
+      const std::string why = WeakResectionRejected(f, abs.pose, g);
+      if (!why.empty()) {
+        g.failure = "resection into the model: " + why;
+        return g;
+      }
     }
     const int neighbour = Registered(f - 1) ? f - 1 : f + 1;
     const double turn =
@@ -168,6 +171,31 @@ class Grower {
     if (g.joined > 0) IndexTracks();
     g.registered = true;
     return g;
+  }
+
+  // Why a resection with few inliers is not accepted; empty when its pose
+  // agrees with the prediction from the two registered frames next to f.
+  std::string WeakResectionRejected(int f, const Pose& pose, const GrownFrame& g) const {
+    const int step = Registered(f - 1) ? 1 : -1;
+    if (g.inliers < o_.min_inliers_predicted || g.inliers < o_.predicted_inlier_ratio * g.correspondences)
+      return fmt::format("{} inliers of {} correspondences (need {}, and {:.0f} % with a predicted pose; or {} and "
+                         "{:.0f} %)",
+                         g.inliers, g.correspondences, o_.min_inliers_predicted, 100 * o_.predicted_inlier_ratio,
+                         o_.min_inliers, 100 * o_.min_inlier_ratio);
+    if (!Registered(f - 2 * step))
+      return fmt::format("{} inliers (need {} without a predicted pose: frame {} is not registered)", g.inliers,
+                         o_.min_inliers, f - 2 * step);
+    const Pose predicted = Predict(f);
+    const double rotation = kDegPerRad * eval::RotationAngle(pose.R * predicted.R.transpose());
+    const double step_length =
+        (model_.poses.at(f - step).Center() - model_.poses.at(f - 2 * step).Center()).norm();
+    const double centre = (pose.Center() - predicted.Center()).norm();
+    if (rotation > o_.max_prediction_rotation_deg || centre > o_.max_prediction_centre * step_length)
+      return fmt::format("{} inliers, and the pose is {:.1f}° and {:.2f} steps from the predicted one (at most {:.0f}° "
+                         "and {:.2f})",
+                         g.inliers, rotation, step_length > 0 ? centre / step_length : 0.0,
+                         o_.max_prediction_rotation_deg, o_.max_prediction_centre);
+    return "";
   }
 
   void AddObservation(int track, const Observation& o) {
@@ -243,6 +271,16 @@ void ModelGrowthOptions::Check() const {
     throw InvalidArgument(fmt::format("ModelGrowthOptions.min_inliers = {}: expected >= 6", min_inliers));
   if (!(min_inlier_ratio >= 0 && min_inlier_ratio <= 1))
     throw InvalidArgument(fmt::format("ModelGrowthOptions.min_inlier_ratio = {}: expected in [0, 1]", min_inlier_ratio));
+  if (min_inliers_predicted < 6)
+    throw InvalidArgument(
+        fmt::format("ModelGrowthOptions.min_inliers_predicted = {}: expected >= 6", min_inliers_predicted));
+  if (!(predicted_inlier_ratio >= 0 && predicted_inlier_ratio <= 1))
+    throw InvalidArgument(
+        fmt::format("ModelGrowthOptions.predicted_inlier_ratio = {}: expected in [0, 1]", predicted_inlier_ratio));
+  if (!(max_prediction_rotation_deg > 0) || !(max_prediction_centre > 0))
+    throw InvalidArgument(fmt::format("ModelGrowthOptions.max_prediction_rotation_deg = {}, max_prediction_centre = "
+                                      "{}: expected > 0",
+                                      max_prediction_rotation_deg, max_prediction_centre));
   if (!(max_step_rotation_deg > 0))
     throw InvalidArgument(
         fmt::format("ModelGrowthOptions.max_step_rotation_deg = {}: expected > 0", max_step_rotation_deg));

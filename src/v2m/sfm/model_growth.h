@@ -16,9 +16,14 @@
 //      P3P in RANSAC (absolute_pose.h);
 //   2. it is accepted only with at least min_inliers inliers making at least
 //      min_inlier_ratio of the correspondences, and a turn from its
-//      neighbour's pose below max_step_rotation_deg — otherwise that side
-//      stops (the frame stays unregistered with the reason): a wrong pose is
-//      never added to the model;
+//      neighbour's pose below max_step_rotation_deg; or, with fewer inliers
+//      (down to min_inliers_predicted, at least predicted_inlier_ratio of
+//      them), when the pose also agrees with the one predicted by the motion
+//      of the two registered frames next to it (rotation within
+//      max_prediction_rotation_deg, centre within max_prediction_centre of
+//      that step's length) — an independent check a wrong P3P solution from
+//      a dozen points does not pass. Otherwise that side stops (the frame
+//      stays unregistered with the reason): a wrong pose is never added;
 //   3. its inlier observations join their points, the tracks seen in two or
 //      more registered frames without a point are triangulated (angle and
 //      error tests, triangulation.h), and a bundle adjustment of the last
@@ -42,6 +47,12 @@ struct ModelGrowthOptions {
   double inlier_sigmas = 3;      // resection inliers within this many σ
   int min_inliers = 20;          // of the resection (the interior's frame 69: 27 of 30)
   double min_inlier_ratio = 0.5;  // inliers / 2D–3D correspondences
+  // Fewer inliers, confirmed by the predicted pose (the interior's frame 65:
+  // 18 correspondences by tracks and descriptors, 20 SIFT matches with 66).
+  int min_inliers_predicted = 12;
+  double predicted_inlier_ratio = 0.7;
+  double max_prediction_rotation_deg = 3;  // the interior's turn rate changes by ≤ 1.5° per keyframe
+  double max_prediction_centre = 0.5;      // × the length of the predicting step
   // Largest turn between a new frame and the registered frame next to it
   // (the interior turns up to 12.6° per keyframe).
   double max_step_rotation_deg = 30;

@@ -92,6 +92,49 @@ TEST(ModelGrowth, StopsAtAFrameWhoseTracksAreWrongInsteadOfAddingAWrongPose) {
   EXPECT_NE(s.frames.back().failure.find("resection"), std::string::npos) << s.frames.back().failure;
 }
 
+// Frame 10 keeps 15 of its observations: too few for a resection alone, enough
+// with the pose predicted from frames 8 and 9 to confirm it.
+TrackSet ThinFrame10(const Reconstruction& truth, int frames) {
+  TrackSet tracks = TracksOf(truth, frames);
+  int kept = 0;
+  for (Track& t : tracks.tracks) {
+    auto& obs = t.observations;
+    const auto it = std::find_if(obs.begin(), obs.end(), [](const Observation& o) { return o.frame == 10; });
+    if (it == obs.end()) continue;
+    if (kept < 15) ++kept;
+    else obs.erase(it);
+  }
+  return tracks;
+}
+
+TEST(ModelGrowth, AcceptsAFrameWithFewInliersWhenThePredictedPoseConfirmsIt) {
+  BaTestSceneOptions so;
+  so.frames = 20;
+  so.jitter_deg = 0.5;  // smooth, as a video: the motion of frames 8–9 predicts frame 10
+  const BaTestScene scene = MakeBaTestScene(so);
+  TrackSet tracks = ThinFrame10(scene.truth, so.frames);
+  Reconstruction model = Seed(scene.truth, 4);
+  const ModelGrowthSummary s = GrowByResection(model, tracks, ModelGrowthOptions{});
+  for (const GrownFrame& g : s.frames) EXPECT_TRUE(g.registered) << g.frame << ": " << g.failure;
+  ASSERT_TRUE(model.poses.count(10));
+  EXPECT_EQ(model.poses.size(), 20u);
+  EXPECT_LT(CompareToTruth(model, scene.truth, scene.trajectory_length).max_rotation_deg, 0.3);
+}
+
+TEST(ModelGrowth, RefusesAFrameWithFewInliersThatThePredictionContradicts) {
+  BaTestSceneOptions so;
+  so.frames = 20;
+  const BaTestScene scene = MakeBaTestScene(so);
+  TrackSet tracks = ThinFrame10(scene.truth, so.frames);
+  Reconstruction model = Seed(scene.truth, 4);
+  ModelGrowthOptions o;
+  o.max_prediction_rotation_deg = 1e-4;  // no prediction is that good: it "disagrees"
+  const ModelGrowthSummary s = GrowByResection(model, tracks, o);
+  EXPECT_FALSE(model.poses.count(10));
+  EXPECT_EQ(model.poses.size(), 10u);
+  EXPECT_NE(s.frames.back().failure.find("predicted"), std::string::npos) << s.frames.back().failure;
+}
+
 TEST(ModelGrowth, RejectsBadOptionsAndATooSmallModel) {
   BaTestSceneOptions so;
   so.frames = 6;
