@@ -4,14 +4,17 @@
 //
 // Why: a window of 4 frames needs its own relative pose, so it fails where
 // the camera turns more than it moves or sees few points (the lab's
-// interior: plain floor and pure rotation at frames 27–33, too few
-// correspondences at 54–56 and 64–70), and the sequence breaks there. A frame
-// of such a stretch still sees points that the model triangulated from the
-// frames before it (a pure rotation keeps the tracks alive), and its pose
-// follows from those 2D–3D matches alone: no parallax is needed.
+// interior: turns of 10–12.6° per keyframe for 0.1 m of travel over plain
+// walls and floor at frames 27–37 and 60–72), and the sequence breaks there.
+// A frame of such a stretch may still see points that the model triangulated
+// from the frames before it, and its pose follows from those 2D–3D matches
+// alone: no parallax is needed. (On the interior the correspondences
+// themselves run out at 60–65, ~20 per frame pair by KLT or SIFT, so growth
+// adds the frames at a segment's edges but does not cross that stretch.)
 //
-// From the registered range [first, last] of the model, frames last+1, … and
-// first−1, … are visited in turn (one step per side, alternating):
+// Of the unregistered frames next to a registered one, the one with the most
+// 2D–3D correspondences is tried first (the best-determined resection); a
+// frame that fails is tried again after the next success:
 //   1. the frame's tracks with a point in the model (2D–3D) are resected by
 //      P3P in RANSAC (absolute_pose.h);
 //   2. it is accepted only with at least min_inliers inliers making at least
@@ -26,8 +29,8 @@
 //      stays unregistered with the reason): a wrong pose is never added;
 //   3. its inlier observations join their points, the tracks seen in two or
 //      more registered frames without a point are triangulated (angle and
-//      error tests, triangulation.h), and a bundle adjustment of the last
-//      window frames on that side (the others held constant) makes them agree.
+//      error tests, triangulation.h), and a bundle adjustment of the frames
+//      within `window` of it (the others held constant) makes them agree.
 // Deterministic: the RANSAC seed is a function of the seed and the frame.
 #pragma once
 
@@ -57,7 +60,7 @@ struct ModelGrowthOptions {
   // (the interior turns up to 12.6° per keyframe).
   double max_step_rotation_deg = 30;
   double min_triangulation_angle_deg = 1.5;
-  int window = 8;  // frames adjusted on the growing side after each resection
+  int window = 8;  // frames within this distance of a new frame adjusted after its resection
   // With frame images: a frame with fewer 2D–3D correspondences by its
   // tracks than this also gets candidate links between the model's points
   // and its own tracks (track_bridging.h); the links among the resection's

@@ -76,9 +76,6 @@ Segment MergeSegment(const std::vector<const SubReconstruction*>& runs, const Hi
   return s;
 }
 
-// Grows segment `chosen` by resection (model_growth.h), refines it again
-// (steps 3–4) when it grew, and drops the other segments whose frames it now
-// registers. Returns sfm.json's "growth" and updates `chosen`.
 // The keyframes in grey for the track bridging, the last few kept (a
 // growing model asks for the frames around its frontier, again and again).
 GreyFrame KeyframeLoader(const std::vector<fs::path>& frames) {
@@ -97,6 +94,9 @@ GreyFrame KeyframeLoader(const std::vector<fs::path>& frames) {
   };
 }
 
+// Grows segment `chosen` by resection (model_growth.h), refines it again
+// (steps 3–4) when it grew, and drops the other segments whose frames it now
+// registers. Returns sfm.json's "growth" and updates `chosen`.
 json GrowModel(std::vector<Segment>& segments, std::size_t& chosen, TrackSet& tracks, const GreyFrame& grey,
                const SfmJobOptions& options, std::map<int, std::string>& failed_frames) {
   Segment& s = segments[chosen];
@@ -112,7 +112,11 @@ json GrowModel(std::vector<Segment>& segments, std::size_t& chosen, TrackSet& tr
     if (!f.registered && !s.reconstruction.poses.count(f.frame)) failed_frames[f.frame] = f.failure;
   }
   if (g.added > 0) {
-    RefineWholeSequence(s.reconstruction, options.global, options.global.seed + 0x9e37u, s.summary);
+    try {
+      RefineWholeSequence(s.reconstruction, options.global, options.global.seed + 0x9e37u, s.summary);
+    } catch (const GeometryError& e) {  // the grown model stands, as its local BAs left it
+      V2M_LOG_WARN("sfm: the bundle adjustment after the growth by resection failed: {}", e.what());
+    }
     s.first_frame = s.reconstruction.poses.begin()->first;
     s.last_frame = s.reconstruction.poses.rbegin()->first;
   }
