@@ -140,11 +140,80 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
                  checks, 100 * o.tolerance);
 }
 
-// The plane fill of every computed map from the raw maps' confirmations; then,
-// with the check, filled pixels the neighbours' filled maps contradict revert.
-// Frames are independent (each reads only the raw maps, or only the filled
-// ones in the check) and the fill seeds its RANSAC per segment, so running
-// them in parallel gives the same maps for any thread count.
+// The world planes (world_plane.h) of all frames' planes, then each filled
+// map's segments given theirs; `filled` gains the pixels they replace.
+// Parallel over frames as the fill: each frame changes only its own map.
+void FillWorldPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
+                          const std::vector<std::vector<PlaneHypothesis>>& hypotheses, const PlaneFillOptions& fill,
+                          std::vector<DepthMap>& depth, std::vector<std::vector<std::uint8_t>>& filled,
+                          json& summary) {
+  std::vector<PlaneHypothesis> all;  // in frame order: the clustering is deterministic
+  for (const auto& h : hypotheses) all.insert(all.end(), h.begin(), h.end());
+  const std::vector<WorldPlane> planes = ClusterWorldPlanes(all, o.world_plane_options);
+  std::vector<WorldFillStats> stats(frames.size());
+  ParallelFor(0, static_cast<std::int64_t>(frames.size()), [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t i = b; i < e; ++i) {
+      ThrowIfInterrupted();
+      const int f = frames[static_cast<std::size_t>(i)];
+      if (!depth[f].empty())
+        stats[static_cast<std::size_t>(i)] = ApplyWorldPlanes(seq.input.images[f], seq.input.frames[f].P, planes,
+                                                              depth[f], o.world_plane_options, fill, &filled[f]);
+    }
+  });
+  long long snapped = 0, replaced = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    if (depth[frames[i]].empty()) continue;
+    const WorldFillStats& s = stats[i];
+    summary[i]["plane_fill"]["world"] = {{"assigned_segments", s.assigned_segments}, {"snapped", s.snapped},
+                                         {"replaced", s.replaced}};
+    snapped += s.snapped, replaced += s.replaced;
+  }
+  V2M_LOG_INFO("depth: {} world planes from {} frame planes; {} depths snapped onto them, {} flat pixels replaced",
+               planes.size(), all.size(), snapped, replaced);
+}
+
+// Filled pixels that some neighbour's filled map checks but none confirms
+// take their own depth back; returns how many.
+long long RevertContradicted(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
+                             const std::vector<DepthMap>& raw, const std::vector<std::vector<std::uint8_t>>& filled,
+                             const std::vector<std::vector<int>>& neighbours, std::vector<DepthMap>& depth,
+                             json& summary) {
+  // Agreement of the filled maps first (all of them), then the reverts.
+  std::vector<std::vector<std::uint8_t>> agree(depth.size()), checked(depth.size());
+  ParallelFor(0, static_cast<std::int64_t>(frames.size()), [&](std::int64_t b, std::int64_t e) {
+    for (std::int64_t i = b; i < e; ++i) {
+      ThrowIfInterrupted();
+      const int f = frames[static_cast<std::size_t>(i)];
+      if (!depth[f].empty())
+        NeighbourAgreement(depth[f], seq.input.frames[f].P, NeighbourMaps(seq, depth, neighbours[f]), o.tolerance,
+                           &agree[f], &checked[f]);
+    }
+  });
+  long long reverted = 0;
+  for (std::size_t i = 0; i < frames.size(); ++i) {
+    const int f = frames[i];
+    if (depth[f].empty()) continue;
+    long long n = 0;
+    for (std::size_t p = 0; p < filled[f].size(); ++p)
+      if (filled[f][p] && checked[f][p] > 0 && agree[f][p] == 0) {
+        depth[f].depth()[p] = raw[f].depth()[p];
+        depth[f].confidence()[p] = raw[f].confidence()[p];
+        ++n;
+      }
+    summary[i]["plane_fill"]["reverted"] = n;
+    reverted += n;
+  }
+  return reverted;
+}
+
+// The plane fill of every computed map from the raw maps' confirmations,
+// optionally the world planes, then, with the check, the reverts. Frames are
+// independent in each pass (each reads only the raw maps, or only its own
+// map, or only the filled ones in the check) and the fill seeds its RANSAC
+// per segment, so running them in parallel gives the same maps for any
+// thread count. Memory: the raw copy, the filled masks and (world planes)
+// the hypotheses, W·H·9 + 24·support_samples·planes bytes per frame on top
+// of the maps themselves (docs/dense_multiview.md, "Plain walls").
 void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
                      std::vector<DepthMap>& depth, const std::vector<std::vector<int>>& neighbours, json& summary) {
   const std::vector<DepthMap> raw = depth;
@@ -152,17 +221,26 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
   fill.fill_holes = !(o.multiview.min_contrast > 0);  // textureless pixels declared no data stay empty
   std::vector<std::vector<std::uint8_t>> filled(depth.size());
   std::vector<PlaneFillStats> stats(frames.size());
+  std::vector<std::vector<PlaneHypothesis>> hypotheses(frames.size());
+  const int samples = o.world_plane_options.support_samples;
   const auto count = static_cast<std::int64_t>(frames.size());
   Progress progress("depth: plane fill", count);
   ParallelFor(0, count, [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t i = b; i < e; ++i) {
       ThrowIfInterrupted();  // Ctrl-C stops the pass between frames too
-      const int f = frames[static_cast<std::size_t>(i)];
+      const auto u = static_cast<std::size_t>(i);
+      const int f = frames[u];
       if (!raw[f].empty()) {
         std::vector<std::uint8_t> agree;
         NeighbourAgreement(raw[f], seq.input.frames[f].P, NeighbourMaps(seq, raw, neighbours[f]), o.tolerance,
                            &agree);
-        stats[static_cast<std::size_t>(i)] = FillPlanes(seq.input.images[f], agree, depth[f], fill, &filled[f]);
+        std::vector<std::vector<PixelDepth>> support;
+        stats[u] = FillPlanes(seq.input.images[f], agree, depth[f], fill, &filled[f],
+                              o.world_planes ? &support : nullptr, samples);
+        for (const auto& s : support) {
+          PlaneHypothesis h = HypothesisFromSupport(f, seq.input.frames[f].P, s);
+          if (!h.points.empty()) hypotheses[u].push_back(std::move(h));
+        }
       }
       progress.Advance();
     }
@@ -177,32 +255,8 @@ void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const 
                                 {"overridden", s.overridden}, {"snapped", s.snapped}};
     total_filled += s.filled + s.overridden;
   }
-  if (o.plane_fill_check) {
-    // Agreement of the filled maps first (all of them), then the reverts.
-    std::vector<std::vector<std::uint8_t>> agree(depth.size()), checked(depth.size());
-    ParallelFor(0, count, [&](std::int64_t b, std::int64_t e) {
-      for (std::int64_t i = b; i < e; ++i) {
-        ThrowIfInterrupted();
-        const int f = frames[static_cast<std::size_t>(i)];
-        if (!depth[f].empty())
-          NeighbourAgreement(depth[f], seq.input.frames[f].P, NeighbourMaps(seq, depth, neighbours[f]), o.tolerance,
-                             &agree[f], &checked[f]);
-      }
-    });
-    for (std::size_t i = 0; i < frames.size(); ++i) {
-      const int f = frames[i];
-      if (depth[f].empty()) continue;
-      long long n = 0;
-      for (std::size_t p = 0; p < filled[f].size(); ++p)
-        if (filled[f][p] && checked[f][p] > 0 && agree[f][p] == 0) {
-          depth[f].depth()[p] = raw[f].depth()[p];
-          depth[f].confidence()[p] = raw[f].confidence()[p];
-          ++n;
-        }
-      summary[i]["plane_fill"]["reverted"] = n;
-      reverted += n;
-    }
-  }
+  if (o.world_planes) FillWorldPlanesOfAll(o, seq, frames, hypotheses, fill, depth, filled, summary);
+  if (o.plane_fill_check) reverted = RevertContradicted(o, seq, frames, raw, filled, neighbours, depth, summary);
   V2M_LOG_INFO("depth: plane fill: {} pixels filled, {} of them reverted by the neighbours' check", total_filled,
                reverted);
 }
@@ -213,6 +267,7 @@ json RunDepthJob(const DepthJobOptions& o, const DepthJobLayout& layout) {
   o.multiview.Check();
   if (!(o.tolerance > 0)) throw InvalidArgument("depth: the consistency tolerance must be > 0");
   if (o.plane_fill) o.plane_fill_options.Check();
+  if (o.plane_fill && o.world_planes) o.world_plane_options.Check();
   const LoadedSequence seq = LoadSequence(o.images, o.poses);
   if (o.every < 1) throw InvalidArgument("depth: every must be >= 1");
   std::vector<int> frames;

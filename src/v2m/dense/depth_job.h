@@ -6,6 +6,7 @@
 
 #include "v2m/dense/multiview.h"
 #include "v2m/dense/plane_fill.h"
+#include "v2m/dense/world_plane.h"
 
 #include <nlohmann/json.hpp>
 
@@ -34,6 +35,10 @@ struct DepthJobOptions {
   // filled map checks but none confirms takes its own depth back.
   bool plane_fill = false;
   PlaneFillOptions plane_fill_options;
+  // Then (before the check) the world planes of world_plane.h: the frames'
+  // planes clustered in space, each segment given the one that explains it.
+  bool world_planes = false;
+  WorldPlaneOptions world_plane_options;
   bool plane_fill_check = true;
 };
 

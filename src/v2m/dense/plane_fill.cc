@@ -90,10 +90,31 @@ struct SegmentPlane {
   double confidence = 0;            // mean confidence of the inliers
 };
 
+// Up to n of the plane's inliers inside segment s, evenly spaced.
+std::vector<PixelDepth> SupportSample(const std::vector<Sample>& smp, const std::vector<int>& in, const int* seg,
+                                      int W, int s, int n) {
+  std::vector<PixelDepth> own;
+  for (int i : in)
+    if (seg[static_cast<std::size_t>(smp[i].y) * W + smp[i].x] == s)
+      own.push_back({smp[i].x, smp[i].y, static_cast<float>(1.0 / smp[i].inv)});
+  if (static_cast<int>(own.size()) <= n) return own;
+  std::vector<PixelDepth> out;
+  for (int k = 0; k < n; ++k) out.push_back(own[own.size() * static_cast<std::size_t>(k) / n]);
+  return out;
+}
+
 }  // namespace
 
+cv::Mat SegmentImage(const cv::Mat& image, const PlaneFillOptions& o) {
+  cv::Mat labels;
+  cv::ximgproc::segmentation::createGraphSegmentation(o.segment_sigma, static_cast<float>(o.segment_k), o.min_segment)
+      ->processImage(image, labels);
+  return labels;
+}
+
 PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>& confirmations, DepthMap& depth,
-                          const PlaneFillOptions& o, std::vector<std::uint8_t>* filled) {
+                          const PlaneFillOptions& o, std::vector<std::uint8_t>* filled,
+                          std::vector<std::vector<PixelDepth>>* plane_support, int support_samples) {
   o.Check();
   const int W = depth.width(), H = depth.height();
   const std::size_t N = static_cast<std::size_t>(W) * H;
@@ -104,10 +125,10 @@ PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>&
   std::vector<float>& d = depth.depth();
   std::vector<float>& conf = depth.confidence();
   if (filled) filled->assign(N, 0);
+  if (plane_support && support_samples < 1) throw InvalidArgument("plane fill: support_samples must be ≥ 1");
+  if (plane_support) plane_support->clear();
 
-  cv::Mat labels;
-  cv::ximgproc::segmentation::createGraphSegmentation(o.segment_sigma, static_cast<float>(o.segment_k), o.min_segment)
-      ->processImage(image, labels);
+  const cv::Mat labels = SegmentImage(image, o);
   double max_label = 0;
   cv::minMaxLoc(labels, nullptr, &max_label);
   const int segments = static_cast<int>(max_label) + 1;
@@ -161,6 +182,7 @@ PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>&
       }
       sp.confidence /= static_cast<double>(in.size());
       planes.push_back(sp);
+      if (plane_support) plane_support->push_back(SupportSample(smp, in, seg, W, s, support_samples));
       if (k == 0) ++stats.planar_segments, first_plane[s] = static_cast<int>(planes.size()) - 1;
       std::vector<int> rest;
       std::set_difference(left.begin(), left.end(), in.begin(), in.end(), std::back_inserter(rest));

@@ -81,11 +81,24 @@ struct PlaneFillStats {
   long long snapped = 0;     // confirmed inliers moved onto their plane
 };
 
+// The graph segmentation FillPlanes uses (segment_sigma, segment_k,
+// min_segment): CV_32S labels 0 … n − 1, the image's size.
+cv::Mat SegmentImage(const cv::Mat& image, const PlaneFillOptions& options);
+
+// A pixel of a plane's support with its depth before the fill.
+struct PixelDepth {
+  int x = 0, y = 0;
+  float depth = 0;
+};
+
 // image: the frame, CV_8UC3 (or CV_8UC1), the depth map's size; confirmations:
 // per pixel, how many neighbours confirm its depth (depth_consistency.h).
 // filled (optional): set to 1 where a pixel left its own depth for a plane's
-// (filled or overridden).
+// (filled or overridden). plane_support (optional): per plane found, up to
+// `support_samples` of its inliers inside its segment, evenly spaced in
+// raster order (the world planes of world_plane.h are fitted to them).
 PlaneFillStats FillPlanes(const cv::Mat& image, const std::vector<std::uint8_t>& confirmations, DepthMap& depth,
-                          const PlaneFillOptions& options, std::vector<std::uint8_t>* filled = nullptr);
+                          const PlaneFillOptions& options, std::vector<std::uint8_t>* filled = nullptr,
+                          std::vector<std::vector<PixelDepth>>* plane_support = nullptr, int support_samples = 200);
 
 }  // namespace v2m::dense

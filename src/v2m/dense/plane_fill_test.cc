@@ -80,6 +80,27 @@ TEST(PlaneFill, RecoversAnAnalyticPlaneOnATexturelessPatchFromItsEdges) {
   EXPECT_GE(st.planar_segments, 1);
 }
 
+// The support it reports for the world planes: inliers of the plane it
+// found (their depths on it), inside the image, at most the samples asked.
+TEST(PlaneFill, ReportsEachPlanesSupportOnThePlane) {
+  Scene s = MakeScene(PlaneInv);
+  std::vector<std::vector<PixelDepth>> support;
+  const PlaneFillStats st = FillPlanes(s.image, s.confirmations, s.depth, PlaneFillOptions(), nullptr, &support, 50);
+  ASSERT_EQ(static_cast<long long>(support.size()), st.planes);
+  ASSERT_GE(support.size(), 1u);
+  for (const auto& plane : support) {
+    EXPECT_GE(plane.size(), 3u);
+    EXPECT_LE(plane.size(), 50u);
+    for (const PixelDepth& p : plane) {
+      ASSERT_TRUE(p.x >= 0 && p.x < kW && p.y >= 0 && p.y < kH);
+      EXPECT_FALSE(InPatch(p.x, p.y));  // only confirmed depths are support
+      EXPECT_NEAR(p.depth, 1.0 / PlaneInv(p.x, p.y), 1e-4 / PlaneInv(p.x, p.y));
+    }
+  }
+  EXPECT_THROW(FillPlanes(s.image, s.confirmations, s.depth, PlaneFillOptions(), nullptr, &support, 0),
+               InvalidArgument);
+}
+
 // Without fill_holes the fill only corrects depths: the patch's pixels with
 // no depth stay empty, those with a wrong one take the plane; with it (the
 // default) both take the plane.

@@ -45,6 +45,12 @@ json DefaultDepth() {
           {"plane_fill_min_share", d.plane_fill_options.min_share},
           {"plane_fill_planes", d.plane_fill_options.max_planes},
           {"plane_fill_keep_off_plane", d.plane_fill_options.keep_off_plane},
+          {"plane_fill_world", true},
+          {"plane_fill_world_angle", d.world_plane_options.max_angle_deg},
+          {"plane_fill_world_min_frames", d.world_plane_options.min_frames},
+          {"plane_fill_world_tolerance", d.world_plane_options.assign_tolerance},
+          {"plane_fill_world_min_share", d.world_plane_options.min_share},
+          {"plane_fill_world_flat_contrast", d.world_plane_options.flat_contrast},
           {"plane_fill_check", d.plane_fill_check}};
 }
 
@@ -247,8 +253,15 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   d.plane_fill_options.min_share = s.at("plane_fill_min_share");
   d.plane_fill_options.max_planes = s.at("plane_fill_planes");
   d.plane_fill_options.keep_off_plane = s.at("plane_fill_keep_off_plane");
+  d.world_planes = s.at("plane_fill_world");
+  d.world_plane_options.max_angle_deg = s.at("plane_fill_world_angle");
+  d.world_plane_options.min_frames = s.at("plane_fill_world_min_frames");
+  d.world_plane_options.assign_tolerance = s.at("plane_fill_world_tolerance");
+  d.world_plane_options.min_share = s.at("plane_fill_world_min_share");
+  d.world_plane_options.flat_contrast = s.at("plane_fill_world_flat_contrast");
   d.plane_fill_check = s.at("plane_fill_check");
   d.plane_fill_options.Check();
+  d.world_plane_options.Check();
   if (ReferenceEvery(s) < 1) throw InvalidArgument("depth.every must be >= 1");
   o.Check();
   return d;

@@ -1,0 +1,282 @@
+#include "v2m/dense/world_plane.h"
+
+#include "v2m/core/error.h"
+#include "v2m/core/projection.h"
+
+#include <Eigen/Eigenvalues>
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <set>
+
+namespace v2m::dense {
+
+void WorldPlaneOptions::Check() const {
+  if (!(max_angle_deg > 0 && max_angle_deg < 90)) throw InvalidArgument("world planes: max_angle_deg must be in (0, 90)");
+  if (!(tolerance > 0 && tolerance < 1)) throw InvalidArgument("world planes: tolerance must be in (0, 1)");
+  if (min_frames < 1) throw InvalidArgument("world planes: min_frames must be ≥ 1");
+  if (!(assign_tolerance > 0 && assign_tolerance < 1))
+    throw InvalidArgument("world planes: assign_tolerance must be in (0, 1)");
+  if (!(min_share > 0 && min_share <= 1)) throw InvalidArgument("world planes: min_share must be in (0, 1]");
+  if (min_pixels < 1) throw InvalidArgument("world planes: min_pixels must be ≥ 1");
+  if (!(flat_contrast >= 0)) throw InvalidArgument("world planes: flat_contrast must be ≥ 0 (0: never replace)");
+  if (support_samples < 3) throw InvalidArgument("world planes: support_samples must be ≥ 3");
+}
+
+namespace {
+
+// First and second moments of a point set: its least-squares plane in
+// orthogonal distances is through the centroid, normal to the direction of
+// least scatter.
+struct Moments {
+  double n = 0;
+  Vec3d sum = Vec3d::Zero();
+  Eigen::Matrix3d outer = Eigen::Matrix3d::Zero();
+  void Add(const Vec3d& X) { n += 1, sum += X, outer += X * X.transpose(); }
+  // false: fewer than 3 points or no unique plane (collinear).
+  bool Fit(const Vec3d& towards, WorldPlane* plane) const {
+    if (n < 3) return false;
+    const Vec3d mean = sum / n;
+    const Eigen::Matrix3d scatter = outer / n - mean * mean.transpose();
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(scatter);
+    if (eig.info() != Eigen::Success || !(eig.eigenvalues()(1) > 1e-12 * std::max(1.0, eig.eigenvalues()(2))))
+      return false;
+    Vec3d normal = eig.eigenvectors().col(0).normalized();
+    if (normal.dot(towards - mean) < 0) normal = -normal;
+    plane->normal = normal, plane->offset = normal.dot(mean);
+    return std::isfinite(plane->offset);
+  }
+};
+
+double MedianAbsDistance(const WorldPlane& plane, const std::vector<Vec3d>& points) {
+  std::vector<double> d(points.size());
+  for (std::size_t i = 0; i < points.size(); ++i) d[i] = std::abs(plane.SignedDistance(points[i]));
+  std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+  return d[d.size() / 2];
+}
+
+struct Cluster {
+  Moments moments;
+  WorldPlane plane;
+  Vec3d camera;              // the first member's: orients the normal
+  std::vector<int> members;  // hypothesis indices
+};
+
+// The cluster a hypothesis of plane `own` joins: normals within the angle,
+// the smallest median distance within its tolerance; -1: none.
+int BestCluster(const std::vector<Cluster>& clusters, const PlaneHypothesis& h, const WorldPlane& own,
+                const WorldPlaneOptions& o) {
+  const double cos_max = std::cos(o.max_angle_deg * M_PI / 180);
+  int best = -1;
+  double best_distance = o.tolerance * h.depth;
+  for (std::size_t c = 0; c < clusters.size(); ++c) {
+    if (clusters[c].plane.normal.dot(own.normal) < cos_max) continue;
+    const double d = MedianAbsDistance(clusters[c].plane, h.points);
+    if (d <= best_distance) best = static_cast<int>(c), best_distance = d;
+  }
+  return best;
+}
+
+
+// Depth along the optical axis where a pixel's ray meets a plane: with P
+// normalised, the point of depth 1 is C + v(x, y), v affine in the pixel, so
+// the plane's depth is (n·C − offset) / (−n·v) — positive only for a plane
+// the camera sees from its front side.
+struct PlaneDepth {
+  double height = 0;       // n·C − offset (> 0: the camera is in front)
+  double a = 0, b = 0, c = 0;  // −n·v(x, y) = a·x + b·y + c
+  double At(int x, int y) const {
+    const double denom = a * x + b * y + c;
+    return denom > 0 ? height / denom : -1;
+  }
+};
+
+PlaneDepth PlaneDepthIn(const ReferenceView& ref, const WorldPlane& p) {
+  const Vec3d C = ref.center();
+  const Vec3d v0 = ref.BackProject(Vec2d(0, 0), 1) - C;
+  const Vec3d vx = ref.BackProject(Vec2d(1, 0), 1) - C - v0, vy = ref.BackProject(Vec2d(0, 1), 1) - C - v0;
+  return {p.SignedDistance(C), -p.normal.dot(vx), -p.normal.dot(vy), -p.normal.dot(v0)};
+}
+
+// 5 × 5 standard deviation of the grey image, in grey levels.
+cv::Mat LocalContrast(const cv::Mat& image) {
+  cv::Mat grey, g, mean, mean_sq;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  else grey = image;
+  grey.convertTo(g, CV_32F);
+  cv::blur(g, mean, cv::Size(5, 5));
+  cv::blur(g.mul(g), mean_sq, cv::Size(5, 5));
+  cv::Mat var = mean_sq - mean.mul(mean);
+  cv::max(var, 0, var);
+  cv::sqrt(var, var);
+  return var;
+}
+
+bool Agrees(double d, double plane_depth, double tolerance) {
+  return d > 0 && plane_depth > 0 && std::abs(d - plane_depth) <= tolerance * plane_depth;
+}
+
+// Per segment, the front-facing plane that the most of its depths agree with
+// (-1: none explains min_share of them).
+std::vector<int> ChoosePlanes(const int* seg, int segments, const DepthMap& depth, const std::vector<PlaneDepth>& pd,
+                              const WorldPlaneOptions& o) {
+  const int W = depth.width(), H = depth.height(), n = static_cast<int>(pd.size());
+  std::vector<long long> agree(static_cast<std::size_t>(segments) * n, 0), with_depth(segments, 0);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const double d = depth.depth()[i];
+      if (!(d > 0)) continue;
+      ++with_depth[seg[i]];
+      for (int p = 0; p < n; ++p)
+        if (Agrees(d, pd[p].At(x, y), o.assign_tolerance)) ++agree[static_cast<std::size_t>(seg[i]) * n + p];
+    }
+  std::vector<int> best(segments, -1);
+  for (int s = 0; s < segments; ++s) {
+    long long most = std::max<long long>(o.min_pixels, static_cast<long long>(std::ceil(o.min_share * with_depth[s])));
+    for (int p = 0; p < n; ++p)
+      if (agree[static_cast<std::size_t>(s) * n + p] >= most) best[s] = p, most = agree[static_cast<std::size_t>(s) * n + p] + 1;
+  }
+  return best;
+}
+
+// The agreeing depths of each segment with its plane: their range (a plane
+// is not extrapolated beyond [0.5, 2] × it) and mean confidence.
+struct SegmentSupport {
+  double d_min = 0, d_max = 0, confidence = 0;
+  long long n = 0;
+};
+
+std::vector<SegmentSupport> Supports(const int* seg, const std::vector<int>& best, const DepthMap& depth,
+                                     const std::vector<PlaneDepth>& pd, double tolerance) {
+  std::vector<SegmentSupport> sup(best.size());
+  const int W = depth.width(), H = depth.height();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const int p = best[seg[i]];
+      const double d = depth.depth()[i];
+      if (p < 0 || !Agrees(d, pd[p].At(x, y), tolerance)) continue;
+      SegmentSupport& s = sup[seg[i]];
+      s.d_min = s.n ? std::min(s.d_min, d) : d, s.d_max = s.n ? std::max(s.d_max, d) : d;
+      s.confidence += depth.confidence()[i], ++s.n;
+    }
+  for (SegmentSupport& s : sup)
+    if (s.n) s.confidence /= static_cast<double>(s.n);
+  return sup;
+}
+
+}  // namespace
+
+PlaneHypothesis HypothesisFromSupport(int frame, const Mat34d& P, const std::vector<PixelDepth>& support) {
+  const ReferenceView ref(P);
+  PlaneHypothesis h;
+  h.frame = frame;
+  h.camera = ref.center();
+  if (support.size() < 3) return h;
+  std::vector<double> depths;
+  for (const PixelDepth& s : support) {
+    h.points.push_back(ref.BackProject(Vec2d(s.x, s.y), s.depth));
+    depths.push_back(s.depth);
+  }
+  std::nth_element(depths.begin(), depths.begin() + static_cast<std::ptrdiff_t>(depths.size() / 2), depths.end());
+  h.depth = depths[depths.size() / 2];
+  return h;
+}
+
+std::vector<WorldPlane> ClusterWorldPlanes(const std::vector<PlaneHypothesis>& hyp, const WorldPlaneOptions& o) {
+  o.Check();
+  std::vector<int> order(hyp.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return hyp[a].points.size() > hyp[b].points.size(); });
+  std::vector<Cluster> clusters;
+  for (int k : order) {
+    const PlaneHypothesis& h = hyp[static_cast<std::size_t>(k)];
+    Moments own;
+    for (const Vec3d& X : h.points) own.Add(X);
+    WorldPlane plane;
+    if (!own.Fit(h.camera, &plane)) continue;
+    const int c = BestCluster(clusters, h, plane, o);
+    if (c < 0) {
+      clusters.push_back({own, plane, h.camera, {k}});
+      continue;
+    }
+    Cluster& cl = clusters[static_cast<std::size_t>(c)];
+    for (const Vec3d& X : h.points) cl.moments.Add(X);
+    cl.members.push_back(k);
+    cl.moments.Fit(cl.camera, &cl.plane);
+  }
+  std::vector<WorldPlane> out;
+  for (Cluster& cl : clusters) {
+    // Refit on the members' points within their tolerance of the plane.
+    Moments inliers;
+    std::set<int> frames;
+    for (int k : cl.members) {
+      const PlaneHypothesis& h = hyp[static_cast<std::size_t>(k)];
+      frames.insert(h.frame);
+      for (const Vec3d& X : h.points)
+        if (std::abs(cl.plane.SignedDistance(X)) <= o.tolerance * h.depth) inliers.Add(X);
+    }
+    WorldPlane p = cl.plane;
+    if (!inliers.Fit(cl.camera, &p)) continue;
+    p.frames = static_cast<int>(frames.size());
+    p.points = static_cast<long long>(inliers.n);
+    if (p.frames >= o.min_frames) out.push_back(p);
+  }
+  std::stable_sort(out.begin(), out.end(), [](const WorldPlane& a, const WorldPlane& b) { return a.points > b.points; });
+  return out;
+}
+
+WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std::vector<WorldPlane>& planes,
+                                DepthMap& depth, const WorldPlaneOptions& o, const PlaneFillOptions& segmentation,
+                                std::vector<std::uint8_t>* filled) {
+  o.Check();
+  segmentation.Check();
+  const int W = depth.width(), H = depth.height();
+  if (image.cols != W || image.rows != H || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
+    throw InvalidArgument("world planes: the image must be 8-bit grey or BGR of the depth map's size " +
+                          SizeText(W, H));
+  if (filled && filled->size() != static_cast<std::size_t>(W) * H)
+    throw InvalidArgument("world planes: the filled mask must have one entry per pixel");
+  const cv::Mat labels = SegmentImage(image, segmentation);
+  double max_label = 0;
+  cv::minMaxLoc(labels, nullptr, &max_label);
+  const int segments = static_cast<int>(max_label) + 1;
+  const int* seg = labels.ptr<int>();
+  const ReferenceView ref(P);
+  std::vector<PlaneDepth> pd;
+  for (const WorldPlane& p : planes) pd.push_back(PlaneDepthIn(ref, p));
+  const std::vector<int> best = ChoosePlanes(seg, segments, depth, pd, o);
+  const std::vector<SegmentSupport> sup = Supports(seg, best, depth, pd, o.assign_tolerance);
+  const cv::Mat contrast = LocalContrast(image);
+
+  WorldFillStats stats;
+  stats.segments = segments;
+  stats.assigned_segments = std::count_if(best.begin(), best.end(), [](int p) { return p >= 0; });
+  std::vector<float>& d = depth.depth();
+  std::vector<float>& conf = depth.confidence();
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      const int p = best[seg[i]];
+      if (p < 0) continue;
+      const SegmentSupport& s = sup[seg[i]];
+      const double dp = pd[p].At(x, y);
+      if (!(dp >= 0.5 * s.d_min && dp <= 2 * s.d_max)) continue;
+      if (Agrees(d[i], dp, o.assign_tolerance)) {
+        d[i] = static_cast<float>(dp), ++stats.snapped;
+        continue;
+      }
+      if (!(contrast.at<float>(y, x) < o.flat_contrast) || (!(d[i] > 0) && !segmentation.fill_holes)) continue;
+      d[i] = static_cast<float>(dp);
+      conf[i] = static_cast<float>(segmentation.fill_confidence * s.confidence);
+      ++stats.replaced;
+      if (filled) (*filled)[i] = 1;
+    }
+  return stats;
+}
+
+}  // namespace v2m::dense

@@ -1,0 +1,91 @@
+// World planes shared by the frames that see them (issue 12, the interior's
+// plain walls). The per-frame plane fill (plane_fill.h) finds each segment's
+// plane from that frame's confirmed depths alone; on a plain wall those
+// include coherent wrong patches that the neighbours share, and a segment
+// whose own plane fails the share test keeps its noisy depths. A wall is one
+// plane in space, found by many frames from many viewpoints, so:
+//
+// 1. ClusterWorldPlanes: every frame's planes, back-projected to world
+//    points (their inliers), are clustered — normals within max_angle_deg,
+//    the support's median distance within tolerance × its median depth —
+//    and each cluster refitted (least squares, orthogonal distances) on the
+//    points of all its members that lie within that distance. Clusters found
+//    by fewer than min_frames frames are dropped: a wrong patch is shared by
+//    a few neighbouring views, a wall by the frames all round the room.
+// 2. ApplyWorldPlanes, per frame: each image segment takes the world plane
+//    that explains the largest share of its depths within assign_tolerance
+//    (at least min_share, seen from its front side). Its pixels within that
+//    tolerance snap onto the plane; those off it take the plane only where
+//    the image is flat (5 × 5 grey-level deviation below flat_contrast):
+//    on the interior's walls the wrong depths are flat (the plaster is at
+//    the noise level), while an object in front of a wall (a table on the
+//    floor's segment, a facade on a roof's) has texture and keeps its depth.
+//
+// Deterministic: the clustering is sequential over the hypotheses in the
+// order given (sorted by support, ties by that order), the per-frame step
+// reads only its own frame.
+#pragma once
+
+#include "v2m/core/depth_map.h"
+#include "v2m/core/types.h"
+#include "v2m/dense/plane_fill.h"
+
+#include <opencv2/core.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace v2m::dense {
+
+struct WorldPlaneOptions {
+  double max_angle_deg = 3;        // a frame's plane joins a world plane: normals within this angle …
+  double tolerance = 0.01;         // … and its support's median distance within this × its median depth
+  int min_frames = 5;              // a world plane is used when this many frames found it
+  double assign_tolerance = 0.02;  // a pixel's depth agrees with a plane within this (relative)
+  double min_share = 0.3;          // share of a segment's depths its world plane must explain
+  int min_pixels = 30;             // and at least this many of them
+  double flat_contrast = 3;        // grey-level deviation (5 × 5) below which an off-plane depth takes the plane
+  int support_samples = 200;       // inliers per frame plane kept for the clustering
+  void Check() const;              // InvalidArgument naming the field
+};
+
+struct WorldPlane {
+  Vec3d normal = Vec3d::UnitZ();  // unit, towards the cameras that found it
+  double offset = 0;              // normal · X = offset
+  int frames = 0;                 // distinct frames whose planes joined it
+  long long points = 0;           // support points it was refitted on
+  double SignedDistance(const Vec3d& X) const { return normal.dot(X) - offset; }
+};
+
+// One frame's plane: its support in world coordinates.
+struct PlaneHypothesis {
+  int frame = 0;
+  Vec3d camera = Vec3d::Zero();  // the frame's camera centre
+  double depth = 0;              // median depth of the support in that frame
+  std::vector<Vec3d> points;
+};
+
+// The hypothesis of a plane FillPlanes found in a frame of camera P (its
+// plane_support); empty points when the support has fewer than 3 pixels.
+PlaneHypothesis HypothesisFromSupport(int frame, const Mat34d& P, const std::vector<PixelDepth>& support);
+
+// The world planes found by at least min_frames frames, most supported first.
+std::vector<WorldPlane> ClusterWorldPlanes(const std::vector<PlaneHypothesis>& hypotheses,
+                                           const WorldPlaneOptions& options);
+
+struct WorldFillStats {
+  long long segments = 0, assigned_segments = 0;
+  long long snapped = 0;   // depths within assign_tolerance moved onto the plane
+  long long replaced = 0;  // flat pixels off the plane (or without a depth, with fill_holes) that took it
+};
+
+// Gives each segment of the frame (SegmentImage with `segmentation`) its
+// world plane as above. `segmentation.fill_holes` off: pixels without a depth
+// stay empty; replaced pixels get segmentation.fill_confidence × the mean
+// confidence of the segment's agreeing pixels. filled (optional, the map's
+// size): set to 1 where a pixel was replaced.
+WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std::vector<WorldPlane>& planes,
+                                DepthMap& depth, const WorldPlaneOptions& options,
+                                const PlaneFillOptions& segmentation, std::vector<std::uint8_t>* filled = nullptr);
+
+}  // namespace v2m::dense
