@@ -141,7 +141,11 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
 }
 
 // The world planes (world_plane.h) of all frames' planes, then each filled
-// map's segments given theirs; `filled` gains the pixels they replace.
+// map's segments given theirs. A pixel that took a world plane's depth
+// leaves `filled`, so the check does not revert it: the plane is the
+// agreement of many frames already, while the neighbours that check it share
+// the wrong patches (on the interior the reverts undid 91 % of the walls'
+// corrections, frame 45).
 // Parallel over frames as the fill: each frame changes only its own map.
 void FillWorldPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
                           const std::vector<std::vector<PlaneHypothesis>>& hypotheses, const PlaneFillOptions& fill,
@@ -155,9 +159,12 @@ void FillWorldPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, c
     for (std::int64_t i = b; i < e; ++i) {
       ThrowIfInterrupted();
       const int f = frames[static_cast<std::size_t>(i)];
-      if (!depth[f].empty())
-        stats[static_cast<std::size_t>(i)] = ApplyWorldPlanes(seq.input.images[f], seq.input.frames[f].P, planes,
-                                                              depth[f], o.world_plane_options, fill, &filled[f]);
+      if (depth[f].empty()) continue;
+      std::vector<std::uint8_t> on_plane(filled[f].size(), 0);
+      stats[static_cast<std::size_t>(i)] = ApplyWorldPlanes(seq.input.images[f], seq.input.frames[f].P, planes,
+                                                            depth[f], o.world_plane_options, fill, &on_plane);
+      for (std::size_t p = 0; p < on_plane.size(); ++p)
+        if (on_plane[p]) filled[f][p] = 0;
     }
   });
   long long snapped = 0, replaced = 0;

@@ -21,7 +21,11 @@ void WorldPlaneOptions::Check() const {
     throw InvalidArgument("world planes: assign_tolerance must be in (0, 1)");
   if (!(min_share > 0 && min_share <= 1)) throw InvalidArgument("world planes: min_share must be in (0, 1]");
   if (min_pixels < 1) throw InvalidArgument("world planes: min_pixels must be ≥ 1");
-  if (!(flat_contrast >= 0)) throw InvalidArgument("world planes: flat_contrast must be ≥ 0 (0: never replace)");
+  if (!(candidate_share > 0 && candidate_share <= min_share))
+    throw InvalidArgument("world planes: candidate_share must be in (0, min_share]");
+  if (!(flat_contrast >= 0)) throw InvalidArgument("world planes: flat_contrast must be ≥ 0 (0: change nothing)");
+  if (contrast_window < 1 || contrast_window % 2 == 0)
+    throw InvalidArgument("world planes: contrast_window must be an odd number ≥ 1");
   if (support_samples < 3) throw InvalidArgument("world planes: support_samples must be ≥ 3");
 }
 
@@ -100,14 +104,15 @@ PlaneDepth PlaneDepthIn(const ReferenceView& ref, const WorldPlane& p) {
   return {p.SignedDistance(C), -p.normal.dot(vx), -p.normal.dot(vy), -p.normal.dot(v0)};
 }
 
-// 5 × 5 standard deviation of the grey image, in grey levels.
-cv::Mat LocalContrast(const cv::Mat& image) {
+// Standard deviation of the grey image over window × window pixels, in grey
+// levels.
+cv::Mat LocalContrast(const cv::Mat& image, int window) {
   cv::Mat grey, g, mean, mean_sq;
   if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
   else grey = image;
   grey.convertTo(g, CV_32F);
-  cv::blur(g, mean, cv::Size(5, 5));
-  cv::blur(g.mul(g), mean_sq, cv::Size(5, 5));
+  cv::blur(g, mean, cv::Size(window, window));
+  cv::blur(g.mul(g), mean_sq, cv::Size(window, window));
   cv::Mat var = mean_sq - mean.mul(mean);
   cv::max(var, 0, var);
   cv::sqrt(var, var);
@@ -118,10 +123,11 @@ bool Agrees(double d, double plane_depth, double tolerance) {
   return d > 0 && plane_depth > 0 && std::abs(d - plane_depth) <= tolerance * plane_depth;
 }
 
-// Per segment, the front-facing plane that the most of its depths agree with
-// (-1: none explains min_share of them).
-std::vector<int> ChoosePlanes(const int* seg, int segments, const DepthMap& depth, const std::vector<PlaneDepth>& pd,
-                              const WorldPlaneOptions& o) {
+// Per segment, its candidate planes: front-facing ones that at least
+// candidate_share of its depths agree with, when the best of them explains
+// min_share (else none).
+std::vector<std::vector<int>> ChoosePlanes(const int* seg, int segments, const DepthMap& depth,
+                                           const std::vector<PlaneDepth>& pd, const WorldPlaneOptions& o) {
   const int W = depth.width(), H = depth.height(), n = static_cast<int>(pd.size());
   std::vector<long long> agree(static_cast<std::size_t>(segments) * n, 0), with_depth(segments, 0);
   for (int y = 0; y < H; ++y)
@@ -133,32 +139,47 @@ std::vector<int> ChoosePlanes(const int* seg, int segments, const DepthMap& dept
       for (int p = 0; p < n; ++p)
         if (Agrees(d, pd[p].At(x, y), o.assign_tolerance)) ++agree[static_cast<std::size_t>(seg[i]) * n + p];
     }
-  std::vector<int> best(segments, -1);
+  std::vector<std::vector<int>> candidates(segments);
   for (int s = 0; s < segments; ++s) {
-    long long most = std::max<long long>(o.min_pixels, static_cast<long long>(std::ceil(o.min_share * with_depth[s])));
+    const long long* a = &agree[static_cast<std::size_t>(s) * n];
+    const double share = static_cast<double>(with_depth[s]);
+    if (n == 0 || *std::max_element(a, a + n) < std::max<double>(o.min_pixels, o.min_share * share)) continue;
     for (int p = 0; p < n; ++p)
-      if (agree[static_cast<std::size_t>(s) * n + p] >= most) best[s] = p, most = agree[static_cast<std::size_t>(s) * n + p] + 1;
+      if (a[p] >= std::max<double>(o.min_pixels, o.candidate_share * share)) candidates[s].push_back(p);
+  }
+  return candidates;
+}
+
+// The candidate a pixel's ray meets first, and its depth (-1: none in front).
+// Inside a room, the walls are the planes the rays leave it through: the
+// nearest of a segment's candidates is the wall that pixel sees, also where
+// one plain segment spans a corner.
+double FirstHit(const std::vector<int>& candidates, const std::vector<PlaneDepth>& pd, int x, int y) {
+  double best = -1;
+  for (int p : candidates) {
+    const double d = pd[static_cast<std::size_t>(p)].At(x, y);
+    if (d > 0 && (best < 0 || d < best)) best = d;
   }
   return best;
 }
 
-// The agreeing depths of each segment with its plane: their range (a plane
-// is not extrapolated beyond [0.5, 2] × it) and mean confidence.
+// The depths of each segment that agree with its first-hit plane: their
+// range (a plane is not extrapolated beyond [0.5, 2] × it) and mean
+// confidence.
 struct SegmentSupport {
   double d_min = 0, d_max = 0, confidence = 0;
   long long n = 0;
 };
 
-std::vector<SegmentSupport> Supports(const int* seg, const std::vector<int>& best, const DepthMap& depth,
-                                     const std::vector<PlaneDepth>& pd, double tolerance) {
-  std::vector<SegmentSupport> sup(best.size());
+std::vector<SegmentSupport> Supports(const int* seg, const std::vector<std::vector<int>>& candidates,
+                                     const DepthMap& depth, const std::vector<PlaneDepth>& pd, double tolerance) {
+  std::vector<SegmentSupport> sup(candidates.size());
   const int W = depth.width(), H = depth.height();
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
-      const int p = best[seg[i]];
       const double d = depth.depth()[i];
-      if (p < 0 || !Agrees(d, pd[p].At(x, y), tolerance)) continue;
+      if (candidates[seg[i]].empty() || !Agrees(d, FirstHit(candidates[seg[i]], pd, x, y), tolerance)) continue;
       SegmentSupport& s = sup[seg[i]];
       s.d_min = s.n ? std::min(s.d_min, d) : d, s.d_max = s.n ? std::max(s.d_max, d) : d;
       s.confidence += depth.confidence()[i], ++s.n;
@@ -232,15 +253,15 @@ std::vector<WorldPlane> ClusterWorldPlanes(const std::vector<PlaneHypothesis>& h
 
 WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std::vector<WorldPlane>& planes,
                                 DepthMap& depth, const WorldPlaneOptions& o, const PlaneFillOptions& segmentation,
-                                std::vector<std::uint8_t>* filled) {
+                                std::vector<std::uint8_t>* on_plane) {
   o.Check();
   segmentation.Check();
   const int W = depth.width(), H = depth.height();
   if (image.cols != W || image.rows != H || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3))
     throw InvalidArgument("world planes: the image must be 8-bit grey or BGR of the depth map's size " +
                           SizeText(W, H));
-  if (filled && filled->size() != static_cast<std::size_t>(W) * H)
-    throw InvalidArgument("world planes: the filled mask must have one entry per pixel");
+  if (on_plane && on_plane->size() != static_cast<std::size_t>(W) * H)
+    throw InvalidArgument("world planes: the on-plane mask must have one entry per pixel");
   const cv::Mat labels = SegmentImage(image, segmentation);
   double max_label = 0;
   cv::minMaxLoc(labels, nullptr, &max_label);
@@ -249,32 +270,35 @@ WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std
   const ReferenceView ref(P);
   std::vector<PlaneDepth> pd;
   for (const WorldPlane& p : planes) pd.push_back(PlaneDepthIn(ref, p));
-  const std::vector<int> best = ChoosePlanes(seg, segments, depth, pd, o);
-  const std::vector<SegmentSupport> sup = Supports(seg, best, depth, pd, o.assign_tolerance);
-  const cv::Mat contrast = LocalContrast(image);
+  const std::vector<std::vector<int>> candidates = ChoosePlanes(seg, segments, depth, pd, o);
+  const std::vector<SegmentSupport> sup = Supports(seg, candidates, depth, pd, o.assign_tolerance);
+  const cv::Mat contrast = LocalContrast(image, o.contrast_window);
 
   WorldFillStats stats;
   stats.segments = segments;
-  stats.assigned_segments = std::count_if(best.begin(), best.end(), [](int p) { return p >= 0; });
+  stats.assigned_segments =
+      std::count_if(candidates.begin(), candidates.end(), [](const std::vector<int>& c) { return !c.empty(); });
   std::vector<float>& d = depth.depth();
   std::vector<float>& conf = depth.confidence();
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
-      const int p = best[seg[i]];
-      if (p < 0) continue;
+      // Only where the image is flat: elsewhere the matching had texture
+      // and its depth (on the plane or in front of it) stands.
+      if (candidates[seg[i]].empty() || !(contrast.at<float>(y, x) < o.flat_contrast)) continue;
       const SegmentSupport& s = sup[seg[i]];
-      const double dp = pd[p].At(x, y);
+      const double dp = FirstHit(candidates[seg[i]], pd, x, y);
       if (!(dp >= 0.5 * s.d_min && dp <= 2 * s.d_max)) continue;
       if (Agrees(d[i], dp, o.assign_tolerance)) {
         d[i] = static_cast<float>(dp), ++stats.snapped;
+        if (on_plane) (*on_plane)[i] = 1;
         continue;
       }
-      if (!(contrast.at<float>(y, x) < o.flat_contrast) || (!(d[i] > 0) && !segmentation.fill_holes)) continue;
+      if (!(d[i] > 0) && !segmentation.fill_holes) continue;
       d[i] = static_cast<float>(dp);
       conf[i] = static_cast<float>(segmentation.fill_confidence * s.confidence);
       ++stats.replaced;
-      if (filled) (*filled)[i] = 1;
+      if (on_plane) (*on_plane)[i] = 1;
     }
   return stats;
 }

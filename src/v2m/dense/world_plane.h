@@ -12,14 +12,17 @@
 //    points of all its members that lie within that distance. Clusters found
 //    by fewer than min_frames frames are dropped: a wrong patch is shared by
 //    a few neighbouring views, a wall by the frames all round the room.
-// 2. ApplyWorldPlanes, per frame: each image segment takes the world plane
-//    that explains the largest share of its depths within assign_tolerance
-//    (at least min_share, seen from its front side). Its pixels within that
-//    tolerance snap onto the plane; those off it take the plane only where
-//    the image is flat (5 × 5 grey-level deviation below flat_contrast):
-//    on the interior's walls the wrong depths are flat (the plaster is at
-//    the noise level), while an object in front of a wall (a table on the
-//    floor's segment, a facade on a roof's) has texture and keeps its depth.
+// 2. ApplyWorldPlanes, per frame: a segment whose depths the best world
+//    plane explains by min_share (within assign_tolerance, seen from its
+//    front) gets as candidates every plane explaining candidate_share of
+//    them; each of its pixels where the image is flat (grey-level deviation
+//    over contrast_window² pixels below flat_contrast) takes the candidate its
+//    ray meets first — snapped when its depth agreed, replaced otherwise.
+//    First hit: inside a room the walls are where the rays leave it, so one
+//    plain segment spanning a corner gets both walls right. Only flat pixels:
+//    on the interior's walls the wrong depths are flat (the plaster is at the
+//    noise level), while an object in front of a wall or on the floor has
+//    texture, and its matched depth stands.
 //
 // Deterministic: the clustering is sequential over the hypotheses in the
 // order given (sorted by support, ties by that order), the per-frame step
@@ -42,9 +45,11 @@ struct WorldPlaneOptions {
   double tolerance = 0.01;         // … and its support's median distance within this × its median depth
   int min_frames = 5;              // a world plane is used when this many frames found it
   double assign_tolerance = 0.02;  // a pixel's depth agrees with a plane within this (relative)
-  double min_share = 0.3;          // share of a segment's depths its world plane must explain
+  double min_share = 0.3;          // share of a segment's depths its best world plane must explain
+  double candidate_share = 0.05;   // share that makes a plane one of the segment's candidates
   int min_pixels = 30;             // and at least this many of them
-  double flat_contrast = 3;        // grey-level deviation (5 × 5) below which an off-plane depth takes the plane
+  double flat_contrast = 2;        // grey-level deviation below which a pixel takes its plane
+  int contrast_window = 11;        // … over this many pixels square
   int support_samples = 200;       // inliers per frame plane kept for the clustering
   void Check() const;              // InvalidArgument naming the field
 };
@@ -79,13 +84,14 @@ struct WorldFillStats {
   long long replaced = 0;  // flat pixels off the plane (or without a depth, with fill_holes) that took it
 };
 
-// Gives each segment of the frame (SegmentImage with `segmentation`) its
-// world plane as above. `segmentation.fill_holes` off: pixels without a depth
+// Gives the flat pixels of each segment of the frame (SegmentImage with
+// `segmentation`) their world plane as above. `segmentation.fill_holes` off: pixels without a depth
 // stay empty; replaced pixels get segmentation.fill_confidence × the mean
-// confidence of the segment's agreeing pixels. filled (optional, the map's
-// size): set to 1 where a pixel was replaced.
+// confidence of the segment's agreeing pixels. on_plane (optional, the map's
+// size): set to 1 where a pixel now lies on its world plane (snapped or
+// replaced), else left as it is.
 WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std::vector<WorldPlane>& planes,
                                 DepthMap& depth, const WorldPlaneOptions& options,
-                                const PlaneFillOptions& segmentation, std::vector<std::uint8_t>* filled = nullptr);
+                                const PlaneFillOptions& segmentation, std::vector<std::uint8_t>* on_plane = nullptr);
 
 }  // namespace v2m::dense

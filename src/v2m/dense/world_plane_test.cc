@@ -136,12 +136,12 @@ TEST(WorldPlanes, AFlatSegmentTakesItsWorldPlaneAndTexturedObjectsKeepTheirDepth
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * kW + x;
-      if (x >= 102) {  // textured, beyond the contrast window of the edge
+      if (x >= 106) {  // textured, beyond the contrast window (11) of the edge
         EXPECT_EQ(s.depth.at(x, y), 4.f) << x << "," << y;
         EXPECT_EQ(filled[i], 0);
-      } else if (x < 98) {
+      } else if (x < 94) {
         EXPECT_NEAR(s.depth.at(x, y), 5.f, 1e-4) << x << "," << y;
-        EXPECT_EQ(filled[i], WallScene::Wrong(x, y) ? 1 : 0);
+        EXPECT_EQ(filled[i], 1);
         if (WallScene::Wrong(x, y)) {
           EXPECT_NEAR(s.depth.confidence_at(x, y), 0.5f * 0.4f, 1e-5);
           ++wrong;
@@ -149,8 +149,29 @@ TEST(WorldPlanes, AFlatSegmentTakesItsWorldPlaneAndTexturedObjectsKeepTheirDepth
       }
     }
   EXPECT_EQ(st.replaced, wrong);
-  EXPECT_GE(st.snapped, 98LL * kH - wrong);
+  EXPECT_GE(st.snapped, 94LL * kH - wrong);
   EXPECT_GE(st.assigned_segments, 1);
+}
+
+// One plain segment across a corner: the wall z = 5 left of the image's
+// centre column, the wall X + z = 5 right of it (nearer there; inside a room
+// the nearer wall is the one seen). The left wall's depths are right, the
+// right wall's only on 10 columns next to the corner, wrong (3) beyond: every
+// pixel ends on the wall its ray meets first.
+TEST(WorldPlanes, ASegmentAcrossACornerTakesTheWallEachRayMeetsFirst) {
+  const Mat34d P = Camera(Vec3d::Zero());
+  const cv::Mat image(kH, kW, CV_8UC3, cv::Scalar(128, 128, 128));
+  const auto right_wall = [](int x) { return 5 / (1 + (x - (kW - 1) / 2.0) / 100); };
+  DepthMap depth(kW, kH);
+  depth.confidence().assign(static_cast<std::size_t>(kW) * kH, 0.4f);
+  for (int y = 0; y < kH; ++y)
+    for (int x = 0; x < kW; ++x) depth.at(x, y) = x < 80 ? 5.f : x < 90 ? static_cast<float>(right_wall(x)) : 3.f;
+  WorldPlane b;
+  b.normal = -Vec3d(1, 0, 1).normalized(), b.offset = -5 / std::sqrt(2.0), b.frames = 10;
+  ApplyWorldPlanes(image, P, {Wall(), b}, depth, WorldPlaneOptions(), PlaneFillOptions());
+  for (int y = 0; y < kH; y += 7)
+    for (int x = 0; x < kW; ++x)
+      EXPECT_NEAR(depth.at(x, y), x < 80 ? 5.0 : right_wall(x), 1e-4 * 5) << x << "," << y;
 }
 
 // A plane the camera sees from behind, or one that explains too little of

@@ -51,6 +51,7 @@ json DefaultDepth() {
           {"plane_fill_world_tolerance", d.world_plane_options.assign_tolerance},
           {"plane_fill_world_min_share", d.world_plane_options.min_share},
           {"plane_fill_world_flat_contrast", d.world_plane_options.flat_contrast},
+          {"plane_fill_world_contrast_window", d.world_plane_options.contrast_window},
           {"plane_fill_check", d.plane_fill_check}};
 }
 
@@ -259,6 +260,7 @@ dense::DepthJobOptions DepthOptionsFromJson(const json& s) {
   d.world_plane_options.assign_tolerance = s.at("plane_fill_world_tolerance");
   d.world_plane_options.min_share = s.at("plane_fill_world_min_share");
   d.world_plane_options.flat_contrast = s.at("plane_fill_world_flat_contrast");
+  d.world_plane_options.contrast_window = s.at("plane_fill_world_contrast_window");
   d.plane_fill_check = s.at("plane_fill_check");
   d.plane_fill_options.Check();
   d.world_plane_options.Check();
