@@ -83,7 +83,6 @@ int BestCluster(const std::vector<Cluster>& clusters, const PlaneHypothesis& h, 
   return best;
 }
 
-
 // Depth along the optical axis where a pixel's ray meets a plane: with P
 // normalised, the point of depth 1 is C + v(x, y), v affine in the pixel, so
 // the plane's depth is (n·C − offset) / (−n·v) — positive only for a plane
@@ -150,20 +149,46 @@ std::vector<std::vector<int>> ChoosePlanes(const int* seg, int segments, const D
   return candidates;
 }
 
-// The candidate a pixel's ray meets first, and its depth (-1: none in front).
-// Inside a room, the walls are the planes the rays leave it through: the
-// nearest of a segment's candidates is the wall that pixel sees, also where
-// one plain segment spans a corner.
-double FirstHit(const std::vector<int>& candidates, const std::vector<PlaneDepth>& pd, int x, int y) {
-  double best = -1;
-  for (int p : candidates) {
-    const double d = pd[static_cast<std::size_t>(p)].At(x, y);
-    if (d > 0 && (best < 0 || d < best)) best = d;
+// Per pixel, distance (px) to the nearest pixel of its segment whose depth
+// agrees with each plane that is a candidate somewhere in the frame (an
+// empty Mat for the others).
+std::vector<cv::Mat> SupportDistances(const int* seg, const std::vector<std::vector<int>>& candidates,
+                                      const DepthMap& depth, const std::vector<PlaneDepth>& pd, double tolerance) {
+  const int W = depth.width(), H = depth.height();
+  std::vector<cv::Mat> dist(pd.size());
+  for (std::size_t p = 0; p < pd.size(); ++p) {
+    cv::Mat not_support(H, W, CV_8U, cv::Scalar(1));
+    bool any = false;
+    for (int y = 0; y < H; ++y)
+      for (int x = 0; x < W; ++x) {
+        const std::size_t i = static_cast<std::size_t>(y) * W + x;
+        const std::vector<int>& c = candidates[seg[i]];
+        if (std::find(c.begin(), c.end(), static_cast<int>(p)) == c.end()) continue;
+        if (Agrees(depth.depth()[i], pd[p].At(x, y), tolerance)) not_support.at<std::uint8_t>(y, x) = 0, any = true;
+      }
+    if (any) cv::distanceTransform(not_support, dist[p], cv::DIST_L2, cv::DIST_MASK_PRECISE);
   }
-  return best;
+  return dist;
 }
 
-// The depths of each segment that agree with its first-hit plane: their
+// The candidate whose support in the segment is nearest to the pixel, and its
+// depth there (-1: none in front). Local, because the planes are unbounded:
+// a table top's plane passes over the whole floor, the back wall's continues
+// behind the side wall beyond a corner that one plain segment spans.
+double NearestSupported(const std::vector<int>& candidates, const std::vector<cv::Mat>& dist,
+                        const std::vector<PlaneDepth>& pd, int x, int y) {
+  int best = -1;
+  float nearest = 0;
+  for (int p : candidates) {
+    const cv::Mat& d = dist[static_cast<std::size_t>(p)];
+    if (d.empty()) continue;
+    const float r = d.at<float>(y, x);
+    if (best < 0 || r < nearest) best = p, nearest = r;
+  }
+  return best < 0 ? -1 : pd[static_cast<std::size_t>(best)].At(x, y);
+}
+
+// The depths of each segment that agree with their pixel's plane: their
 // range (a plane is not extrapolated beyond [0.5, 2] × it) and mean
 // confidence.
 struct SegmentSupport {
@@ -172,14 +197,16 @@ struct SegmentSupport {
 };
 
 std::vector<SegmentSupport> Supports(const int* seg, const std::vector<std::vector<int>>& candidates,
-                                     const DepthMap& depth, const std::vector<PlaneDepth>& pd, double tolerance) {
+                                     const std::vector<cv::Mat>& dist, const DepthMap& depth,
+                                     const std::vector<PlaneDepth>& pd, double tolerance) {
   std::vector<SegmentSupport> sup(candidates.size());
   const int W = depth.width(), H = depth.height();
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
       const double d = depth.depth()[i];
-      if (candidates[seg[i]].empty() || !Agrees(d, FirstHit(candidates[seg[i]], pd, x, y), tolerance)) continue;
+      if (candidates[seg[i]].empty() || !Agrees(d, NearestSupported(candidates[seg[i]], dist, pd, x, y), tolerance))
+        continue;
       SegmentSupport& s = sup[seg[i]];
       s.d_min = s.n ? std::min(s.d_min, d) : d, s.d_max = s.n ? std::max(s.d_max, d) : d;
       s.confidence += depth.confidence()[i], ++s.n;
@@ -271,7 +298,8 @@ WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std
   std::vector<PlaneDepth> pd;
   for (const WorldPlane& p : planes) pd.push_back(PlaneDepthIn(ref, p));
   const std::vector<std::vector<int>> candidates = ChoosePlanes(seg, segments, depth, pd, o);
-  const std::vector<SegmentSupport> sup = Supports(seg, candidates, depth, pd, o.assign_tolerance);
+  const std::vector<cv::Mat> dist = SupportDistances(seg, candidates, depth, pd, o.assign_tolerance);
+  const std::vector<SegmentSupport> sup = Supports(seg, candidates, dist, depth, pd, o.assign_tolerance);
   const cv::Mat contrast = LocalContrast(image, o.contrast_window);
 
   WorldFillStats stats;
@@ -287,7 +315,7 @@ WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std
       // and its depth (on the plane or in front of it) stands.
       if (candidates[seg[i]].empty() || !(contrast.at<float>(y, x) < o.flat_contrast)) continue;
       const SegmentSupport& s = sup[seg[i]];
-      const double dp = FirstHit(candidates[seg[i]], pd, x, y);
+      const double dp = NearestSupported(candidates[seg[i]], dist, pd, x, y);
       if (!(dp >= 0.5 * s.d_min && dp <= 2 * s.d_max)) continue;
       if (Agrees(d[i], dp, o.assign_tolerance)) {
         d[i] = static_cast<float>(dp), ++stats.snapped;

@@ -16,12 +16,16 @@
 //    plane explains by min_share (within assign_tolerance, seen from its
 //    front) gets as candidates every plane explaining candidate_share of
 //    them; each of its pixels where the image is flat (grey-level deviation
-//    over contrast_window² pixels below flat_contrast) takes the candidate its
-//    ray meets first — snapped when its depth agreed, replaced otherwise.
-//    First hit: inside a room the walls are where the rays leave it, so one
-//    plain segment spanning a corner gets both walls right. Only flat pixels:
-//    on the interior's walls the wrong depths are flat (the plaster is at the
-//    noise level), while an object in front of a wall or on the floor has
+//    over contrast_window² pixels below flat_contrast) takes the candidate
+//    whose agreeing depths in the segment are nearest in the image — snapped
+//    when its own depth agreed, replaced otherwise. Nearest support, since
+//    the planes are unbounded: a table top's plane passes over the whole
+//    floor, the back wall's continues behind the side wall where one plain
+//    segment spans a corner (taking the first hit along the ray instead
+//    made the interior's floor too near: within 1 % 0.69 → 0.40). Only flat
+//    pixels: on the interior's walls the wrong depths are flat (the plaster
+//    is at the noise level), while an object in front of a wall or on the
+//    floor has
 //    texture, and its matched depth stands.
 //
 // Deterministic: the clustering is sequential over the hypotheses in the

@@ -154,11 +154,11 @@ TEST(WorldPlanes, AFlatSegmentTakesItsWorldPlaneAndTexturedObjectsKeepTheirDepth
 }
 
 // One plain segment across a corner: the wall z = 5 left of the image's
-// centre column, the wall X + z = 5 right of it (nearer there; inside a room
-// the nearer wall is the one seen). The left wall's depths are right, the
-// right wall's only on 10 columns next to the corner, wrong (3) beyond: every
-// pixel ends on the wall its ray meets first.
-TEST(WorldPlanes, ASegmentAcrossACornerTakesTheWallEachRayMeetsFirst) {
+// centre column, the wall X + z = 5 right of it. The left wall's depths are
+// right, the right wall's only on 10 columns next to the corner, wrong (3)
+// beyond: every pixel ends on the wall of the nearest agreeing depths, not
+// on the segment's best plane extended past the corner.
+TEST(WorldPlanes, ASegmentAcrossACornerTakesTheWallOfItsNearestSupport) {
   const Mat34d P = Camera(Vec3d::Zero());
   const cv::Mat image(kH, kW, CV_8UC3, cv::Scalar(128, 128, 128));
   const auto right_wall = [](int x) { return 5 / (1 + (x - (kW - 1) / 2.0) / 100); };
@@ -169,9 +169,12 @@ TEST(WorldPlanes, ASegmentAcrossACornerTakesTheWallEachRayMeetsFirst) {
   WorldPlane b;
   b.normal = -Vec3d(1, 0, 1).normalized(), b.offset = -5 / std::sqrt(2.0), b.frames = 10;
   ApplyWorldPlanes(image, P, {Wall(), b}, depth, WorldPlaneOptions(), PlaneFillOptions());
+  // Next to the corner both walls agree within the tolerance (2 %): either.
   for (int y = 0; y < kH; y += 7)
-    for (int x = 0; x < kW; ++x)
-      EXPECT_NEAR(depth.at(x, y), x < 80 ? 5.0 : right_wall(x), 1e-4 * 5) << x << "," << y;
+    for (int x = 0; x < kW; ++x) {
+      const double truth = x < 80 ? 5.0 : right_wall(x);
+      EXPECT_NEAR(depth.at(x, y), truth, (x >= 78 && x < 84 ? 0.02 : 1e-4) * truth) << x << "," << y;
+    }
 }
 
 // A plane the camera sees from behind, or one that explains too little of
