@@ -144,8 +144,8 @@ void CheckConsistency(const DepthJobOptions& o, const DepthJobLayout& layout, co
 // map's segments given theirs. A pixel that took a world plane's depth
 // leaves `filled`, so the check does not revert it: the plane is the
 // agreement of many frames already, while the neighbours that check it share
-// the wrong patches (on the interior the reverts undid 91 % of the walls'
-// corrections, frame 45).
+// the wrong patches (interior, frame 45, with the reverts: 91 % of the wrong
+// wall pixels of its largest segment kept their wrong depth).
 // Parallel over frames as the fill: each frame changes only its own map.
 void FillWorldPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
                           const std::vector<std::vector<PlaneHypothesis>>& hypotheses, const PlaneFillOptions& fill,
@@ -218,9 +218,10 @@ long long RevertContradicted(const DepthJobOptions& o, const LoadedSequence& seq
 // independent in each pass (each reads only the raw maps, or only its own
 // map, or only the filled ones in the check) and the fill seeds its RANSAC
 // per segment, so running them in parallel gives the same maps for any
-// thread count. Memory: the raw copy, the filled masks and (world planes)
-// the hypotheses, W·H·9 + 24·support_samples·planes bytes per frame on top
-// of the maps themselves (docs/dense_multiview.md, "Plain walls").
+// thread count. Memory per frame, on top of the maps themselves: the raw
+// copy, the filled masks, the check's counts and (world planes) the
+// hypotheses, 11·W·H + 24·support_samples·planes bytes
+// (docs/dense_multiview.md, "World planes").
 void FillPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, const std::vector<int>& frames,
                      std::vector<DepthMap>& depth, const std::vector<std::vector<int>>& neighbours, json& summary) {
   const std::vector<DepthMap> raw = depth;
