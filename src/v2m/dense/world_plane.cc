@@ -156,7 +156,11 @@ std::vector<cv::Mat> SupportDistances(const int* seg, const std::vector<std::vec
                                       const DepthMap& depth, const std::vector<PlaneDepth>& pd, double tolerance) {
   const int W = depth.width(), H = depth.height();
   std::vector<cv::Mat> dist(pd.size());
+  std::vector<bool> used(pd.size(), false);  // a scene of many planes has few per frame
+  for (const std::vector<int>& c : candidates)
+    for (int p : c) used[static_cast<std::size_t>(p)] = true;
   for (std::size_t p = 0; p < pd.size(); ++p) {
+    if (!used[p]) continue;
     cv::Mat not_support(H, W, CV_8U, cv::Scalar(1));
     bool any = false;
     for (int y = 0; y < H; ++y)
