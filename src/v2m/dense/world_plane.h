@@ -25,8 +25,8 @@
 //    made the interior's floor too near: within 1 % 0.69 → 0.40). Only flat
 //    pixels: on the interior's walls the wrong depths are flat (the plaster
 //    is at the noise level), while an object in front of a wall or on the
-//    floor has
-//    texture, and its matched depth stands.
+//    floor has texture, and its matched depth stands. The pixels that took
+//    a plane are exempt from the fill's neighbour check (depth_job.cc).
 //
 // Deterministic: the clustering is sequential over the hypotheses in the
 // order given (sorted by support, ties by that order), the per-frame step
