@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <set>
 
@@ -122,6 +123,38 @@ bool Agrees(double d, double plane_depth, double tolerance) {
   return d > 0 && plane_depth > 0 && std::abs(d - plane_depth) <= tolerance * plane_depth;
 }
 
+// The planes that can agree with some depth of the map: seen from the front
+// somewhere in the image, at depths that meet the map's range. 1/depth is
+// affine in the pixel, so over the image it is extreme at the corners; a
+// plane whose denominator changes sign in the image is kept. Skipping the
+// others changes nothing (Agrees needs plane depths within the tolerance of
+// a depth) and spares most of the per-pixel tests on a flight, where each
+// frame sees a few of the scene's planes.
+std::vector<int> PlanesInRange(const std::vector<PlaneDepth>& pd, const DepthMap& depth, double tolerance) {
+  float d_min = std::numeric_limits<float>::infinity(), d_max = 0;
+  for (float d : depth.depth())
+    if (d > 0) d_min = std::min(d_min, d), d_max = std::max(d_max, d);
+  std::vector<int> active;
+  if (!(d_max > 0)) return active;
+  const double lo = d_min / (1 + tolerance) * (1 - 1e-9),
+               hi = tolerance < 1 ? d_max / (1 - tolerance) * (1 + 1e-9) : std::numeric_limits<double>::infinity();
+  const double w = depth.width() - 1, h = depth.height() - 1;
+  for (std::size_t p = 0; p < pd.size(); ++p) {
+    const PlaneDepth& q = pd[p];
+    if (!(q.height > 0)) continue;  // behind the plane: no depth is positive
+    double den_min = std::numeric_limits<double>::infinity(), den_max = -den_min;
+    for (const double x : {0.0, w})
+      for (const double y : {0.0, h}) {
+        const double den = q.a * x + q.b * y + q.c;
+        den_min = std::min(den_min, den), den_max = std::max(den_max, den);
+      }
+    if (!(den_max > 0)) continue;  // seen from behind everywhere
+    if (den_min > 0 && (q.height / den_max > hi || q.height / den_min < lo)) continue;
+    active.push_back(static_cast<int>(p));
+  }
+  return active;
+}
+
 // Per segment, its candidate planes: front-facing ones that at least
 // candidate_share of its depths agree with, when the best of them explains
 // min_share (else none).
@@ -129,13 +162,14 @@ std::vector<std::vector<int>> ChoosePlanes(const int* seg, int segments, const D
                                            const std::vector<PlaneDepth>& pd, const WorldPlaneOptions& o) {
   const int W = depth.width(), H = depth.height(), n = static_cast<int>(pd.size());
   std::vector<long long> agree(static_cast<std::size_t>(segments) * n, 0), with_depth(segments, 0);
+  const std::vector<int> active = PlanesInRange(pd, depth, o.assign_tolerance);
   for (int y = 0; y < H; ++y)
     for (int x = 0; x < W; ++x) {
       const std::size_t i = static_cast<std::size_t>(y) * W + x;
       const double d = depth.depth()[i];
       if (!(d > 0)) continue;
       ++with_depth[seg[i]];
-      for (int p = 0; p < n; ++p)
+      for (int p : active)
         if (Agrees(d, pd[p].At(x, y), o.assign_tolerance)) ++agree[static_cast<std::size_t>(seg[i]) * n + p];
     }
   std::vector<std::vector<int>> candidates(segments);
@@ -155,23 +189,23 @@ std::vector<std::vector<int>> ChoosePlanes(const int* seg, int segments, const D
 std::vector<cv::Mat> SupportDistances(const int* seg, const std::vector<std::vector<int>>& candidates,
                                       const DepthMap& depth, const std::vector<PlaneDepth>& pd, double tolerance) {
   const int W = depth.width(), H = depth.height();
-  std::vector<cv::Mat> dist(pd.size());
-  std::vector<bool> used(pd.size(), false);  // a scene of many planes has few per frame
-  for (const std::vector<int>& c : candidates)
-    for (int p : c) used[static_cast<std::size_t>(p)] = true;
-  for (std::size_t p = 0; p < pd.size(); ++p) {
-    if (!used[p]) continue;
-    cv::Mat not_support(H, W, CV_8U, cv::Scalar(1));
-    bool any = false;
-    for (int y = 0; y < H; ++y)
-      for (int x = 0; x < W; ++x) {
-        const std::size_t i = static_cast<std::size_t>(y) * W + x;
-        const std::vector<int>& c = candidates[seg[i]];
-        if (std::find(c.begin(), c.end(), static_cast<int>(p)) == c.end()) continue;
-        if (Agrees(depth.depth()[i], pd[p].At(x, y), tolerance)) not_support.at<std::uint8_t>(y, x) = 0, any = true;
-      }
-    if (any) cv::distanceTransform(not_support, dist[p], cv::DIST_L2, cv::DIST_MASK_PRECISE);
-  }
+  std::vector<cv::Mat> dist(pd.size()), not_support(pd.size());
+  for (const std::vector<int>& c : candidates)  // a scene of many planes has few per frame
+    for (int p : c)
+      if (not_support[static_cast<std::size_t>(p)].empty())
+        not_support[static_cast<std::size_t>(p)] = cv::Mat(H, W, CV_8U, cv::Scalar(1));
+  // One pass over the pixels, each tested against its own segment's
+  // candidates only (a pass per plane cost most of the stage on the demo).
+  std::vector<bool> any(pd.size(), false);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      for (int p : candidates[seg[i]])
+        if (Agrees(depth.depth()[i], pd[static_cast<std::size_t>(p)].At(x, y), tolerance))
+          not_support[static_cast<std::size_t>(p)].at<std::uint8_t>(y, x) = 0, any[static_cast<std::size_t>(p)] = true;
+    }
+  for (std::size_t p = 0; p < pd.size(); ++p)
+    if (any[p]) cv::distanceTransform(not_support[p], dist[p], cv::DIST_L2, cv::DIST_MASK_PRECISE);
   return dist;
 }
 
