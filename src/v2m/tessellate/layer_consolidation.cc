@@ -2,6 +2,7 @@
 
 #include "v2m/core/error.h"
 #include "v2m/core/parallel.h"
+#include "v2m/tessellate/segment_triangle.h"
 
 #include <nlohmann/json.hpp>
 
@@ -67,21 +68,10 @@ Corners Child(const Corners& c, int k) {
   }
 }
 
-// The line p + t·dir meets triangle (a, b, c) at |t| ≤ reach (Möller–Trumbore
-// with t unbounded, edges included).
+// The line p + t·dir meets triangle (a, b, c) at |t| ≤ reach (edges included).
 bool LineMeetsTriangleWithin(const Vec3d& p, const Vec3d& dir, double reach, const Vec3d& a, const Vec3d& b,
                              const Vec3d& c) {
-  const Vec3d e1 = b - a, e2 = c - a, h = dir.cross(e2);
-  const double det = e1.dot(h);
-  if (std::abs(det) < 1e-18) return false;
-  const double inv = 1 / det;
-  const Vec3d s = p - a;
-  const double u = inv * s.dot(h);
-  if (u < 0 || u > 1) return false;
-  const Vec3d q = s.cross(e1);
-  const double v = inv * dir.dot(q);
-  if (v < 0 || u + v > 1) return false;
-  return std::abs(inv * e2.dot(q)) <= reach;
+  return SegmentHitsTriangle(p - reach * dir, p + reach * dir, a, b, c);
 }
 
 constexpr int kSampleGrid = 4;  // 4×4 subdivision: 16 points of equal area
