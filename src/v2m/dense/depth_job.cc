@@ -155,18 +155,22 @@ void FillWorldPlanesOfAll(const DepthJobOptions& o, const LoadedSequence& seq, c
   for (const auto& h : hypotheses) all.insert(all.end(), h.begin(), h.end());
   const std::vector<WorldPlane> planes = ClusterWorldPlanes(all, o.world_plane_options);
   std::vector<WorldFillStats> stats(frames.size());
+  Progress progress("depth: world planes", static_cast<std::int64_t>(frames.size()));  // most of the pass's time
   ParallelFor(0, static_cast<std::int64_t>(frames.size()), [&](std::int64_t b, std::int64_t e) {
     for (std::int64_t i = b; i < e; ++i) {
       ThrowIfInterrupted();
       const int f = frames[static_cast<std::size_t>(i)];
-      if (depth[f].empty()) continue;
-      std::vector<std::uint8_t> on_plane(filled[f].size(), 0);
-      stats[static_cast<std::size_t>(i)] = ApplyWorldPlanes(seq.input.images[f], seq.input.frames[f].P, planes,
-                                                            depth[f], o.world_plane_options, fill, &on_plane);
-      for (std::size_t p = 0; p < on_plane.size(); ++p)
-        if (on_plane[p]) filled[f][p] = 0;
+      if (!depth[f].empty()) {
+        std::vector<std::uint8_t> on_plane(filled[f].size(), 0);
+        stats[static_cast<std::size_t>(i)] = ApplyWorldPlanes(seq.input.images[f], seq.input.frames[f].P, planes,
+                                                              depth[f], o.world_plane_options, fill, &on_plane);
+        for (std::size_t p = 0; p < on_plane.size(); ++p)
+          if (on_plane[p]) filled[f][p] = 0;
+      }
+      progress.Advance();
     }
   });
+  progress.Finish();
   long long snapped = 0, replaced = 0;
   for (std::size_t i = 0; i < frames.size(); ++i) {
     if (depth[frames[i]].empty()) continue;
