@@ -235,23 +235,33 @@ struct SegmentSupport {
 };
 
 std::vector<SegmentSupport> Supports(const int* seg, const std::vector<std::vector<int>>& candidates,
-                                     const std::vector<cv::Mat>& dist, const DepthMap& depth,
-                                     const std::vector<PlaneDepth>& pd, double tolerance) {
+                                     const std::vector<double>& plane_depth, const DepthMap& depth, double tolerance) {
   std::vector<SegmentSupport> sup(candidates.size());
-  const int W = depth.width(), H = depth.height();
-  for (int y = 0; y < H; ++y)
-    for (int x = 0; x < W; ++x) {
-      const std::size_t i = static_cast<std::size_t>(y) * W + x;
-      const double d = depth.depth()[i];
-      if (candidates[seg[i]].empty() || !Agrees(d, NearestSupported(candidates[seg[i]], dist, pd, x, y), tolerance))
-        continue;
-      SegmentSupport& s = sup[seg[i]];
-      s.d_min = s.n ? std::min(s.d_min, d) : d, s.d_max = s.n ? std::max(s.d_max, d) : d;
-      s.confidence += depth.confidence()[i], ++s.n;
-    }
+  for (std::size_t i = 0; i < plane_depth.size(); ++i) {
+    const double d = depth.depth()[i];
+    if (candidates[seg[i]].empty() || !Agrees(d, plane_depth[i], tolerance)) continue;
+    SegmentSupport& s = sup[seg[i]];
+    s.d_min = s.n ? std::min(s.d_min, d) : d, s.d_max = s.n ? std::max(s.d_max, d) : d;
+    s.confidence += depth.confidence()[i], ++s.n;
+  }
   for (SegmentSupport& s : sup)
     if (s.n) s.confidence /= static_cast<double>(s.n);
   return sup;
+}
+
+// Per pixel of a segment with candidates, the depth of its nearest supported
+// candidate (NearestSupported; -1 elsewhere): computed once, read by the
+// segments' support and by the fill.
+std::vector<double> NearestPlaneDepths(const int* seg, const std::vector<std::vector<int>>& candidates,
+                                       const std::vector<cv::Mat>& dist, const std::vector<PlaneDepth>& pd, int W,
+                                       int H) {
+  std::vector<double> plane_depth(static_cast<std::size_t>(W) * H, -1);
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const std::size_t i = static_cast<std::size_t>(y) * W + x;
+      if (!candidates[seg[i]].empty()) plane_depth[i] = NearestSupported(candidates[seg[i]], dist, pd, x, y);
+    }
+  return plane_depth;
 }
 
 }  // namespace
@@ -337,7 +347,8 @@ WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std
   for (const WorldPlane& p : planes) pd.push_back(PlaneDepthIn(ref, p));
   const std::vector<std::vector<int>> candidates = ChoosePlanes(seg, segments, depth, pd, o);
   const std::vector<cv::Mat> dist = SupportDistances(seg, candidates, depth, pd, o.assign_tolerance);
-  const std::vector<SegmentSupport> sup = Supports(seg, candidates, dist, depth, pd, o.assign_tolerance);
+  const std::vector<double> plane_depth = NearestPlaneDepths(seg, candidates, dist, pd, W, H);
+  const std::vector<SegmentSupport> sup = Supports(seg, candidates, plane_depth, depth, o.assign_tolerance);
   const cv::Mat contrast = LocalContrast(image, o.contrast_window);
 
   WorldFillStats stats;
@@ -353,7 +364,7 @@ WorldFillStats ApplyWorldPlanes(const cv::Mat& image, const Mat34d& P, const std
       // and its depth (on the plane or in front of it) stands.
       if (candidates[seg[i]].empty() || !(contrast.at<float>(y, x) < o.flat_contrast)) continue;
       const SegmentSupport& s = sup[seg[i]];
-      const double dp = NearestSupported(candidates[seg[i]], dist, pd, x, y);
+      const double dp = plane_depth[i];
       if (!(dp >= 0.5 * s.d_min && dp <= 2 * s.d_max)) continue;
       if (Agrees(d[i], dp, o.assign_tolerance)) {
         d[i] = static_cast<float>(dp), ++stats.snapped;
